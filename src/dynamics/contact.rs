@@ -1,0 +1,230 @@
+//! Contact constraints and the contact-consistent inverse inertia (DESIGN.md §4).
+//!
+//! A contact state is a list of foot contacts. Each contact constrains body-fixed quantities to rest:
+//!
+//! | kind      | constrained body | point       | rows            |
+//! |-----------|------------------|-------------|-----------------|
+//! | `surface` | foot             | ball        | x, z, pitch (3) |
+//! | `toe`     | toe segment      | toe tip     | x, z, pitch (3) |
+//! | `toe_tip` | toe segment      | toe tip     | x, z (2)        |
+//! | `heel`    | foot             | heel        | x, z (2)        |
+//!
+//! `toe` is the paper's Fig. 4(b) state: the toe segment flat on the ground and the foot rolling about the toe
+//! joint. `toe_tip` and `heel` are point contacts. The projection below depends only on the row space of J_c, so
+//! the choice of reference point for the 3-row kinds does not change any result.
+
+use super::jacobian::named_point_jacobian;
+use super::{ltdl, Data};
+use crate::model::Model;
+use nalgebra::DMatrix;
+use serde::{Deserialize, Serialize};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Side {
+    Right,
+    Left,
+}
+
+impl Side {
+    pub fn index(self) -> usize {
+        match self {
+            Side::Right => 0,
+            Side::Left => 1,
+        }
+    }
+    pub fn other(self) -> Side {
+        match self {
+            Side::Right => Side::Left,
+            Side::Left => Side::Right,
+        }
+    }
+    pub fn name(self) -> &'static str {
+        match self {
+            Side::Right => "right",
+            Side::Left => "left",
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ContactKind {
+    Surface,
+    Toe,
+    ToeTip,
+    Heel,
+}
+
+impl ContactKind {
+    /// Number of constraint rows.
+    pub fn rows(self) -> usize {
+        match self {
+            ContactKind::Surface | ContactKind::Toe => 3,
+            ContactKind::ToeTip | ContactKind::Heel => 2,
+        }
+    }
+    pub fn name(self) -> &'static str {
+        match self {
+            ContactKind::Surface => "surface",
+            ContactKind::Toe => "toe",
+            ContactKind::ToeTip => "toe_tip",
+            ContactKind::Heel => "heel",
+        }
+    }
+}
+
+/// One foot contact.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Contact {
+    pub side: Side,
+    pub kind: ContactKind,
+}
+
+impl Contact {
+    /// The constrained body and the named point used as reference (index into `model.points`).
+    /// Panics if the model has no feet; callers validate that first.
+    pub fn body_and_point(&self, model: &Model) -> (usize, usize) {
+        let f = model.feet.expect("contact needs a model with feet")[self.side.index()];
+        match self.kind {
+            ContactKind::Surface => (f.foot, f.ball),
+            ContactKind::Toe | ContactKind::ToeTip => (f.toe, f.toe_tip),
+            ContactKind::Heel => (f.foot, f.heel),
+        }
+    }
+}
+
+/// Total number of constraint rows of a contact state.
+pub fn constraint_rows(contacts: &[Contact]) -> usize {
+    contacts.iter().map(|c| c.kind.rows()).sum()
+}
+
+/// Writes the stacked constraint Jacobian J_c (world frame; per contact rows x, z[, pitch] in list order) into
+/// the first rows of `out` (≥ rows × nv) and returns the number of rows. Needs forward kinematics.
+pub fn constraint_jacobian(
+    model: &Model,
+    data: &Data,
+    contacts: &[Contact],
+    out: &mut DMatrix<f64>,
+) -> usize {
+    let mut r = 0;
+    for c in contacts {
+        let (_, p) = c.body_and_point(model);
+        named_point_jacobian(model, data, p, c.kind.rows() == 3, r, out);
+        r += c.kind.rows();
+    }
+    r
+}
+
+/// Workspace for `M_c⁻¹ = M⁻¹ − M⁻¹J_cᵀ (J_c M⁻¹ J_cᵀ)⁻¹ J_c M⁻¹`. Allocated once for at most `max_rows`
+/// constraint rows; [`ConstrainedInertia::compute`] then allocates nothing.
+#[derive(Clone, Debug)]
+pub struct ConstrainedInertia {
+    /// M⁻¹ (n×n).
+    pub minv: DMatrix<f64>,
+    /// J_c in its first `rows` rows (max_rows × n).
+    pub jc: DMatrix<f64>,
+    /// The result M_c⁻¹ (n×n), symmetric positive semi-definite with null space spanned by J_cᵀ's range ⟂ …
+    pub mcinv: DMatrix<f64>,
+    /// M⁻¹ J_cᵀ (n × max_rows).
+    y: DMatrix<f64>,
+    /// (J_c M⁻¹ J_cᵀ)⁻¹ J_c M⁻¹ (max_rows × n).
+    x: DMatrix<f64>,
+    g: DMatrix<f64>,
+    pub rows: usize,
+}
+
+impl ConstrainedInertia {
+    pub fn new(model: &Model, max_rows: usize) -> Self {
+        let n = model.nv;
+        ConstrainedInertia {
+            minv: DMatrix::zeros(n, n),
+            jc: DMatrix::zeros(max_rows.max(1), n),
+            mcinv: DMatrix::zeros(n, n),
+            y: DMatrix::zeros(n, max_rows.max(1)),
+            x: DMatrix::zeros(max_rows.max(1), n),
+            g: DMatrix::zeros(max_rows.max(1), max_rows.max(1)),
+            rows: 0,
+        }
+    }
+
+    /// Computes M_c⁻¹ at the configuration whose kinematics and M (CRBA) are in `data`. Returns false if M is not
+    /// positive definite or J_c M⁻¹ J_cᵀ is singular (redundant contacts).
+    pub fn compute(&mut self, model: &Model, data: &mut Data, contacts: &[Contact]) -> bool {
+        if !ltdl::factor(model, data) {
+            return false;
+        }
+        ltdl::inverse(model, data, &mut self.minv);
+        let k = constraint_jacobian(model, data, contacts, &mut self.jc);
+        self.rows = k;
+        self.mcinv.copy_from(&self.minv);
+        if k == 0 {
+            return true;
+        }
+        let n = model.nv;
+        let jc = self.jc.rows(0, k);
+        let mut y = self.y.columns_mut(0, k);
+        y.gemm_tr(1.0, &self.minv, &jc, 0.0);
+        let mut g = self.g.view_mut((0, 0), (k, k));
+        g.gemm(1.0, &jc, &y, 0.0);
+        // X = G⁻¹ Yᵀ by an in-place Cholesky of the small SPD matrix G.
+        if !cholesky_in_place(&mut g) {
+            return false;
+        }
+        let mut x = self.x.rows_mut(0, k);
+        for c in 0..n {
+            for r in 0..k {
+                x[(r, c)] = y[(c, r)];
+            }
+        }
+        cholesky_solve(&g, &mut x);
+        self.mcinv.gemm(-1.0, &y, &x, 1.0);
+        true
+    }
+}
+
+/// In-place Cholesky `G = L Lᵀ` (lower triangle overwritten with L). False if not positive definite.
+fn cholesky_in_place(g: &mut nalgebra::DMatrixViewMut<f64>) -> bool {
+    let k = g.nrows();
+    for j in 0..k {
+        let mut d = g[(j, j)];
+        for p in 0..j {
+            d -= g[(j, p)] * g[(j, p)];
+        }
+        if !(d > 0.0) {
+            return false;
+        }
+        let d = d.sqrt();
+        g[(j, j)] = d;
+        for i in j + 1..k {
+            let mut s = g[(i, j)];
+            for p in 0..j {
+                s -= g[(i, p)] * g[(j, p)];
+            }
+            g[(i, j)] = s / d;
+        }
+    }
+    true
+}
+
+/// Solves `L Lᵀ X = B` in place for every column of `b`.
+fn cholesky_solve(l: &nalgebra::DMatrixViewMut<f64>, b: &mut nalgebra::DMatrixViewMut<f64>) {
+    let k = l.nrows();
+    for c in 0..b.ncols() {
+        for i in 0..k {
+            let mut s = b[(i, c)];
+            for p in 0..i {
+                s -= l[(i, p)] * b[(p, c)];
+            }
+            b[(i, c)] = s / l[(i, i)];
+        }
+        for i in (0..k).rev() {
+            let mut s = b[(i, c)];
+            for p in i + 1..k {
+                s -= l[(p, i)] * b[(p, c)];
+            }
+            b[(i, c)] = s / l[(i, i)];
+        }
+    }
+}

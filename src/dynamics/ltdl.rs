@@ -1,0 +1,64 @@
+//! Sparse `M = Lᵀ D L` factorisation exploiting branch-induced sparsity (Featherstone, RBDA §6.5): L is unit
+//! lower-triangular with non-zeros only where column j is an ancestor of row i, so factorising and solving cost
+//! O(n·depth) instead of O(n³). Requires `parent[i] < i`, which [`Model`] guarantees.
+
+use super::Data;
+use crate::model::{Model, NONE};
+
+/// Factorises `data.m` into `data.ltdl` (strict lower part: L; diagonal: D). Returns false if a pivot is not
+/// positive (M not positive definite).
+pub fn factor(model: &Model, data: &mut Data) -> bool {
+    let h = &mut data.ltdl;
+    h.copy_from(&data.m);
+    for k in (0..model.nv).rev() {
+        let dk = h[(k, k)];
+        if !(dk > 0.0) {
+            return false;
+        }
+        let mut i = model.parent[k];
+        while i != NONE {
+            let a = h[(k, i)] / dk;
+            let mut j = i;
+            while j != NONE {
+                h[(i, j)] -= a * h[(k, j)];
+                j = model.parent[j];
+            }
+            h[(k, i)] = a;
+            i = model.parent[i];
+        }
+    }
+    true
+}
+
+/// Solves `M x = b` in place with the factor from [`factor`].
+pub fn solve_in_place(model: &Model, data: &Data, x: &mut [f64]) {
+    let h = &data.ltdl;
+    let n = model.nv;
+    for i in (0..n).rev() {
+        let mut j = model.parent[i];
+        while j != NONE {
+            x[j] -= h[(i, j)] * x[i];
+            j = model.parent[j];
+        }
+    }
+    for i in 0..n {
+        x[i] /= h[(i, i)];
+    }
+    for i in 0..n {
+        let mut j = model.parent[i];
+        while j != NONE {
+            x[i] -= h[(i, j)] * x[j];
+            j = model.parent[j];
+        }
+    }
+}
+
+/// Writes M⁻¹ into `out` (n×n) column by column.
+pub fn inverse(model: &Model, data: &Data, out: &mut nalgebra::DMatrix<f64>) {
+    let n = model.nv;
+    out.fill(0.0);
+    for c in 0..n {
+        out[(c, c)] = 1.0;
+        solve_in_place(model, data, &mut out.as_mut_slice()[c * n..(c + 1) * n]);
+    }
+}

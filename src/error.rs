@@ -1,0 +1,87 @@
+//! Library errors. Every input error names the file, the field (a JSON path such as `bodies[3].mass`) and what is
+//! allowed; the binary maps each kind to a distinct exit code (see [`Error::exit_code`]).
+
+use std::fmt;
+
+/// Errors of the library. Solver outcomes (converged, infeasible, …) are statuses, not errors.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A file could not be read or written.
+    #[error("{file}: {source}")]
+    Io {
+        file: String,
+        #[source]
+        source: std::io::Error,
+    },
+    /// Malformed JSON, a wrong type, an unknown field or a missing one.
+    #[error("{file}: {field}: {message}")]
+    Parse {
+        file: String,
+        field: String,
+        message: String,
+    },
+    /// Well-formed input whose value is not allowed (negative mass, unknown body name, a cycle, …).
+    #[error("{file}: {field}: {message}")]
+    Invalid {
+        file: String,
+        field: String,
+        message: String,
+    },
+    /// A numerical failure the caller could not have prevented by validating input (singular matrix, …).
+    #[error("numerical failure: {0}")]
+    Numerical(String),
+}
+
+impl Error {
+    pub fn invalid(
+        file: impl fmt::Display,
+        field: impl fmt::Display,
+        message: impl fmt::Display,
+    ) -> Self {
+        Error::Invalid {
+            file: file.to_string(),
+            field: field.to_string(),
+            message: message.to_string(),
+        }
+    }
+
+    /// Process exit code for this error: 2 for bad input (parse or validation), 1 for I/O and numerical failures.
+    pub fn exit_code(&self) -> i32 {
+        match self {
+            Error::Parse { .. } | Error::Invalid { .. } => 2,
+            Error::Io { .. } => 1,
+            Error::Numerical(_) => 4,
+        }
+    }
+}
+
+pub type Result<T> = std::result::Result<T, Error>;
+
+/// Parses JSON text into `T`, reporting the JSON path of the first offending field.
+pub fn from_json_str<T: serde::de::DeserializeOwned>(file: &str, text: &str) -> Result<T> {
+    let de = &mut serde_json::Deserializer::from_str(text);
+    match serde_path_to_error::deserialize::<_, T>(de) {
+        Ok(v) => Ok(v),
+        Err(e) => {
+            let path = e.path().to_string();
+            let field = if path.is_empty() || path == "." {
+                "(top level)".to_string()
+            } else {
+                path
+            };
+            Err(Error::Parse {
+                file: file.to_string(),
+                field,
+                message: e.into_inner().to_string(),
+            })
+        }
+    }
+}
+
+/// Reads a whole file, mapping failures to [`Error::Io`].
+pub fn read_file(path: &std::path::Path) -> Result<String> {
+    std::fs::read_to_string(path).map_err(|source| Error::Io {
+        file: path.display().to_string(),
+        source,
+    })
+}

@@ -1,0 +1,78 @@
+//! `posture-opt` command line: parse arguments into validated options, then run one function per subcommand.
+//! Exit codes: 0 success, 1 I/O or internal failure, 2 invalid input (file, field and allowed values named),
+//! 3 infeasible problem, 4 numerical failure.
+
+mod cli;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(
+    name = "posture-opt",
+    version,
+    about = "Humanoid walking-posture design by the DRMSI index (Shen et al.)"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Inspect a model.
+    Model {
+        #[command(subcommand)]
+        action: ModelAction,
+    },
+    /// Export a model to another format.
+    Export {
+        #[command(subcommand)]
+        format: ExportFormat,
+    },
+}
+
+#[derive(Subcommand)]
+enum ModelAction {
+    /// Table of bodies and joints with totals (mass, standing height).
+    Show {
+        /// `default` (the bundled humanoid) or a model JSON path.
+        #[arg(default_value = "default")]
+        model: String,
+        /// Print JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+#[derive(Subcommand)]
+enum ExportFormat {
+    /// URDF (joint order = q order; planar base as base_x, base_z, base_pitch).
+    Urdf {
+        #[arg(default_value = "default")]
+        model: String,
+        /// Output file (default: standard output).
+        #[arg(short, long)]
+        output: Option<std::path::PathBuf>,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Model {
+            action: ModelAction::Show { model, json },
+        } => cli::model_show::run(&model, json),
+        Command::Export {
+            format: ExportFormat::Urdf { model, output },
+        } => cli::export::urdf(&model, output.as_deref()),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            let code = cli::exit_code(&e);
+            eprintln!("error: {e:#}");
+            ExitCode::from(code as u8)
+        }
+    }
+}

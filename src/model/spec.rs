@@ -1,0 +1,157 @@
+//! The model file format (JSON). Every field is documented with its unit; unknown fields are rejected.
+//!
+//! Frames: each body has a frame whose origin is its parent joint; at q = 0 every body frame is aligned with the
+//! world (x forward, z up). Points (`com`, `tip`, joint `origin`, named points) are `[x, z]` in metres in the frame
+//! of the body they belong to (a joint's `origin` is in its parent body's frame).
+
+use serde::{Deserialize, Serialize};
+
+/// A whole model file.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelSpec {
+    /// Short identifier, used in outputs and as the URDF robot name.
+    pub name: String,
+    /// Free text.
+    #[serde(default)]
+    pub description: String,
+    /// Assumptions made where the source (the paper) is silent; echoed by `model show`.
+    #[serde(default)]
+    pub assumptions: Vec<String>,
+    /// Magnitude of gravity along −z, m/s². Default 9.81.
+    #[serde(default = "default_gravity")]
+    pub gravity: f64,
+    /// How the tree is attached to the world.
+    pub base: BaseSpec,
+    pub bodies: Vec<BodySpec>,
+    pub joints: Vec<JointSpec>,
+    /// Named points (frames) on bodies: contact points, the head tip, markers.
+    #[serde(default)]
+    pub points: Vec<PointSpec>,
+    /// The two feet of a biped (needed for contact states); absent for manipulators.
+    #[serde(default)]
+    pub feet: Option<FeetSpec>,
+    /// The head (the prior task's link); absent for manipulators, whose task point is named in the problem.
+    #[serde(default)]
+    pub head: Option<HeadSpec>,
+}
+
+fn default_gravity() -> f64 {
+    9.81
+}
+
+/// `floating`: the named root body gets three planar base joints `base_x` (prismatic x), `base_z` (prismatic z),
+/// `base_pitch` (revolute about +y), in that order, at the front of q. `fixed`: joints may name `world` as parent.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum BaseKind {
+    Floating,
+    Fixed,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BaseSpec {
+    #[serde(rename = "type")]
+    pub kind: BaseKind,
+    /// Root body of a floating base (ignored for a fixed base).
+    #[serde(default)]
+    pub body: Option<String>,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BodySpec {
+    pub name: String,
+    /// The paper's link length l_i, m (> 0). For a body whose extent is not sagittal (the waist's hip width) it
+    /// is informative only; the geometry comes from `tip` and the joint origins.
+    pub length: f64,
+    /// Mass, kg (> 0).
+    pub mass: f64,
+    /// Centre of mass `[x, z]` in the body frame, m.
+    pub com: [f64; 2],
+    /// Rotational inertia about the centre of mass, about +y, kg·m² (> 0).
+    pub inertia: f64,
+    /// The link tip `[x, z]` in the body frame, m: where its ellipse is drawn and its URDF frame `<name>_tip` sits.
+    pub tip: [f64; 2],
+    #[serde(default)]
+    pub note: String,
+}
+
+/// Joint type. Sagittal revolute joints rotate about +y.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum JointType {
+    Revolute,
+    Prismatic,
+}
+
+fn default_joint_type() -> JointType {
+    JointType::Revolute
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct JointSpec {
+    pub name: String,
+    /// `revolute` (about +y, rad) or `prismatic` (along `axis`, m). Default `revolute`.
+    #[serde(rename = "type", default = "default_joint_type")]
+    pub kind: JointType,
+    /// Parent body name, or `world` for a fixed-base model.
+    pub parent: String,
+    pub child: String,
+    /// Joint location `[x, z]` in the parent body's frame, m.
+    pub origin: [f64; 2],
+    /// Unit axis `[x, z]` in the parent frame for a prismatic joint.
+    #[serde(default)]
+    pub axis: Option<[f64; 2]>,
+    /// The paper's joint number (Fig. 3), for the right foot as support foot.
+    #[serde(default)]
+    pub paper_number: Option<u32>,
+    /// Viscous friction d_i, N·m·s/rad (≥ 0). Default 0.
+    #[serde(default)]
+    pub damping: f64,
+    /// Position limits, rad (or m), `lower ≤ upper`.
+    pub lower: f64,
+    pub upper: f64,
+    /// Torque limit, N·m (> 0).
+    pub effort: f64,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PointSpec {
+    pub name: String,
+    pub body: String,
+    /// `[x, z]` in the body frame, m.
+    pub position: [f64; 2],
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FeetSpec {
+    pub right: FootSpec,
+    pub left: FootSpec,
+}
+
+/// One foot: the foot body, its toe segment, and three named contact points.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FootSpec {
+    /// Foot body (from the ankle).
+    pub foot: String,
+    /// Toe segment body (hinged at the ball).
+    pub toe: String,
+    /// Names of points: heel (on the foot), ball (on the foot, at the toe joint) and toe tip (on the toe).
+    pub heel: String,
+    pub ball: String,
+    pub toe_tip: String,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HeadSpec {
+    pub body: String,
+    /// Name of the head-tip point (the prior task's point).
+    pub point: String,
+}

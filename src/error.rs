@@ -7,12 +7,8 @@ use std::fmt;
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
     /// A file could not be read or written.
-    #[error("{file}: {source}")]
-    Io {
-        file: String,
-        #[source]
-        source: std::io::Error,
-    },
+    #[error("{file}: {err}")]
+    Io { file: String, err: std::io::Error },
     /// Malformed JSON, a wrong type, an unknown field or a missing one.
     #[error("{file}: {field}: {message}")]
     Parse {
@@ -33,11 +29,7 @@ pub enum Error {
 }
 
 impl Error {
-    pub fn invalid(
-        file: impl fmt::Display,
-        field: impl fmt::Display,
-        message: impl fmt::Display,
-    ) -> Self {
+    pub fn invalid(file: impl fmt::Display, field: impl fmt::Display, message: impl fmt::Display) -> Self {
         Error::Invalid {
             file: file.to_string(),
             field: field.to_string(),
@@ -69,10 +61,19 @@ pub fn from_json_str<T: serde::de::DeserializeOwned>(file: &str, text: &str) -> 
             } else {
                 path
             };
+            let inner = e.into_inner();
+            let mut message = inner.to_string();
+            // JSON has no NaN or infinity; say so instead of serde_json's bare "expected value".
+            if let Some(line) = text.lines().nth(inner.line().saturating_sub(1)) {
+                let near: String = line.chars().skip(inner.column().saturating_sub(3)).take(10).collect();
+                if ["NaN", "nan", "Infinity", "inf"].iter().any(|w| near.contains(w)) {
+                    message = format!("NaN and infinity are not allowed, a finite number is required ({message})");
+                }
+            }
             Err(Error::Parse {
                 file: file.to_string(),
                 field,
-                message: e.into_inner().to_string(),
+                message,
             })
         }
     }
@@ -80,8 +81,8 @@ pub fn from_json_str<T: serde::de::DeserializeOwned>(file: &str, text: &str) -> 
 
 /// Reads a whole file, mapping failures to [`Error::Io`].
 pub fn read_file(path: &std::path::Path) -> Result<String> {
-    std::fs::read_to_string(path).map_err(|source| Error::Io {
+    std::fs::read_to_string(path).map_err(|err| Error::Io {
         file: path.display().to_string(),
-        source,
+        err,
     })
 }

@@ -85,9 +85,7 @@ pub fn run(model: &str, as_json: bool) -> anyhow::Result<()> {
         } else {
             "base".into()
         };
-        let num = m.paper_number[i]
-            .map(|n| n.to_string())
-            .unwrap_or_else(|| "-".into());
+        let num = m.paper_number[i].map(|n| n.to_string()).unwrap_or_else(|| "-".into());
         println!(
             "{i:>2} {:<13} {kind:<9} {parent:<13} {:<13} {num:>5} {limits:>16} {eff:>8} {:>6.2}",
             m.joint_name[i], m.body_name[i], m.damping[i]

@@ -23,13 +23,7 @@ pub fn aba<'a>(
 }
 
 /// ABA reusing the kinematics already in `data`.
-pub fn aba_from_kinematics(
-    model: &Model,
-    data: &mut Data,
-    qd: &[f64],
-    tau: &[f64],
-    fext: &[Force],
-) {
+pub fn aba_from_kinematics(model: &Model, data: &mut Data, qd: &[f64], tau: &[f64], fext: &[Force]) {
     let n = model.nv;
     // Pass 1: velocities, velocity-product accelerations c_i, bias forces p_i.
     for i in 0..n {
@@ -41,16 +35,16 @@ pub fn aba_from_kinematics(
         data.c[i] = v.cross_motion(s).scale(qd[i]);
         let inertia = data.inertia[i];
         data.ia[i] = inertia.to_sym();
-        let mut pb = v.cross_force(inertia.mul(v));
+        let mut pb = v.cross_force(inertia.momentum(v));
         if !fext.is_empty() {
-            pb = pb.sub(fext[i]);
+            pb = pb - fext[i];
         }
         data.f[i] = pb;
     }
     // Pass 2: articulated inertias, leaves to root.
     for i in (0..n).rev() {
         let s = data.s[i];
-        let u = data.ia[i].mul(s);
+        let u = data.ia[i].momentum(s);
         let d = s.dot(u);
         let dinv = 1.0 / d;
         let uu = tau[i] - s.dot(data.f[i]);
@@ -60,9 +54,9 @@ pub fn aba_from_kinematics(
         let p = model.parent[i];
         if p != NONE {
             let ia = data.ia[i].sub_outer(u, dinv);
-            let pa = data.f[i].add(ia.mul(data.c[i])).add_scaled(u, uu * dinv);
+            let pa = data.f[i] + ia.momentum(data.c[i]).add_scaled(u, uu * dinv);
             data.ia[p].add_assign(&ia);
-            data.f[p] = data.f[p].add(pa);
+            data.f[p] = data.f[p] + pa;
         }
     }
     // Pass 3: accelerations, root to leaves.
@@ -70,7 +64,7 @@ pub fn aba_from_kinematics(
     for i in 0..n {
         let p = model.parent[i];
         let ap = if p == NONE { a0 } else { data.a[p] };
-        let a = ap.add(data.c[i]);
+        let a = ap + data.c[i];
         let qdd = (data.uu[i] - a.dot(data.u[i])) * data.dinv[i];
         data.qdd[i] = qdd;
         data.a[i] = a.add_scaled(data.s[i], qdd);

@@ -24,7 +24,7 @@ pub fn com_jacobian(model: &Model, data: &mut Data, out: &mut DMatrix<f64>) {
     for i in (0..n).rev() {
         let p = model.parent[i];
         if p != NONE {
-            data.composite[p] = data.composite[p].add(data.composite[i]);
+            data.composite[p] = data.composite[p] + data.composite[i];
         }
     }
     let mtot: f64 = (0..n)
@@ -32,7 +32,7 @@ pub fn com_jacobian(model: &Model, data: &mut Data, out: &mut DMatrix<f64>) {
         .map(|i| data.composite[i].m)
         .sum();
     for j in 0..n {
-        let f = data.composite[j].mul(data.s[j]);
+        let f = data.composite[j].momentum(data.s[j]);
         out[(0, j)] = f.x / mtot;
         out[(1, j)] = f.z / mtot;
     }

@@ -102,12 +102,7 @@ pub fn constraint_rows(contacts: &[Contact]) -> usize {
 
 /// Writes the stacked constraint Jacobian J_c (world frame; per contact rows x, z[, pitch] in list order) into
 /// the first rows of `out` (≥ rows × nv) and returns the number of rows. Needs forward kinematics.
-pub fn constraint_jacobian(
-    model: &Model,
-    data: &Data,
-    contacts: &[Contact],
-    out: &mut DMatrix<f64>,
-) -> usize {
+pub fn constraint_jacobian(model: &Model, data: &Data, contacts: &[Contact], out: &mut DMatrix<f64>) -> usize {
     let mut r = 0;
     for c in contacts {
         let (_, p) = c.body_and_point(model);
@@ -192,7 +187,7 @@ fn cholesky_in_place(g: &mut nalgebra::DMatrixViewMut<f64>) -> bool {
         for p in 0..j {
             d -= g[(j, p)] * g[(j, p)];
         }
-        if !(d > 0.0) {
+        if d.is_nan() || d <= 0.0 {
             return false;
         }
         let d = d.sqrt();

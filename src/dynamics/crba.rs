@@ -19,11 +19,11 @@ pub fn crba_from_kinematics(model: &Model, data: &mut Data) {
     for i in (0..n).rev() {
         let p = model.parent[i];
         if p != NONE {
-            data.composite[p] = data.composite[p].add(data.composite[i]);
+            data.composite[p] = data.composite[p] + data.composite[i];
         }
     }
     for i in (0..n).rev() {
-        let f = data.composite[i].mul(data.s[i]);
+        let f = data.composite[i].momentum(data.s[i]);
         data.m[(i, i)] = data.s[i].dot(f);
         let mut j = model.parent[i];
         while j != NONE {

@@ -38,14 +38,7 @@ pub fn point_jacobian(
 }
 
 /// Jacobian of named point `p` (index into `model.points`), rows x, z (and pitch).
-pub fn named_point_jacobian(
-    model: &Model,
-    data: &Data,
-    p: usize,
-    with_pitch: bool,
-    r0: usize,
-    out: &mut DMatrix<f64>,
-) {
+pub fn named_point_jacobian(model: &Model, data: &Data, p: usize, with_pitch: bool, r0: usize, out: &mut DMatrix<f64>) {
     let pt = &model.points[p];
     point_jacobian(model, data, pt.body, pt.local, with_pitch, r0, out);
 }
@@ -68,4 +61,24 @@ pub fn point_jdot_qdot(data: &Data, b: usize, local: [f64; 2]) -> [f64; 3] {
     let wp = cross_wr(a.w, p);
     let wv = cross_wr(v.w, v.point_velocity(p));
     [a.x + wp[0] + wv[0], a.z + wp[1] + wv[1], a.w]
+}
+
+/// Jacobians of every body's tip, stacked: rows `3i..3i+3` (x, z, pitch) belong to body `i`'s tip
+/// (`model.tip[i]`). `out` is (3·nv)×nv; it is zeroed once, then only ancestor columns are written.
+/// Needs forward kinematics.
+pub fn link_tip_jacobians(model: &Model, data: &Data, out: &mut DMatrix<f64>) {
+    out.fill(0.0);
+    for b in 0..model.nv {
+        let p = data.body_point(b, model.tip[b]);
+        let r0 = 3 * b;
+        let mut j = b;
+        while j != NONE {
+            let s = data.s[j];
+            let v = s.point_velocity(p);
+            out[(r0, j)] = v[0];
+            out[(r0 + 1, j)] = v[1];
+            out[(r0 + 2, j)] = s.w;
+            j = model.parent[j];
+        }
+    }
 }

@@ -12,7 +12,7 @@ pub fn factor(model: &Model, data: &mut Data) -> bool {
     h.copy_from(&data.m);
     for k in (0..model.nv).rev() {
         let dk = h[(k, k)];
-        if !(dk > 0.0) {
+        if dk.is_nan() || dk <= 0.0 {
             return false;
         }
         let mut i = model.parent[k];

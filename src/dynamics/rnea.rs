@@ -24,13 +24,7 @@ pub fn rnea<'a>(
 }
 
 /// RNEA reusing the kinematics already in `data`.
-pub fn rnea_from_kinematics(
-    model: &Model,
-    data: &mut Data,
-    qd: &[f64],
-    qdd: &[f64],
-    fext: &[Force],
-) {
+pub fn rnea_from_kinematics(model: &Model, data: &mut Data, qd: &[f64], qdd: &[f64], fext: &[Force]) {
     recursion(model, data, Some(qd), Some(qdd), fext);
 }
 
@@ -54,13 +48,7 @@ pub fn gravity<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> &'a DVector<
 }
 
 /// The two passes; `None` stands for a zero vector.
-fn recursion(
-    model: &Model,
-    data: &mut Data,
-    qd: Option<&[f64]>,
-    qdd: Option<&[f64]>,
-    fext: &[Force],
-) {
+fn recursion(model: &Model, data: &mut Data, qd: Option<&[f64]>, qdd: Option<&[f64]>, fext: &[Force]) {
     let n = model.nv;
     let a0 = Motion::new(0.0, 0.0, model.gravity);
     for i in 0..n {
@@ -82,12 +70,12 @@ fn recursion(
         data.v[i] = v;
         data.a[i] = a;
         let inertia = data.inertia[i];
-        let mut f = inertia.mul(a);
+        let mut f = inertia.momentum(a);
         if qd.is_some() {
-            f = f.add(v.cross_force(inertia.mul(v)));
+            f = f + v.cross_force(inertia.momentum(v));
         }
         if !fext.is_empty() {
-            f = f.sub(fext[i]);
+            f = f - fext[i];
         }
         data.f[i] = f;
     }
@@ -96,7 +84,7 @@ fn recursion(
         let p = model.parent[i];
         if p != NONE {
             let fi = data.f[i];
-            data.f[p] = data.f[p].add(fi);
+            data.f[p] = data.f[p] + fi;
         }
     }
 }

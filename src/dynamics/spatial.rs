@@ -46,19 +46,11 @@ pub struct Force {
 }
 
 impl Motion {
-    pub const ZERO: Motion = Motion {
-        w: 0.0,
-        x: 0.0,
-        z: 0.0,
-    };
+    pub const ZERO: Motion = Motion { w: 0.0, x: 0.0, z: 0.0 };
 
     #[inline]
     pub fn new(w: f64, x: f64, z: f64) -> Self {
         Motion { w, x, z }
-    }
-    #[inline]
-    pub fn add(self, o: Motion) -> Motion {
-        Motion::new(self.w + o.w, self.x + o.x, self.z + o.z)
     }
     #[inline]
     pub fn scale(self, k: f64) -> Motion {
@@ -72,11 +64,7 @@ impl Motion {
     /// Motion cross product `self ×ₘ m = (0, ω m_z − v_z m_ω, −ω m_x + v_x m_ω)`.
     #[inline]
     pub fn cross_motion(self, m: Motion) -> Motion {
-        Motion::new(
-            0.0,
-            self.w * m.z - self.z * m.w,
-            -self.w * m.x + self.x * m.w,
-        )
+        Motion::new(0.0, self.w * m.z - self.z * m.w, -self.w * m.x + self.x * m.w)
     }
     /// Force cross product `self ×* f = (v_z f_x − v_x f_z, ω f_z, −ω f_x)` (dual of `cross_motion`).
     #[inline]
@@ -97,11 +85,7 @@ impl Motion {
 }
 
 impl Force {
-    pub const ZERO: Force = Force {
-        n: 0.0,
-        x: 0.0,
-        z: 0.0,
-    };
+    pub const ZERO: Force = Force { n: 0.0, x: 0.0, z: 0.0 };
 
     #[inline]
     pub fn new(n: f64, x: f64, z: f64) -> Self {
@@ -111,14 +95,6 @@ impl Force {
     #[inline]
     pub fn at_point(p: [f64; 2], f: [f64; 2]) -> Self {
         Force::new(cross_rf(p, f), f[0], f[1])
-    }
-    #[inline]
-    pub fn add(self, o: Force) -> Force {
-        Force::new(self.n + o.n, self.x + o.x, self.z + o.z)
-    }
-    #[inline]
-    pub fn sub(self, o: Force) -> Force {
-        Force::new(self.n - o.n, self.x - o.x, self.z - o.z)
     }
     #[inline]
     pub fn add_scaled(self, o: Force, k: f64) -> Force {
@@ -160,18 +136,9 @@ impl Inertia {
             io: ic + m * (c[0] * c[0] + c[1] * c[1]),
         }
     }
-    #[inline]
-    pub fn add(self, o: Inertia) -> Inertia {
-        Inertia {
-            m: self.m + o.m,
-            hx: self.hx + o.hx,
-            hz: self.hz + o.hz,
-            io: self.io + o.io,
-        }
-    }
     /// Momentum `I v`.
     #[inline]
-    pub fn mul(self, v: Motion) -> Force {
+    pub fn momentum(self, v: Motion) -> Force {
         Force::new(
             self.io * v.w + self.hz * v.x - self.hx * v.z,
             self.hz * v.w + self.m * v.x,
@@ -181,7 +148,7 @@ impl Inertia {
     /// Kinetic energy `½ vᵀ I v`.
     #[inline]
     pub fn kinetic_energy(self, v: Motion) -> f64 {
-        0.5 * v.dot(self.mul(v))
+        0.5 * v.dot(self.momentum(v))
     }
     #[inline]
     pub fn to_sym(self) -> Sym3 {
@@ -199,7 +166,7 @@ pub struct Sym3 {
 
 impl Sym3 {
     #[inline]
-    pub fn mul(&self, v: Motion) -> Force {
+    pub fn momentum(&self, v: Motion) -> Force {
         let a = &self.a;
         Force::new(
             a[0] * v.w + a[1] * v.x + a[2] * v.z,
@@ -226,6 +193,43 @@ impl Sym3 {
                 a[4] - u.x * u.z * dinv,
                 a[5] - u.z * u.z * dinv,
             ],
+        }
+    }
+}
+
+impl std::ops::Add for Motion {
+    type Output = Motion;
+    #[inline]
+    fn add(self, o: Motion) -> Motion {
+        Motion::new(self.w + o.w, self.x + o.x, self.z + o.z)
+    }
+}
+
+impl std::ops::Add for Force {
+    type Output = Force;
+    #[inline]
+    fn add(self, o: Force) -> Force {
+        Force::new(self.n + o.n, self.x + o.x, self.z + o.z)
+    }
+}
+
+impl std::ops::Sub for Force {
+    type Output = Force;
+    #[inline]
+    fn sub(self, o: Force) -> Force {
+        Force::new(self.n - o.n, self.x - o.x, self.z - o.z)
+    }
+}
+
+impl std::ops::Add for Inertia {
+    type Output = Inertia;
+    #[inline]
+    fn add(self, o: Inertia) -> Inertia {
+        Inertia {
+            m: self.m + o.m,
+            hx: self.hx + o.hx,
+            hz: self.hz + o.hz,
+            io: self.io + o.io,
         }
     }
 }

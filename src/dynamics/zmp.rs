@@ -19,18 +19,12 @@ pub fn zmp_of_wrench(w: Force, h: f64) -> Option<f64> {
 
 /// Ground-reaction wrench needed for joint accelerations `qdd`: the total rate of change of spatial momentum minus
 /// the gravity wrench (`Σ I_i a_i + v_i ×* I_i v_i` with the gravity base acceleration). Runs RNEA.
-pub fn required_wrench(
-    model: &Model,
-    data: &mut Data,
-    q: &[f64],
-    qd: &[f64],
-    qdd: &[f64],
-) -> Force {
+pub fn required_wrench(model: &Model, data: &mut Data, q: &[f64], qd: &[f64], qdd: &[f64]) -> Force {
     rnea(model, data, q, qd, qdd, &[]);
     let mut w = Force::ZERO;
     for i in 0..model.nv {
         if model.parent[i] == NONE {
-            w = w.add(data.f[i]);
+            w = w + data.f[i];
         }
     }
     w
@@ -50,8 +44,6 @@ pub fn zmp_from_accelerations(
 
 /// Centre of pressure on plane `z = h` of point forces `(position, force)` (world): the ZMP from contact forces.
 pub fn zmp_from_contact_forces(forces: &[([f64; 2], [f64; 2])], h: f64) -> Option<f64> {
-    let w = forces
-        .iter()
-        .fold(Force::ZERO, |w, (p, f)| w.add(Force::at_point(*p, *f)));
+    let w = forces.iter().fold(Force::ZERO, |w, (p, f)| w + Force::at_point(*p, *f));
     zmp_of_wrench(w, h)
 }

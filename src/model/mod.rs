@@ -106,8 +106,7 @@ impl Model {
 
     /// The bundled default humanoid. Infallible in practice: the file is validated by the test suite.
     pub fn default_humanoid() -> Model {
-        Model::from_json(DEFAULT_MODEL_NAME, DEFAULT_MODEL_JSON)
-            .expect("bundled default model is valid")
+        Model::from_json(DEFAULT_MODEL_NAME, DEFAULT_MODEL_JSON).expect("bundled default model is valid")
     }
 
     /// Parses and validates model JSON; `file` names the source in error messages.
@@ -132,9 +131,7 @@ impl Model {
         let mut body_index: HashMap<&str, usize> = HashMap::new();
         for (k, b) in spec.bodies.iter().enumerate() {
             let f = |name: &str| format!("bodies[{k}].{name}");
-            if b.name.is_empty()
-                || ["world", "base_x_link", "base_z_link"].contains(&b.name.as_str())
-            {
+            if b.name.is_empty() || ["world", "base_x_link", "base_z_link"].contains(&b.name.as_str()) {
                 return Err(bad(f("name"), format!("must be a non-empty name other than the reserved `world`, `base_x_link`, `base_z_link` (got {:?})", b.name)));
             }
             if body_index.insert(&b.name, k).is_some() {
@@ -171,9 +168,7 @@ impl Model {
         let mut jparent: Vec<usize> = Vec::with_capacity(spec.joints.len());
         for (k, j) in spec.joints.iter().enumerate() {
             let f = |name: &str| format!("joints[{k}].{name}");
-            if j.name.is_empty()
-                || ["base_x", "base_z", "base_pitch"].contains(&j.name.as_str()) && floating
-            {
+            if j.name.is_empty() || ["base_x", "base_z", "base_pitch"].contains(&j.name.as_str()) && floating {
                 return Err(bad(
                     f("name"),
                     format!("{:?} is empty or reserved for the floating base", j.name),
@@ -188,19 +183,12 @@ impl Model {
             let child = *body_index.get(j.child.as_str()).ok_or_else(|| {
                 bad(
                     f("child"),
-                    format!(
-                        "unknown body {:?}; expected one of {}",
-                        j.child,
-                        names(&spec)
-                    ),
+                    format!("unknown body {:?}; expected one of {}", j.child, names(&spec)),
                 )
             })?;
             let parent = if j.parent == "world" {
                 if floating {
-                    return Err(bad(
-                        f("parent"),
-                        "`world` is allowed only with a fixed base".into(),
-                    ));
+                    return Err(bad(f("parent"), "`world` is allowed only with a fixed base".into()));
                 }
                 NONE
             } else {
@@ -224,10 +212,7 @@ impl Model {
             if Some(child) == root {
                 return Err(bad(
                     f("child"),
-                    format!(
-                        "{:?} is the floating root; it cannot be a joint's child",
-                        j.child
-                    ),
+                    format!("{:?} is the floating root; it cannot be a joint's child", j.child),
                 ));
             }
             if let Some(prev) = parent_joint[child] {
@@ -248,10 +233,7 @@ impl Model {
                 }
             }
             if j.lower > j.upper {
-                return Err(bad(
-                    f("lower"),
-                    format!("must be ≤ upper ({} > {})", j.lower, j.upper),
-                ));
+                return Err(bad(f("lower"), format!("must be ≤ upper ({} > {})", j.lower, j.upper)));
             }
             positive(file, &f("effort"), j.effort, "N·m")?;
             if !(j.damping.is_finite() && j.damping >= 0.0) {
@@ -268,9 +250,7 @@ impl Model {
                         return Err(bad(f("axis"), format!("must be a unit vector (norm {n})")));
                     }
                 }
-                (JointType::Prismatic, None) => {
-                    return Err(bad(f("axis"), "a prismatic joint needs `axis`".into()))
-                }
+                (JointType::Prismatic, None) => return Err(bad(f("axis"), "a prismatic joint needs `axis`".into())),
                 (JointType::Revolute, Some(_)) => {
                     return Err(bad(
                         f("axis"),
@@ -289,10 +269,7 @@ impl Model {
                 };
                 return Err(bad(
                     format!("bodies[{b}]"),
-                    format!(
-                        "body {:?} {why}; every body must be in the tree",
-                        spec.bodies[b].name
-                    ),
+                    format!("body {:?} {why}; every body must be in the tree", spec.bodies[b].name),
                 ));
             }
         }
@@ -321,7 +298,10 @@ impl Model {
         if let Some(k) = done.iter().position(|d| !d) {
             return Err(bad(
                 format!("joints[{k}]"),
-                format!("joint {:?} lies on a cycle (its parent never connects to the base); the graph must be a tree", spec.joints[k].name),
+                format!(
+                    "joint {:?} lies on a cycle (its parent never connects to the base); the graph must be a tree",
+                    spec.joints[k].name
+                ),
             ));
         }
 
@@ -443,10 +423,7 @@ impl Model {
         }
         for (k, p) in spec.points.iter().enumerate() {
             let f = |name: &str| format!("points[{k}].{name}");
-            if p.name.is_empty()
-                || joint_names.contains(p.name.as_str())
-                || body_index.contains_key(p.name.as_str())
-            {
+            if p.name.is_empty() || joint_names.contains(p.name.as_str()) || body_index.contains_key(p.name.as_str()) {
                 return Err(bad(
                     f("name"),
                     format!("{:?} is empty or already names a body or joint", p.name),
@@ -455,20 +432,13 @@ impl Model {
             if !point_names.insert(p.name.clone()) {
                 return Err(bad(
                     f("name"),
-                    format!(
-                        "duplicate point name {:?} (body tips are named `<body>_tip`)",
-                        p.name
-                    ),
+                    format!("duplicate point name {:?} (body tips are named `<body>_tip`)", p.name),
                 ));
             }
             let b = *body_index.get(p.body.as_str()).ok_or_else(|| {
                 bad(
                     f("body"),
-                    format!(
-                        "unknown body {:?}; expected one of {}",
-                        p.body,
-                        names(&spec)
-                    ),
+                    format!("unknown body {:?}; expected one of {}", p.body, names(&spec)),
                 )
             })?;
             finite2(file, &f("position"), p.position)?;
@@ -488,15 +458,12 @@ impl Model {
             })
         };
         let body_of = |field: String, name: &str| -> Result<usize> {
-            body_index
-                .get(name)
-                .map(|&b| dof_of_body[b])
-                .ok_or_else(|| {
-                    bad(
-                        field,
-                        format!("unknown body {name:?}; expected one of {}", names(&spec)),
-                    )
-                })
+            body_index.get(name).map(|&b| dof_of_body[b]).ok_or_else(|| {
+                bad(
+                    field,
+                    format!("unknown body {name:?}; expected one of {}", names(&spec)),
+                )
+            })
         };
         if let Some(feet) = &spec.feet {
             let mut out = [Foot {
@@ -506,37 +473,24 @@ impl Model {
                 ball: 0,
                 toe_tip: 0,
             }; 2];
-            for (s, (side, fs)) in [("right", &feet.right), ("left", &feet.left)]
-                .into_iter()
-                .enumerate()
-            {
+            for (s, (side, fs)) in [("right", &feet.right), ("left", &feet.left)].into_iter().enumerate() {
                 let f = |name: &str| format!("feet.{side}.{name}");
                 let foot = body_of(f("foot"), &fs.foot)?;
                 let toe = body_of(f("toe"), &fs.toe)?;
                 if m.parent[toe] != foot {
                     return Err(bad(
                         f("toe"),
-                        format!(
-                            "the toe segment {:?} must be a child of the foot {:?}",
-                            fs.toe, fs.foot
-                        ),
+                        format!("the toe segment {:?} must be a child of the foot {:?}", fs.toe, fs.foot),
                     ));
                 }
                 let heel = point_of(&m, f("heel"), &fs.heel)?;
                 let ball = point_of(&m, f("ball"), &fs.ball)?;
                 let toe_tip = point_of(&m, f("toe_tip"), &fs.toe_tip)?;
-                for (name, p, body) in [
-                    ("heel", heel, foot),
-                    ("ball", ball, foot),
-                    ("toe_tip", toe_tip, toe),
-                ] {
+                for (name, p, body) in [("heel", heel, foot), ("ball", ball, foot), ("toe_tip", toe_tip, toe)] {
                     if m.points[p].body != body {
                         return Err(bad(
                             f(name),
-                            format!(
-                                "point {:?} must be on body {:?}",
-                                m.points[p].name, m.body_name[body]
-                            ),
+                            format!("point {:?} must be on body {:?}", m.points[p].name, m.body_name[body]),
                         ));
                     }
                 }
@@ -631,9 +585,7 @@ impl Model {
         let q = self.neutral();
         let mut d = crate::dynamics::Data::new(self);
         crate::dynamics::kinematics::forward_kinematics(self, &mut d, &q);
-        let zs: Vec<f64> = (0..self.points.len())
-            .map(|p| d.point_position(self, p)[1])
-            .collect();
+        let zs: Vec<f64> = (0..self.points.len()).map(|p| d.point_position(self, p)[1]).collect();
         let lo = self
             .contact_point_indices()
             .map(|p| zs[p])

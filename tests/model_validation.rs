@@ -10,6 +10,16 @@ fn default_json() -> serde_json::Value {
     serde_json::from_str(posture_opt::model::DEFAULT_MODEL_JSON).unwrap()
 }
 
+/// Position of a joint in the default file's `joints` list.
+fn joint_pos(v: &serde_json::Value, name: &str) -> usize {
+    v["joints"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .position(|j| j["name"] == name)
+        .unwrap()
+}
+
 /// Writes `text` to a temp file, runs `model show` on it and returns (exit code, stderr, stdout).
 fn show(tag: &str, text: &str) -> (i32, String, String) {
     let dir = std::env::temp_dir().join(format!("posture-opt-validation-{}", std::process::id()));
@@ -59,15 +69,17 @@ fn zero_inertia_and_length_are_rejected() {
 fn cycle_is_rejected() {
     // r_hip: waist → r_upper_leg becomes r_lower_leg → r_upper_leg: upper and lower leg form a loop.
     let mut v = default_json();
-    v["joints"][0]["parent"] = serde_json::json!("r_lower_leg");
-    assert_rejected("cycle", &v.to_string(), "joints[0]", "cycle");
+    let k = joint_pos(&v, "r_hip");
+    v["joints"][k]["parent"] = serde_json::json!("r_lower_leg");
+    assert_rejected("cycle", &v.to_string(), &format!("joints[{k}]"), "cycle");
 }
 
 #[test]
 fn two_parents_are_rejected() {
     let mut v = default_json();
-    v["joints"][2]["child"] = serde_json::json!("r_upper_leg");
-    assert_rejected("twoparents", &v.to_string(), "joints[2].child", "tree");
+    let k = joint_pos(&v, "r_ankle");
+    v["joints"][k]["child"] = serde_json::json!("r_upper_leg");
+    assert_rejected("twoparents", &v.to_string(), &format!("joints[{k}].child"), "tree");
 }
 
 #[test]

@@ -85,3 +85,24 @@ fn export_command_writes_the_file() {
         21
     );
 }
+
+/// urdfdom (hence Pinocchio) numbers joints depth-first, visiting each link's child joints sorted by joint name.
+/// The default model is laid out so that this numbering is our q order: a Pinocchio `q` is ours unpermuted.
+#[test]
+fn urdfdom_depth_first_order_equals_q_order() {
+    let model = Model::default_humanoid();
+    let robot = urdf_rs::read_from_string(&to_urdf(&model)).unwrap();
+    fn visit(link: &str, robot: &urdf_rs::Robot, out: &mut Vec<String>) {
+        let mut kids: Vec<&urdf_rs::Joint> = robot.joints.iter().filter(|j| j.parent.link == link).collect();
+        kids.sort_by(|a, b| a.name.cmp(&b.name));
+        for j in kids {
+            if !matches!(j.joint_type, urdf_rs::JointType::Fixed) {
+                out.push(j.name.clone());
+            }
+            visit(&j.child.link, robot, out);
+        }
+    }
+    let mut order = Vec::new();
+    visit("world", &robot, &mut order);
+    assert_eq!(order, model.joint_name);
+}

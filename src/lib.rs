@@ -7,7 +7,9 @@
 
 pub mod dynamics;
 pub mod error;
+pub mod manipulability;
 pub mod model;
+pub mod problem;
 
 pub use error::{Error, Result};
 pub use model::Model;

@@ -25,6 +25,17 @@ enum Command {
         #[command(subcommand)]
         action: ModelAction,
     },
+    /// DRMEs, ranks and the DRMSI of a posture (the paper's Section 3).
+    Analyze {
+        /// Problem file (JSON).
+        problem: std::path::PathBuf,
+        /// `nominal` (the problem's posture) or a posture JSON file.
+        #[arg(long, default_value = "nominal")]
+        posture: String,
+        /// Print JSON (q in URDF joint order, frames, every ellipse) instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
     /// Export a model to another format.
     Export {
         #[command(subcommand)]
@@ -63,6 +74,14 @@ fn main() -> ExitCode {
         Command::Model {
             action: ModelAction::Show { model, json },
         } => cli::model_show::run(&model, json),
+        Command::Analyze { problem, posture, json } => {
+            let choice = if posture == "nominal" {
+                cli::analyze::PostureChoice::Nominal
+            } else {
+                cli::analyze::PostureChoice::File(posture.into())
+            };
+            cli::analyze::run(&problem, choice, json)
+        }
         Command::Export {
             format: ExportFormat::Urdf { model, output },
         } => cli::export::urdf(&model, output.as_deref()),

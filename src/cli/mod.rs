@@ -1,5 +1,6 @@
 //! Subcommand implementations (binary only; anyhow lives here, the library returns typed errors).
 
+pub mod analyze;
 pub mod export;
 pub mod model_show;
 

@@ -122,7 +122,7 @@ pub struct ConstrainedInertia {
     pub jc: DMatrix<f64>,
     /// The result M_c⁻¹ (n×n), symmetric positive semi-definite with null space spanned by J_cᵀ's range ⟂ …
     pub mcinv: DMatrix<f64>,
-    /// M⁻¹ J_cᵀ (n × max_rows).
+    /// J_c M⁻¹ (max_rows × n).
     y: DMatrix<f64>,
     /// (J_c M⁻¹ J_cᵀ)⁻¹ J_c M⁻¹ (max_rows × n).
     x: DMatrix<f64>,
@@ -137,7 +137,7 @@ impl ConstrainedInertia {
             minv: DMatrix::zeros(n, n),
             jc: DMatrix::zeros(max_rows.max(1), n),
             mcinv: DMatrix::zeros(n, n),
-            y: DMatrix::zeros(n, max_rows.max(1)),
+            y: DMatrix::zeros(max_rows.max(1), n),
             x: DMatrix::zeros(max_rows.max(1), n),
             g: DMatrix::zeros(max_rows.max(1), max_rows.max(1)),
             rows: 0,
@@ -159,22 +159,26 @@ impl ConstrainedInertia {
         }
         let n = model.nv;
         let jc = self.jc.rows(0, k);
-        let mut y = self.y.columns_mut(0, k);
-        y.gemm_tr(1.0, &self.minv, &jc, 0.0);
+        // Z = J_c M⁻¹ (k×n), G = Z J_cᵀ (k×k), X = G⁻¹ Z, M_c⁻¹ = M⁻¹ − Zᵀ X.
+        let mut z = self.y.rows_mut(0, k);
+        z.gemm(1.0, &jc, &self.minv, 0.0);
         let mut g = self.g.view_mut((0, 0), (k, k));
-        g.gemm(1.0, &jc, &y, 0.0);
-        // X = G⁻¹ Yᵀ by an in-place Cholesky of the small SPD matrix G.
+        for r in 0..k {
+            for c in 0..k {
+                let mut acc = 0.0;
+                for i in 0..n {
+                    acc += z[(r, i)] * jc[(c, i)];
+                }
+                g[(r, c)] = acc;
+            }
+        }
         if !cholesky_in_place(&mut g) {
             return false;
         }
         let mut x = self.x.rows_mut(0, k);
-        for c in 0..n {
-            for r in 0..k {
-                x[(r, c)] = y[(c, r)];
-            }
-        }
+        x.copy_from(&z);
         cholesky_solve(&g, &mut x);
-        self.mcinv.gemm(-1.0, &y, &x, 1.0);
+        self.mcinv.gemm_tr(-1.0, &z, &x, 1.0);
         true
     }
 }

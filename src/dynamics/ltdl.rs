@@ -62,3 +62,36 @@ pub fn inverse(model: &Model, data: &Data, out: &mut nalgebra::DMatrix<f64>) {
         solve_in_place(model, data, &mut out.as_mut_slice()[c * n..(c + 1) * n]);
     }
 }
+
+/// Solves `M x = b` in place for a right-hand side that is non-zero only on `body` and its ancestors (the
+/// transpose of a Jacobian row of a point on `body`): the first triangular pass then visits only that chain.
+pub fn solve_in_place_chain(model: &Model, data: &Data, x: &mut [f64], body: usize) {
+    let n = model.nv;
+    let h = data.ltdl.as_slice();
+    let parent = &model.parent[..];
+    // Lᵀ pass, restricted to the chain (descending indices along it).
+    let mut i = body;
+    while i != NONE {
+        let xi = x[i];
+        if xi != 0.0 {
+            let mut j = parent[i];
+            while j != NONE {
+                x[j] -= h[i + j * n] * xi;
+                j = parent[j];
+            }
+        }
+        i = parent[i];
+    }
+    for i in 0..n {
+        x[i] /= h[i + i * n];
+    }
+    for i in 0..n {
+        let mut acc = x[i];
+        let mut j = parent[i];
+        while j != NONE {
+            acc -= h[i + j * n] * x[j];
+            j = parent[j];
+        }
+        x[i] = acc;
+    }
+}

@@ -1,0 +1,31 @@
+//! One full DRMSI evaluation (CRBA, contact projection, all Λ_j, SVDs) of the default humanoid.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use posture_opt::dynamics::contact::{Contact, ContactKind, Side};
+use posture_opt::manipulability::{DrmWorkspace, IndexSettings};
+use posture_opt::problem::posture::place_on_ground;
+use posture_opt::Model;
+use std::hint::black_box;
+
+fn bench(c: &mut Criterion) {
+    let model = Model::default_humanoid();
+    for (label, contacts) in [
+        ("drmsi_single_surface", vec![Contact { side: Side::Right, kind: ContactKind::Surface }]),
+        ("drmsi_single_toe", vec![Contact { side: Side::Right, kind: ContactKind::Toe }]),
+        (
+            "drmsi_double_support",
+            vec![
+                Contact { side: Side::Right, kind: ContactKind::Surface },
+                Contact { side: Side::Left, kind: ContactKind::Toe },
+            ],
+        ),
+    ] {
+        let mut ws = DrmWorkspace::new(&model, &IndexSettings::default(), &contacts, "bench").unwrap();
+        let mut q = posture_opt::manipulability::drm::generic_posture(&model);
+        place_on_ground(&model, &mut q, contacts.first());
+        c.bench_function(label, |b| b.iter(|| black_box(ws.evaluate(&model, black_box(&q)).unwrap())));
+    }
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -10,20 +10,45 @@ use std::hint::black_box;
 fn bench(c: &mut Criterion) {
     let model = Model::default_humanoid();
     for (label, contacts) in [
-        ("drmsi_single_surface", vec![Contact { side: Side::Right, kind: ContactKind::Surface }]),
-        ("drmsi_single_toe", vec![Contact { side: Side::Right, kind: ContactKind::Toe }]),
+        (
+            "drmsi_single_surface",
+            vec![Contact {
+                side: Side::Right,
+                kind: ContactKind::Surface,
+            }],
+        ),
+        (
+            "drmsi_single_toe",
+            vec![Contact {
+                side: Side::Right,
+                kind: ContactKind::Toe,
+            }],
+        ),
         (
             "drmsi_double_support",
             vec![
-                Contact { side: Side::Right, kind: ContactKind::Surface },
-                Contact { side: Side::Left, kind: ContactKind::Toe },
+                Contact {
+                    side: Side::Right,
+                    kind: ContactKind::Surface,
+                },
+                Contact {
+                    side: Side::Left,
+                    kind: ContactKind::Toe,
+                },
             ],
         ),
     ] {
         let mut ws = DrmWorkspace::new(&model, &IndexSettings::default(), &contacts, "bench").unwrap();
         let mut q = posture_opt::manipulability::drm::generic_posture(&model);
         place_on_ground(&model, &mut q, contacts.first());
-        c.bench_function(label, |b| b.iter(|| black_box(ws.evaluate(&model, black_box(&q)).unwrap())));
+        ws.geometry = false;
+        c.bench_function(label, |b| {
+            b.iter(|| black_box(ws.evaluate(&model, black_box(&q)).unwrap()))
+        });
+        ws.geometry = true;
+        c.bench_function(&format!("{label}_with_dme_geometry"), |b| {
+            b.iter(|| black_box(ws.evaluate(&model, black_box(&q)).unwrap()))
+        });
     }
 }
 

@@ -27,7 +27,12 @@ pub fn run(problem: &Path, posture: PostureChoice, as_json: bool) -> Result<()> 
     let q = spec.to_q(model);
     let mut ws = DrmWorkspace::new(model, &pb.spec.index, &spec.contacts, &pb.file)?;
     let drmsi = ws.evaluate(model, &q).map_err(|e| posture_opt::Error::Numerical(e))?;
-    let names: Vec<&str> = ws.chain.links.iter().map(|l| model.body_name[l.body].as_str()).collect();
+    let names: Vec<&str> = ws
+        .chain
+        .links
+        .iter()
+        .map(|l| model.body_name[l.body].as_str())
+        .collect();
     let nl = names.len();
     let comps: Vec<&str> = ws
         .chain
@@ -39,7 +44,11 @@ pub fn run(problem: &Path, posture: PostureChoice, as_json: bool) -> Result<()> 
             TaskComponent::Pitch => "pitch",
         })
         .collect();
-    let unit = if pb.spec.index.normalize_torques { "m/s² per unit normalised torque" } else { "(m/s²)/(N·m)" };
+    let unit = if pb.spec.index.normalize_torques {
+        "m/s² per unit normalised torque"
+    } else {
+        "(m/s²)/(N·m)"
+    };
     if as_json {
         let contacts: Vec<_> = spec
             .contacts
@@ -70,7 +79,9 @@ pub fn run(problem: &Path, posture: PostureChoice, as_json: bool) -> Result<()> 
                 })
             })
             .collect();
-        let qv: Vec<_> = (0..model.nv).map(|i| json!({"joint": model.joint_name[i], "value": q[i]})).collect();
+        let qv: Vec<_> = (0..model.nv)
+            .map(|i| json!({"joint": model.joint_name[i], "value": q[i]}))
+            .collect();
         let out = json!({
             "problem": pb.spec.name, "file": pb.file, "model": model.name, "model_source": model.source,
             "q_order": "URDF joint order (posture-opt export urdf)",
@@ -83,11 +94,19 @@ pub fn run(problem: &Path, posture: PostureChoice, as_json: bool) -> Result<()> 
         println!("{}", serde_json::to_string_pretty(&out)?);
         return Ok(());
     }
-    let contact_txt: Vec<String> = spec.contacts.iter().map(|c| format!("{} {}", c.side.name(), c.kind.name())).collect();
+    let contact_txt: Vec<String> = spec
+        .contacts
+        .iter()
+        .map(|c| format!("{} {}", c.side.name(), c.kind.name()))
+        .collect();
     println!("problem {} ({}), model {}", pb.spec.name, pb.file, model.name);
     println!(
         "contact: {}; prior task: {} ({}); rank: {}; scale s = {}",
-        if contact_txt.is_empty() { "fixed base".to_string() } else { contact_txt.join(" + ") },
+        if contact_txt.is_empty() {
+            "fixed base".to_string()
+        } else {
+            contact_txt.join(" + ")
+        },
         ws.chain.task_frame,
         comps.join(", "),
         match pb.spec.index.rank {
@@ -104,7 +123,11 @@ pub fn run(problem: &Path, posture: PostureChoice, as_json: bool) -> Result<()> 
     );
     for k in 0..nl {
         let l = &ws.links[k];
-        let marker = if k + 1 == nl && !pb.spec.index.include_task_link { " (task, not summed)" } else { "" };
+        let marker = if k + 1 == nl && !pb.spec.index.include_task_link {
+            " (task, not summed)"
+        } else {
+            ""
+        };
         println!(
             "{:<14} {:>8.4} {:>8.4} {:>11.4e} {:>11.4e} {:>4} {:>11.5} {:>11.5} {:>11.5}{marker}",
             names[k], l.tip[0], l.tip[1], l.sigma[0], l.sigma[1], l.rank, l.w, l.volume, l.weighted

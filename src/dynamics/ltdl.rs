@@ -27,6 +27,9 @@ pub fn factor(model: &Model, data: &mut Data) -> bool {
             i = model.parent[i];
         }
     }
+    for k in 0..model.nv {
+        data.ltdl_dinv[k] = 1.0 / data.ltdl[(k, k)];
+    }
     true
 }
 
@@ -42,7 +45,7 @@ pub fn solve_in_place(model: &Model, data: &Data, x: &mut [f64]) {
         }
     }
     for i in 0..n {
-        x[i] /= h[(i, i)];
+        x[i] *= data.ltdl_dinv[i];
     }
     for i in 0..n {
         let mut j = model.parent[i];
@@ -82,8 +85,9 @@ pub fn solve_in_place_chain(model: &Model, data: &Data, x: &mut [f64], body: usi
         }
         i = parent[i];
     }
+    let dinv = &data.ltdl_dinv;
     for i in 0..n {
-        x[i] /= h[i + i * n];
+        x[i] *= dinv[i];
     }
     for i in 0..n {
         let mut acc = x[i];
@@ -93,5 +97,48 @@ pub fn solve_in_place_chain(model: &Model, data: &Data, x: &mut [f64], body: usi
             j = parent[j];
         }
         x[i] = acc;
+    }
+}
+
+/// Solves `X M = B` in place for many right-hand sides at once: `x` is an r×n column-major block whose rows are
+/// the right-hand sides (e.g. stacked Jacobian rows J, giving J M⁻¹). Column i of the block (all right-hand
+/// sides' i-th entries) is contiguous, so each factor entry is loaded once and applied to every row.
+pub fn solve_rows_in_place(model: &Model, data: &Data, x: &mut [f64], r: usize) {
+    let n = model.nv;
+    debug_assert_eq!(x.len(), r * n);
+    let h = data.ltdl.as_slice();
+    // Lᵀ pass: for i descending, x_j −= L_ij x_i for every ancestor j.
+    for i in (0..n).rev() {
+        for &j in model.ancestors_of(i) {
+            let l = h[i + j * n];
+            if l != 0.0 {
+                let (lo, hi) = x.split_at_mut(i * r);
+                let xi = &hi[..r];
+                let xj = &mut lo[j * r..j * r + r];
+                for c in 0..r {
+                    xj[c] -= l * xi[c];
+                }
+            }
+        }
+    }
+    for i in 0..n {
+        let d = data.ltdl_dinv[i];
+        for v in &mut x[i * r..i * r + r] {
+            *v *= d;
+        }
+    }
+    // L pass: for i ascending, x_i −= L_ij x_j for every ancestor j.
+    for i in 0..n {
+        for &j in model.ancestors_of(i) {
+            let l = h[i + j * n];
+            if l != 0.0 {
+                let (lo, hi) = x.split_at_mut(i * r);
+                let xj = &lo[j * r..j * r + r];
+                let xi = &mut hi[..r];
+                for c in 0..r {
+                    xi[c] -= l * xj[c];
+                }
+            }
+        }
     }
 }

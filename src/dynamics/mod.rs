@@ -51,6 +51,8 @@ pub struct Data {
     pub qdd: DVector<f64>,
     /// Sparse LᵀDL factor of M (see [`ltdl`]), same sparsity as M.
     pub ltdl: DMatrix<f64>,
+    /// Inverse of the factor's diagonal D.
+    pub ltdl_dinv: Vec<f64>,
     // ABA scratch.
     pub(crate) ia: Vec<Sym3>,
     pub(crate) u: Vec<Force>,
@@ -76,6 +78,7 @@ impl Data {
             tau: DVector::zeros(n),
             qdd: DVector::zeros(n),
             ltdl: DMatrix::zeros(n, n),
+            ltdl_dinv: vec![0.0; n],
             ia: vec![Sym3::default(); n],
             u: vec![Force::ZERO; n],
             dinv: vec![0.0; n],

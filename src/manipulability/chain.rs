@@ -51,7 +51,9 @@ fn tree_path(model: &Model, from: usize, to: usize) -> Vec<usize> {
         Some(k) => up[1..=k].to_vec(),
         None => up.iter().skip(1).copied().collect(),
     };
-    let stop = lca.map(|k| down.iter().position(|b| *b == up[k]).unwrap()).unwrap_or(down.len());
+    let stop = lca
+        .map(|k| down.iter().position(|b| *b == up[k]).unwrap())
+        .unwrap_or(down.len());
     let mut tail: Vec<usize> = down[..stop].to_vec();
     tail.reverse();
     if from != NONE && lca.is_none() {
@@ -70,14 +72,20 @@ impl Chain {
     pub fn resolve(model: &Model, settings: &IndexSettings, contacts: &[Contact], file: &str) -> Result<Chain> {
         let bad = |field: &str, msg: String| Error::invalid(file, field, msg);
         let body_names = || {
-            let v: Vec<&str> = (0..model.nv).filter(|&b| model.real_body[b]).map(|b| model.body_name[b].as_str()).collect();
+            let v: Vec<&str> = (0..model.nv)
+                .filter(|&b| model.real_body[b])
+                .map(|b| model.body_name[b].as_str())
+                .collect();
             v.join(", ")
         };
         // Support body.
         let support = match contacts.first() {
             Some(c) => {
                 if model.feet.is_none() {
-                    return Err(bad("posture.contacts", format!("model {:?} has no feet; contacts are not allowed", model.name)));
+                    return Err(bad(
+                        "posture.contacts",
+                        format!("model {:?} has no feet; contacts are not allowed", model.name),
+                    ));
                 }
                 c.body_and_point(model).0
             }
@@ -94,7 +102,10 @@ impl Chain {
         // Task link and point.
         let task_body = match &settings.prior_task.link {
             Some(name) => model.body_index(name).filter(|&b| model.real_body[b]).ok_or_else(|| {
-                bad("index.prior_task.link", format!("unknown link {name:?}; expected one of {}", body_names()))
+                bad(
+                    "index.prior_task.link",
+                    format!("unknown link {name:?}; expected one of {}", body_names()),
+                )
             })?,
             None => match model.head {
                 Some((b, _)) => b,
@@ -110,12 +121,18 @@ impl Chain {
             Some(pname) => {
                 let p = model.point_index(pname).ok_or_else(|| {
                     let all: Vec<&str> = model.points.iter().map(|p| p.name.as_str()).collect();
-                    bad("index.prior_task.point", format!("unknown point {pname:?}; expected one of {}", all.join(", ")))
+                    bad(
+                        "index.prior_task.point",
+                        format!("unknown point {pname:?}; expected one of {}", all.join(", ")),
+                    )
                 })?;
                 if model.points[p].body != task_body {
                     return Err(bad(
                         "index.prior_task.point",
-                        format!("point {pname:?} is not on the task link {:?}", model.body_name[task_body]),
+                        format!(
+                            "point {pname:?} is not on the task link {:?}",
+                            model.body_name[task_body]
+                        ),
                     ));
                 }
                 (model.points[p].local, pname.clone())
@@ -126,7 +143,10 @@ impl Chain {
             },
         };
         if settings.prior_task.components.is_empty() {
-            return Err(bad("index.prior_task.components", "at least one of \"x\", \"z\", \"pitch\" is required".into()));
+            return Err(bad(
+                "index.prior_task.components",
+                "at least one of \"x\", \"z\", \"pitch\" is required".into(),
+            ));
         }
         for (k, c) in settings.prior_task.components.iter().enumerate() {
             if settings.prior_task.components[..k].contains(c) {
@@ -134,7 +154,10 @@ impl Chain {
             }
         }
         if task_body == support {
-            return Err(bad("index.prior_task.link", "the task link cannot be the support body itself".into()));
+            return Err(bad(
+                "index.prior_task.link",
+                "the task link cannot be the support body itself".into(),
+            ));
         }
         let path = tree_path(model, support, task_body);
         // Tips along the path.
@@ -159,14 +182,24 @@ impl Chain {
                     ([0.0, 0.0], model.body_name[b].clone())
                 } else {
                     let o = model.joint_origin[next];
-                    let frame = if model.tip[b] == o { format!("{}_tip", model.body_name[b]) } else { model.body_name[next].clone() };
+                    let frame = if model.tip[b] == o {
+                        format!("{}_tip", model.body_name[b])
+                    } else {
+                        model.body_name[next].clone()
+                    };
                     (o, frame)
                 }
             };
-            let coincides = matches!(prev_tip, Some(pl) if (pl[0] - local[0]).abs() < 1e-12 && (pl[1] - local[1]).abs() < 1e-12);
+            let coincides =
+                matches!(prev_tip, Some(pl) if (pl[0] - local[0]).abs() < 1e-12 && (pl[1] - local[1]).abs() < 1e-12);
             if !(coincides && settings.links.is_empty() && !last) {
                 let weight = settings.weights.get(&model.body_name[b]).copied().unwrap_or(1.0);
-                all.push(IndexLink { body: b, local, frame, weight });
+                all.push(IndexLink {
+                    body: b,
+                    local,
+                    frame,
+                    weight,
+                });
             }
             prev_body = b;
         }
@@ -182,7 +215,11 @@ impl Chain {
                         &format!("index.links[{k}]"),
                         format!(
                             "link {name:?} is not on the chain from {} to the task link {:?}; allowed: {}",
-                            if support == NONE { "the base".to_string() } else { format!("the support body {:?}", model.body_name[support]) },
+                            if support == NONE {
+                                "the base".to_string()
+                            } else {
+                                format!("the support body {:?}", model.body_name[support])
+                            },
                             model.body_name[task_body],
                             path_names.join(", ")
                         ),
@@ -204,10 +241,16 @@ impl Chain {
         };
         for (name, w) in &settings.weights {
             if !links.iter().any(|l| model.body_name[l.body] == *name) {
-                return Err(bad(&format!("index.weights.{name}"), format!("{name:?} is not an index link")));
+                return Err(bad(
+                    &format!("index.weights.{name}"),
+                    format!("{name:?} is not an index link"),
+                ));
             }
             if !(w.is_finite() && *w >= 0.0) {
-                return Err(bad(&format!("index.weights.{name}"), format!("must be finite and ≥ 0 (got {w})")));
+                return Err(bad(
+                    &format!("index.weights.{name}"),
+                    format!("must be finite and ≥ 0 (got {w})"),
+                ));
             }
         }
         Ok(Chain {

@@ -18,9 +18,9 @@ use super::chain::Chain;
 use super::settings::{unit_ball_volume, IndexSettings, RankMode, TaskComponent, VolumeConstant};
 use crate::dynamics::contact::{constraint_rows, Contact};
 use crate::dynamics::{crba, ltdl, Data};
-use crate::model::NONE;
 use crate::error::{Error, Result};
 use crate::model::Model;
+use crate::model::NONE;
 use nalgebra::{DMatrix, DVector};
 
 /// Result for one link (or the task link).
@@ -55,13 +55,15 @@ pub struct DrmWorkspace {
     pub settings: IndexSettings,
     pub contacts: Vec<Contact>,
     pub data: Data,
-    /// Columns: Jacobian rows transposed (n × R): 2 per link (x, z), the task rows, then the contact rows.
+    /// Stacked Jacobian rows J (R × n): 2 per link (x, z), the task rows, then the contact rows.
+    jr: DMatrix<f64>,
+    /// J M⁻¹ (R × n), solved in place for all rows at once.
+    w: DMatrix<f64>,
+    /// Jᵀ (n × R).
     jt: DMatrix<f64>,
     /// Columns: M⁻¹ Jᵀ, then (after the contact correction) M_c⁻¹ Jᵀ; rows `nbase..` of a column are
     /// Bᵀ's column (Sᵀ selects the actuated joints), scaled by the torque limits when normalising.
     wt: DMatrix<f64>,
-    /// Body of each Jacobian column (start of the sparse solve).
-    col_body: Vec<usize>,
     /// Contact Gram matrix J_c M⁻¹ J_cᵀ (Cholesky factor) and scratch.
     g: DMatrix<f64>,
     h: DVector<f64>,
@@ -78,6 +80,9 @@ pub struct DrmWorkspace {
     pub links: Vec<LinkDrm>,
     /// DRMSI of the last evaluation.
     pub drmsi: f64,
+    /// Also compute the drawing geometry: DMEs (Eq. 8) and ellipse orientations. Default true; an optimiser
+    /// that needs only the index turns it off (σ, ranks, volumes and DRMSI are unaffected).
+    pub geometry: bool,
 }
 
 impl DrmWorkspace {
@@ -102,9 +107,10 @@ impl DrmWorkspace {
             settings: settings.clone(),
             contacts: contacts.to_vec(),
             data: Data::new(model),
+            jr: DMatrix::zeros(cols, model.nv),
+            w: DMatrix::zeros(cols, model.nv),
             jt: DMatrix::zeros(model.nv, cols),
             wt: DMatrix::zeros(model.nv, cols),
-            col_body,
             g: DMatrix::zeros(ncontact.max(1), ncontact.max(1)),
             h: DVector::zeros(ncontact.max(1)),
             q: DMatrix::zeros(na, 3),
@@ -116,6 +122,7 @@ impl DrmWorkspace {
             structural_rank: vec![0; nl],
             links: vec![LinkDrm::default(); nl],
             drmsi: 0.0,
+            geometry: true,
             chain,
         };
         // Structural rank: the numeric rank at a generic posture (irrational-looking offsets inside the limits).
@@ -123,7 +130,9 @@ impl DrmWorkspace {
         let mut generic = ws.clone();
         generic.settings.rank = RankMode::Numeric;
         generic.settings.tolerance = 1e-7;
-        generic.evaluate(model, &qg).map_err(|e| Error::invalid(file, "posture.contacts", e))?;
+        generic
+            .evaluate(model, &qg)
+            .map_err(|e| Error::invalid(file, "posture.contacts", e))?;
         ws.structural_rank = generic.links.iter().map(|l| l.numeric_rank).collect();
         Ok(ws)
     }
@@ -140,56 +149,80 @@ impl DrmWorkspace {
         let ntask = self.chain.task_components.len();
         let t0 = 2 * nl;
         let c0 = t0 + ntask;
-        // Jacobian rows, transposed into columns of `jt`.
-        self.jt.fill(0.0);
+        // Jacobian rows of links, task and contacts, stacked.
+        self.jr.fill(0.0);
         for (k, l) in self.chain.links.iter().enumerate() {
-            write_point_columns(model, &self.data, l.body, l.local, &mut self.jt, 2 * k, Some(2 * k + 1), None);
+            write_point_rows(
+                model,
+                &self.data,
+                l.body,
+                l.local,
+                &mut self.jr,
+                [Some(2 * k), Some(2 * k + 1), None],
+            );
         }
-        let (mut cx, mut cz, mut cp) = (None, None, None);
+        let mut rows = [None; 3];
         for (r, c) in self.chain.task_components.iter().enumerate() {
-            match c {
-                TaskComponent::X => cx = Some(t0 + r),
-                TaskComponent::Z => cz = Some(t0 + r),
-                TaskComponent::Pitch => cp = Some(t0 + r),
-            }
+            let slot = match c {
+                TaskComponent::X => 0,
+                TaskComponent::Z => 1,
+                TaskComponent::Pitch => 2,
+            };
+            rows[slot] = Some(t0 + r);
         }
-        write_point_columns_opt(model, &self.data, self.chain.task_body, self.chain.task_local, &mut self.jt, cx, cz, cp);
+        write_point_rows(
+            model,
+            &self.data,
+            self.chain.task_body,
+            self.chain.task_local,
+            &mut self.jr,
+            rows,
+        );
         let mut r = c0;
         for c in &self.contacts {
             let (body, p) = c.body_and_point(model);
             let local = model.points[p].local;
             let pitch = (c.kind.rows() == 3).then_some(r + 2);
-            write_point_columns(model, &self.data, body, local, &mut self.jt, r, Some(r + 1), pitch);
+            write_point_rows(
+                model,
+                &self.data,
+                body,
+                local,
+                &mut self.jr,
+                [Some(r), Some(r + 1), pitch],
+            );
             r += c.kind.rows();
         }
-        // M⁻¹ Jᵀ, one sparse solve per column.
-        self.wt.copy_from(&self.jt);
-        let ncols = self.wt.ncols();
-        for col in 0..ncols {
-            let x = &mut self.wt.as_mut_slice()[col * n..(col + 1) * n];
-            ltdl::solve_in_place_chain(model, &self.data, x, self.col_body[col]);
-        }
+        // J M⁻¹ for all rows at once (sparse LᵀDL), then transposed: columns of `wt` are M⁻¹ Jᵀ.
+        self.w.copy_from(&self.jr);
+        let ncols = self.w.nrows();
+        ltdl::solve_rows_in_place(model, &self.data, self.w.as_mut_slice(), ncols);
+        self.w.transpose_to(&mut self.wt);
+        self.jr.transpose_to(&mut self.jt);
         // Contact correction: M_c⁻¹ Jᵀ = M⁻¹ Jᵀ − Y G⁻¹ (J_c M⁻¹ Jᵀ), Y = M⁻¹ J_cᵀ, G = J_c M⁻¹ J_cᵀ.
         let k = self.ncontact;
         if k > 0 {
+            let (jt, wt) = (self.jt.as_slice(), self.wt.as_mut_slice());
             for a in 0..k {
                 for b in 0..k {
-                    self.g[(a, b)] = self.jt.column(c0 + a).dot(&self.wt.column(c0 + b));
+                    self.g[(a, b)] = dot(&jt[(c0 + a) * n..(c0 + a + 1) * n], &wt[(c0 + b) * n..(c0 + b + 1) * n]);
                 }
             }
             if !cholesky_in_place(&mut self.g, k) {
                 return Err("the contact constraints are redundant at this posture".into());
             }
+            let (head, tail) = wt.split_at_mut(c0 * n);
             for col in 0..c0 {
+                let wc = &mut head[col * n..(col + 1) * n];
                 for a in 0..k {
-                    self.h[a] = self.jt.column(c0 + a).dot(&self.wt.column(col));
+                    self.h[a] = dot(&jt[(c0 + a) * n..(c0 + a + 1) * n], wc);
                 }
                 cholesky_solve(&self.g, k, &mut self.h);
                 for a in 0..k {
                     let ha = self.h[a];
-                    let s = self.wt.as_mut_slice();
+                    let ya = &tail[a * n..(a + 1) * n];
                     for i in 0..n {
-                        s[col * n + i] -= ha * s[(c0 + a) * n + i];
+                        wc[i] -= ha * ya[i];
                     }
                 }
             }
@@ -204,24 +237,27 @@ impl DrmWorkspace {
             }
         }
         // Orthonormal basis Q of the task's row space (Gram–Schmidt twice, rank-revealing).
+        let wt = self.wt.as_slice();
+        let bcol = |c: usize| &wt[c * n + nb..(c + 1) * n];
+        let (u, v, qb) = (self.u.as_mut_slice(), self.v.as_mut_slice(), self.q.as_mut_slice());
         let mut rank = 0;
         let mut amax: f64 = 0.0;
         for r in 0..ntask {
-            amax = amax.max(self.wt.view((nb, t0 + r), (na, 1)).norm());
+            amax = amax.max(dot(bcol(t0 + r), bcol(t0 + r)).sqrt());
         }
         for r in 0..ntask {
-            self.u.copy_from(&self.wt.view((nb, t0 + r), (na, 1)));
+            u.copy_from_slice(bcol(t0 + r));
             for _ in 0..2 {
                 for j in 0..rank {
-                    let d = self.q.column(j).dot(&self.u);
-                    self.u.axpy(-d, &self.q.column(j), 1.0);
+                    let qj = &qb[j * na..(j + 1) * na];
+                    axpy(-dot(qj, u), qj, u);
                 }
             }
-            let nrm = self.u.norm();
+            let nrm = dot(u, u).sqrt();
             if nrm > 1e-12 * amax && nrm > 0.0 {
-                let mut col = self.q.column_mut(rank);
-                col.copy_from(&self.u);
-                col.unscale_mut(nrm);
+                for (dst, src) in qb[rank * na..(rank + 1) * na].iter_mut().zip(u.iter()) {
+                    *dst = src / nrm;
+                }
                 rank += 1;
             }
         }
@@ -229,21 +265,23 @@ impl DrmWorkspace {
         // Each link: DME from B_j, DRME from B_j P (projection of both rows), thin QR, singular values.
         let mut sig_max: f64 = 0.0;
         for k in 0..nl {
-            self.u.copy_from(&self.wt.view((nb, 2 * k), (na, 1)));
-            self.v.copy_from(&self.wt.view((nb, 2 * k + 1), (na, 1)));
-            let (dme_sigma, dme_angle) = sv2(&mut self.u, &mut self.v);
-            self.u.copy_from(&self.wt.view((nb, 2 * k), (na, 1)));
-            self.v.copy_from(&self.wt.view((nb, 2 * k + 1), (na, 1)));
+            let (dme_sigma, dme_angle) = if self.geometry {
+                u.copy_from_slice(bcol(2 * k));
+                v.copy_from_slice(bcol(2 * k + 1));
+                sv2(u, v, true)
+            } else {
+                ([0.0; 2], 0.0)
+            };
+            u.copy_from_slice(bcol(2 * k));
+            v.copy_from_slice(bcol(2 * k + 1));
             for _ in 0..2 {
-                for j in 0..self.task_rank {
-                    let qj = self.q.column(j);
-                    let du = qj.dot(&self.u);
-                    let dv = qj.dot(&self.v);
-                    self.u.axpy(-du, &qj, 1.0);
-                    self.v.axpy(-dv, &qj, 1.0);
+                for j in 0..rank {
+                    let qj = &qb[j * na..(j + 1) * na];
+                    axpy(-dot(qj, u), qj, u);
+                    axpy(-dot(qj, v), qj, v);
                 }
             }
-            let (sigma, angle) = sv2(&mut self.u, &mut self.v);
+            let (sigma, angle) = sv2(u, v, self.geometry);
             let l = &self.chain.links[k];
             sig_max = sig_max.max(sigma[0]);
             self.links[k] = LinkDrm {
@@ -320,48 +358,55 @@ impl DrmWorkspace {
     }
 }
 
-/// Writes the transposed Jacobian rows (x, z[, pitch]) of a body-fixed point into columns `cx`, `cz`, `cp` of
-/// `jt` (already zeroed).
-#[allow(clippy::too_many_arguments)]
-fn write_point_columns(
+/// Writes the Jacobian rows of a body-fixed point into rows `rows = [x, z, pitch]` of `jr` (already zeroed);
+/// `None` skips a component.
+fn write_point_rows(
     model: &Model,
     data: &Data,
     body: usize,
     local: [f64; 2],
-    jt: &mut DMatrix<f64>,
-    cx: usize,
-    cz: Option<usize>,
-    cp: Option<usize>,
-) {
-    write_point_columns_opt(model, data, body, local, jt, Some(cx), cz, cp);
-}
-
-#[allow(clippy::too_many_arguments)]
-fn write_point_columns_opt(
-    model: &Model,
-    data: &Data,
-    body: usize,
-    local: [f64; 2],
-    jt: &mut DMatrix<f64>,
-    cx: Option<usize>,
-    cz: Option<usize>,
-    cp: Option<usize>,
+    jr: &mut DMatrix<f64>,
+    rows: [Option<usize>; 3],
 ) {
     let p = data.body_point(body, local);
     let mut j = body;
     while j != NONE {
         let s = data.s[j];
         let v = s.point_velocity(p);
-        if let Some(c) = cx {
-            jt[(j, c)] = v[0];
-        }
-        if let Some(c) = cz {
-            jt[(j, c)] = v[1];
-        }
-        if let Some(c) = cp {
-            jt[(j, c)] = s.w;
+        for (slot, val) in [v[0], v[1], s.w].into_iter().enumerate() {
+            if let Some(r) = rows[slot] {
+                jr[(r, j)] = val;
+            }
         }
         j = model.parent[j];
+    }
+}
+
+/// Dot product with four independent accumulators (breaks the add-latency chain; these vectors are ~20 long).
+#[inline]
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let mut acc = [0.0; 4];
+    let mut ca = a.chunks_exact(4);
+    let mut cb = b.chunks_exact(4);
+    for (x, y) in (&mut ca).zip(&mut cb) {
+        for k in 0..4 {
+            acc[k] += x[k] * y[k];
+        }
+    }
+    let mut tail = 0.0;
+    for (x, y) in ca.remainder().iter().zip(cb.remainder()) {
+        tail += x * y;
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+}
+
+/// `y += a x`.
+#[inline]
+fn axpy(a: f64, x: &[f64], y: &mut [f64]) {
+    for (yi, xi) in y.iter_mut().zip(x) {
+        *yi += a * xi;
     }
 }
 
@@ -407,20 +452,20 @@ fn cholesky_solve(l: &DMatrix<f64>, k: usize, b: &mut DVector<f64>) {
 }
 
 /// Singular values (descending) and major-axis angle of the 2×n matrix with rows `u`, `v`, via thin QR.
-/// Overwrites `v`.
-fn sv2(u: &mut DVector<f64>, v: &mut DVector<f64>) -> ([f64; 2], f64) {
-    let r11 = u.norm();
+/// Overwrites `v`. The angle (an atan2) is computed only if `with_angle`.
+fn sv2(u: &[f64], v: &mut [f64], with_angle: bool) -> ([f64; 2], f64) {
+    let r11 = dot(u, u).sqrt();
     if r11 == 0.0 {
-        let n = v.norm();
+        let n = dot(v, v).sqrt();
         return ([n, 0.0], std::f64::consts::FRAC_PI_2);
     }
     let mut r12 = 0.0;
     for _ in 0..2 {
-        let d = u.dot(v) / r11;
-        v.axpy(-d / r11, u, 1.0);
+        let d = dot(u, v) / r11;
+        axpy(-d / r11, u, v);
         r12 += d;
     }
-    let r22 = v.norm();
+    let r22 = dot(v, v).sqrt();
     // G = Λ Λᵀ = Rᵀ R with R = [[r11, r12], [0, r22]].
     let (g11, g12, g22) = (r11 * r11, r11 * r12, r12 * r12 + r22 * r22);
     let f = g11 + g22;
@@ -428,7 +473,11 @@ fn sv2(u: &mut DVector<f64>, v: &mut DVector<f64>) -> ([f64; 2], f64) {
     let disc = ((g11 - g22) * (g11 - g22) + 4.0 * g12 * g12).sqrt();
     let s1 = ((f + disc) / 2.0).sqrt();
     let s2 = if s1 > 0.0 { det / s1 } else { 0.0 };
-    let angle = 0.5 * (2.0 * g12).atan2(g11 - g22);
+    let angle = if with_angle {
+        0.5 * (2.0 * g12).atan2(g11 - g22)
+    } else {
+        0.0
+    };
     ([s1, s2], angle)
 }
 
@@ -451,10 +500,18 @@ pub fn generic_posture(model: &Model) -> Vec<f64> {
 /// Checks the numeric settings; `file` names the problem file.
 pub fn validate(s: &IndexSettings, file: &str) -> Result<()> {
     if !(s.scale.is_finite() && s.scale > 0.0) {
-        return Err(Error::invalid(file, "index.scale", format!("must be finite and > 0 (got {})", s.scale)));
+        return Err(Error::invalid(
+            file,
+            "index.scale",
+            format!("must be finite and > 0 (got {})", s.scale),
+        ));
     }
     if !(s.tolerance.is_finite() && (0.0..1.0).contains(&s.tolerance)) {
-        return Err(Error::invalid(file, "index.tolerance", format!("must be ≥ 0 and < 1 (got {})", s.tolerance)));
+        return Err(Error::invalid(
+            file,
+            "index.tolerance",
+            format!("must be ≥ 0 and < 1 (got {})", s.tolerance),
+        ));
     }
     Ok(())
 }

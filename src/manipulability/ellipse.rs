@@ -15,12 +15,20 @@ pub struct Ellipse {
 impl Ellipse {
     /// The DRME of a link with singular values multiplied by `scale` (m per unit of σ) for drawing.
     pub fn drme(l: &LinkDrm, scale: f64) -> Ellipse {
-        Ellipse { centre: l.tip, semi_axes: [scale * l.sigma[0], scale * l.sigma[1]], angle: l.angle }
+        Ellipse {
+            centre: l.tip,
+            semi_axes: [scale * l.sigma[0], scale * l.sigma[1]],
+            angle: l.angle,
+        }
     }
 
     /// The DME (no prior task) of a link.
     pub fn dme(l: &LinkDrm, scale: f64) -> Ellipse {
-        Ellipse { centre: l.tip, semi_axes: [scale * l.dme_sigma[0], scale * l.dme_sigma[1]], angle: l.dme_angle }
+        Ellipse {
+            centre: l.tip,
+            semi_axes: [scale * l.dme_sigma[0], scale * l.dme_sigma[1]],
+            angle: l.dme_angle,
+        }
     }
 
     /// `n` points on the outline, closed (first = last).

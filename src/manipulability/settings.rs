@@ -53,7 +53,11 @@ pub struct PriorTask {
 
 impl Default for PriorTask {
     fn default() -> Self {
-        PriorTask { link: None, point: None, components: vec![TaskComponent::X, TaskComponent::Z] }
+        PriorTask {
+            link: None,
+            point: None,
+            components: vec![TaskComponent::X, TaskComponent::Z],
+        }
     }
 }
 

@@ -90,6 +90,9 @@ pub struct Model {
     pub head: Option<(usize, usize)>,
     /// Children lists (derived from `parent`).
     pub children: Vec<Vec<usize>>,
+    /// Strict ancestors of every dof, flattened (parent first): `ancestors[ancestor_start[i]..ancestor_start[i+1]]`.
+    pub ancestors: Vec<usize>,
+    pub ancestor_start: Vec<usize>,
     /// The validated source, kept for echoing and export.
     pub spec: ModelSpec,
 }
@@ -335,6 +338,8 @@ impl Model {
             feet: None,
             head: None,
             children: Vec::new(),
+            ancestors: Vec::new(),
+            ancestor_start: Vec::new(),
             spec: spec.clone(),
         };
         let mut dof_of_body: Vec<usize> = vec![NONE; spec.bodies.len()];
@@ -402,12 +407,20 @@ impl Model {
             push_body(&mut m, &spec.bodies[child], true);
         }
         m.children = vec![Vec::new(); nv];
+        m.ancestor_start = Vec::with_capacity(nv + 1);
         for i in 0..nv {
             if m.parent[i] != NONE {
                 let p = m.parent[i];
                 m.children[p].push(i);
             }
+            m.ancestor_start.push(m.ancestors.len());
+            let mut j = m.parent[i];
+            while j != NONE {
+                m.ancestors.push(j);
+                j = m.parent[j];
+            }
         }
+        m.ancestor_start.push(m.ancestors.len());
         // Points: every body tip, then the declared points.
         let mut point_names: HashSet<String> = HashSet::new();
         for i in 0..nv {
@@ -547,6 +560,12 @@ impl Model {
             b = self.parent[b];
         }
         false
+    }
+
+    /// Strict ancestors of dof `i`, parent first.
+    #[inline]
+    pub fn ancestors_of(&self, i: usize) -> &[usize] {
+        &self.ancestors[self.ancestor_start[i]..self.ancestor_start[i + 1]]
     }
 
     /// Number of actuated joints.

@@ -52,7 +52,11 @@ impl Problem {
     pub fn from_json(file: &str, text: &str, dir: Option<&Path>) -> Result<Problem> {
         let spec: ProblemSpec = from_json_str(file, text)?;
         if spec.name.is_empty() || spec.name.contains(['/', '\\']) {
-            return Err(Error::invalid(file, "name", "must be a non-empty name without path separators"));
+            return Err(Error::invalid(
+                file,
+                "name",
+                "must be a non-empty name without path separators",
+            ));
         }
         let model = if spec.model == crate::model::DEFAULT_MODEL_NAME {
             Model::load(&spec.model)?
@@ -62,12 +66,20 @@ impl Problem {
                 _ => PathBuf::from(&spec.model),
             };
             if !p.exists() {
-                return Err(Error::invalid(file, "model", format!("model file {} does not exist; give `default` or a path", p.display())));
+                return Err(Error::invalid(
+                    file,
+                    "model",
+                    format!("model file {} does not exist; give `default` or a path", p.display()),
+                ));
             }
             Model::load(&p.display().to_string())?
         };
         spec.posture.validate(&model, file, "posture")?;
         crate::manipulability::drm::validate(&spec.index, file)?;
-        Ok(Problem { spec, file: file.to_string(), model })
+        Ok(Problem {
+            spec,
+            file: file.to_string(),
+            model,
+        })
     }
 }

@@ -42,50 +42,90 @@ impl PostureSpec {
     /// Checks names, values and limits; `prefix` is the JSON path of this section.
     pub fn validate(&self, model: &Model, file: &str, prefix: &str) -> Result<()> {
         let allowed = || {
-            let v: Vec<&str> =
-                (0..model.nv).filter(|&i| model.actuated[i]).map(|i| model.joint_name[i].as_str()).collect();
+            let v: Vec<&str> = (0..model.nv)
+                .filter(|&i| model.actuated[i])
+                .map(|i| model.joint_name[i].as_str())
+                .collect();
             v.join(", ")
         };
-        for (map, key, to_rad) in [(&self.joints, "joints", 1.0), (&self.joints_deg, "joints_deg", std::f64::consts::PI / 180.0)] {
+        for (map, key, to_rad) in [
+            (&self.joints, "joints", 1.0),
+            (&self.joints_deg, "joints_deg", std::f64::consts::PI / 180.0),
+        ] {
             for (name, &v) in map {
                 let field = format!("{prefix}.{key}.{name}");
                 let Some(i) = model.joint_index(name).filter(|&i| model.actuated[i]) else {
-                    return Err(Error::invalid(file, field, format!("unknown joint {name:?}; expected one of {}", allowed())));
+                    return Err(Error::invalid(
+                        file,
+                        field,
+                        format!("unknown joint {name:?}; expected one of {}", allowed()),
+                    ));
                 };
                 if key == "joints_deg" && self.joints.contains_key(name) {
-                    return Err(Error::invalid(file, field, "the joint is also given in `joints`; give it once"));
+                    return Err(Error::invalid(
+                        file,
+                        field,
+                        "the joint is also given in `joints`; give it once",
+                    ));
                 }
                 let r = v * to_rad;
                 if !r.is_finite() || r < model.lower[i] - 1e-12 || r > model.upper[i] + 1e-12 {
                     return Err(Error::invalid(
                         file,
                         field,
-                        format!("{v} is outside the joint limits [{}, {}] rad", model.lower[i], model.upper[i]),
+                        format!(
+                            "{v} is outside the joint limits [{}, {}] rad",
+                            model.lower[i], model.upper[i]
+                        ),
                     ));
                 }
             }
         }
         if let Some(b) = &self.base {
             if !model.floating_base {
-                return Err(Error::invalid(file, format!("{prefix}.base"), "the model has a fixed base"));
+                return Err(Error::invalid(
+                    file,
+                    format!("{prefix}.base"),
+                    "the model has a fixed base",
+                ));
             }
             for (k, v) in [("x", b.x), ("z", b.z), ("pitch", b.pitch)] {
                 if !v.is_finite() {
-                    return Err(Error::invalid(file, format!("{prefix}.base.{k}"), format!("must be finite (got {v})")));
+                    return Err(Error::invalid(
+                        file,
+                        format!("{prefix}.base.{k}"),
+                        format!("must be finite (got {v})"),
+                    ));
                 }
             }
         }
         if !self.contacts.is_empty() && model.feet.is_none() {
-            return Err(Error::invalid(file, format!("{prefix}.contacts"), "the model declares no feet"));
+            return Err(Error::invalid(
+                file,
+                format!("{prefix}.contacts"),
+                "the model declares no feet",
+            ));
         }
         if model.floating_base && self.contacts.is_empty() {
-            return Err(Error::invalid(file, format!("{prefix}.contacts"), "a floating-base model needs a support contact, e.g. [{\"side\": \"right\", \"kind\": \"surface\"}]"));
+            return Err(Error::invalid(
+                file,
+                format!("{prefix}.contacts"),
+                "a floating-base model needs a support contact, e.g. [{\"side\": \"right\", \"kind\": \"surface\"}]",
+            ));
         }
         if self.contacts.len() > 2 {
-            return Err(Error::invalid(file, format!("{prefix}.contacts"), "at most two contacts (one per foot)"));
+            return Err(Error::invalid(
+                file,
+                format!("{prefix}.contacts"),
+                "at most two contacts (one per foot)",
+            ));
         }
         if self.contacts.len() == 2 && self.contacts[0].side == self.contacts[1].side {
-            return Err(Error::invalid(file, format!("{prefix}.contacts"), "the two contacts must be on different feet"));
+            return Err(Error::invalid(
+                file,
+                format!("{prefix}.contacts"),
+                "the two contacts must be on different feet",
+            ));
         }
         Ok(())
     }
@@ -136,11 +176,18 @@ pub fn place_on_ground(model: &Model, q: &mut [f64], support: Option<&Contact>) 
 
 /// Inverse of [`PostureSpec::to_q`]: a posture with every actuated joint and the base written out.
 pub fn posture_from_q(model: &Model, q: &[f64], contacts: &[Contact]) -> PostureSpec {
-    let joints = (0..model.nv).filter(|&i| model.actuated[i]).map(|i| (model.joint_name[i].clone(), q[i])).collect();
+    let joints = (0..model.nv)
+        .filter(|&i| model.actuated[i])
+        .map(|i| (model.joint_name[i].clone(), q[i]))
+        .collect();
     PostureSpec {
         contacts: contacts.to_vec(),
         joints,
         joints_deg: BTreeMap::new(),
-        base: model.floating_base.then(|| BasePose { x: q[0], z: q[1], pitch: q[2] }),
+        base: model.floating_base.then(|| BasePose {
+            x: q[0],
+            z: q[1],
+            pitch: q[2],
+        }),
     }
 }

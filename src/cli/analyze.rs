@@ -26,7 +26,7 @@ pub fn run(problem: &Path, posture: PostureChoice, as_json: bool) -> Result<()> 
     };
     let q = spec.to_q(model);
     let mut ws = DrmWorkspace::new(model, &pb.spec.index, &spec.contacts, &pb.file)?;
-    let drmsi = ws.evaluate(model, &q).map_err(|e| posture_opt::Error::Numerical(e))?;
+    let drmsi = ws.evaluate(model, &q).map_err(posture_opt::Error::Numerical)?;
     let names: Vec<&str> = ws
         .chain
         .links

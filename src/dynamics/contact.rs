@@ -153,7 +153,7 @@ impl ConstrainedInertia {
         ltdl::inverse(model, data, &mut self.minv);
         let k = constraint_jacobian(model, data, contacts, &mut self.jc);
         self.rows = k;
-        self.mcinv.copy_from(&self.minv);
+        self.mcinv.as_mut_slice().copy_from_slice(self.minv.as_slice());
         if k == 0 {
             return true;
         }

@@ -67,7 +67,7 @@ pub fn point_jdot_qdot(data: &Data, b: usize, local: [f64; 2]) -> [f64; 3] {
 /// (`model.tip[i]`). `out` is (3·nv)×nv; it is zeroed once, then only ancestor columns are written.
 /// Needs forward kinematics.
 pub fn link_tip_jacobians(model: &Model, data: &Data, out: &mut DMatrix<f64>) {
-    out.fill(0.0);
+    out.as_mut_slice().fill(0.0);
     for b in 0..model.nv {
         let p = data.body_point(b, model.tip[b]);
         let r0 = 3 * b;

@@ -9,7 +9,7 @@ use crate::model::{Model, NONE};
 /// positive (M not positive definite).
 pub fn factor(model: &Model, data: &mut Data) -> bool {
     let h = &mut data.ltdl;
-    h.copy_from(&data.m);
+    h.as_mut_slice().copy_from_slice(data.m.as_slice());
     for k in (0..model.nv).rev() {
         let dk = h[(k, k)];
         if dk.is_nan() || dk <= 0.0 {
@@ -59,7 +59,7 @@ pub fn solve_in_place(model: &Model, data: &Data, x: &mut [f64]) {
 /// Writes M⁻¹ into `out` (n×n) column by column.
 pub fn inverse(model: &Model, data: &Data, out: &mut nalgebra::DMatrix<f64>) {
     let n = model.nv;
-    out.fill(0.0);
+    out.as_mut_slice().fill(0.0);
     for c in 0..n {
         out[(c, c)] = 1.0;
         solve_in_place(model, data, &mut out.as_mut_slice()[c * n..(c + 1) * n]);

@@ -150,7 +150,7 @@ impl DrmWorkspace {
         let t0 = 2 * nl;
         let c0 = t0 + ntask;
         // Jacobian rows of links, task and contacts, stacked.
-        self.jr.fill(0.0);
+        self.jr.as_mut_slice().fill(0.0);
         for (k, l) in self.chain.links.iter().enumerate() {
             write_point_rows(
                 model,
@@ -194,7 +194,7 @@ impl DrmWorkspace {
             r += c.kind.rows();
         }
         // J M⁻¹ for all rows at once (sparse LᵀDL), then transposed: columns of `wt` are M⁻¹ Jᵀ.
-        self.w.copy_from(&self.jr);
+        self.w.as_mut_slice().copy_from_slice(self.jr.as_slice());
         let ncols = self.w.nrows();
         ltdl::solve_rows_in_place(model, &self.data, self.w.as_mut_slice(), ncols);
         self.w.transpose_to(&mut self.wt);

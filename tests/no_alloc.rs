@@ -1,0 +1,71 @@
+//! The hot paths allocate nothing once their workspace exists: a counting global allocator checks it.
+
+use posture_opt::dynamics::contact::{Contact, ContactKind, Side};
+use posture_opt::dynamics::{aba, crba, jacobian, kinematics, rnea, Data};
+use posture_opt::manipulability::{drm::generic_posture, DrmWorkspace, IndexSettings};
+use posture_opt::Model;
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+struct Counting;
+static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        unsafe { System.alloc(l) }
+    }
+    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
+        unsafe { System.dealloc(p, l) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn allocations(f: impl FnOnce()) -> usize {
+    let before = ALLOCS.load(Ordering::SeqCst);
+    f();
+    ALLOCS.load(Ordering::SeqCst) - before
+}
+
+// One test function only: the counter is process-wide and tests run in parallel threads.
+#[test]
+fn hot_paths_do_not_allocate() {
+    let model = Model::default_humanoid();
+    let mut d = Data::new(&model);
+    let q = generic_posture(&model);
+    let qd: Vec<f64> = (0..model.nv).map(|i| 0.1 * i as f64).collect();
+    let tau = qd.clone();
+    let mut jall = nalgebra::DMatrix::zeros(3 * model.nv, model.nv);
+    let n = allocations(|| {
+        kinematics::forward_kinematics(&model, &mut d, &q);
+        jacobian::link_tip_jacobians(&model, &d, &mut jall);
+        crba::crba(&model, &mut d, &q);
+        rnea::rnea(&model, &mut d, &q, &qd, &tau, &[]);
+        aba::aba(&model, &mut d, &q, &qd, &tau, &[]);
+    });
+    assert_eq!(n, 0, "dynamics allocated {n} times");
+    for contacts in [
+        vec![Contact {
+            side: Side::Right,
+            kind: ContactKind::Surface,
+        }],
+        vec![
+            Contact {
+                side: Side::Left,
+                kind: ContactKind::Toe,
+            },
+            Contact {
+                side: Side::Right,
+                kind: ContactKind::Heel,
+            },
+        ],
+    ] {
+        let mut ws = DrmWorkspace::new(&model, &IndexSettings::default(), &contacts, "t").unwrap();
+        let mut drmsi = 0.0;
+        let n = allocations(|| drmsi = ws.evaluate(&model, &q).unwrap());
+        assert_eq!(n, 0, "DRMSI evaluation allocated {n} times");
+        assert!(drmsi > 0.0);
+    }
+}

@@ -68,7 +68,7 @@ fn two_link_arm_matches_hand_derivation() {
         let m22 = i2 + m2 * c2 * c2;
         let minv = Matrix2::new(m11, m12, m12, m22).try_inverse().unwrap();
         // Tips of upward links: p1 = l1 (sin q1, cos q1), p2 = p1 + l2 (sin q12, cos q12).
-        let (s1, co1, s12, co12) = (q1.sin(), q1.cos(), (q1 + q2).sin(), (q1 + q2).cos());
+        let (s1, co1, s12) = (q1.sin(), q1.cos(), (q1 + q2).sin());
         let j1 = Matrix2::new(l1 * co1, 0.0, -l1 * s1, 0.0);
         let j2z = nalgebra::RowVector2::new(-l1 * s1 - l2 * s12, -l2 * s12);
         let a = j2z * minv;

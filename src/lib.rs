@@ -7,9 +7,13 @@
 
 pub mod dynamics;
 pub mod error;
+pub mod gait;
 pub mod manipulability;
 pub mod model;
+pub mod optimize;
 pub mod problem;
+pub mod simulate;
+pub mod terrain;
 
 pub use error::{Error, Result};
 pub use model::Model;

@@ -4,7 +4,8 @@
 
 mod cli;
 
-use clap::{Parser, Subcommand};
+use clap::{Args, Parser, Subcommand};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(Parser)]
@@ -18,6 +19,17 @@ struct Cli {
     command: Command,
 }
 
+/// A problem file and `--set` overrides, shared by every problem command.
+#[derive(Args, Clone, Debug)]
+pub struct ProblemArgs {
+    /// Problem file (JSON).
+    pub problem: PathBuf,
+    /// Override a field of the problem file by its dotted JSON path, e.g. `--set terrain.rise=0.02`
+    /// (repeatable; echoed in the outputs).
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    pub set: Vec<String>,
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Inspect a model.
@@ -27,8 +39,8 @@ enum Command {
     },
     /// DRMEs, ranks and the DRMSI of a posture (the paper's Section 3).
     Analyze {
-        /// Problem file (JSON).
-        problem: std::path::PathBuf,
+        #[command(flatten)]
+        problem: ProblemArgs,
         /// `nominal` (the problem's posture) or a posture JSON file.
         #[arg(long, default_value = "nominal")]
         posture: String,
@@ -36,6 +48,8 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Simulate walking with visual lifting on the terrain and write a CSV time series, events and a summary.
+    Simulate(cli::simulate::SimulateArgs),
     /// Export a model to another format.
     Export {
         #[command(subcommand)]
@@ -64,7 +78,7 @@ enum ExportFormat {
         model: String,
         /// Output file (default: standard output).
         #[arg(short, long)]
-        output: Option<std::path::PathBuf>,
+        output: Option<PathBuf>,
     },
 }
 
@@ -82,6 +96,7 @@ fn main() -> ExitCode {
             };
             cli::analyze::run(&problem, choice, json)
         }
+        Command::Simulate(args) => cli::simulate::run(&args),
         Command::Export {
             format: ExportFormat::Urdf { model, output },
         } => cli::export::urdf(&model, output.as_deref()),

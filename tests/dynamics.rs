@@ -328,3 +328,24 @@ fn link_tip_jacobians_match_point_jacobians() {
     }
     assert!(all.amax() > 0.5, "non-trivial Jacobian");
 }
+
+/// Ladder heights: up three risers, down three, flat before and after.
+#[test]
+fn ladder_terrain_heights() {
+    use posture_opt::terrain::{TerrainKind, TerrainSpec};
+    let t = TerrainSpec {
+        kind: TerrainKind::Ladder,
+        rise: 0.04,
+        tread: 0.3,
+        start: 0.35,
+        steps_up: 3,
+        steps_down: 3,
+    };
+    let h = |x: f64| t.height(x);
+    assert_eq!(h(0.0), 0.0);
+    assert!((h(0.36) - 0.04).abs() < 1e-12 && (h(0.66) - 0.08).abs() < 1e-12 && (h(0.96) - 0.12).abs() < 1e-12);
+    assert!((h(1.26) - 0.08).abs() < 1e-12 && (h(1.56) - 0.04).abs() < 1e-12 && h(1.86) == 0.0 && h(5.0) == 0.0);
+    assert_eq!(t.edges().len(), 6);
+    let flat = TerrainSpec::default();
+    assert_eq!(flat.height(1.0), 0.0);
+}

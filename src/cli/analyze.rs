@@ -5,7 +5,6 @@ use posture_opt::dynamics::contact::ContactKind;
 use posture_opt::manipulability::{ellipse::Ellipse, DrmWorkspace, RankMode, TaskComponent};
 use posture_opt::problem::{PostureSpec, Problem};
 use serde_json::json;
-use std::path::Path;
 
 /// Which posture to analyse.
 pub enum PostureChoice {
@@ -13,8 +12,8 @@ pub enum PostureChoice {
     File(std::path::PathBuf),
 }
 
-pub fn run(problem: &Path, posture: PostureChoice, as_json: bool) -> Result<()> {
-    let pb = Problem::load(problem)?;
+pub fn run(args: &crate::ProblemArgs, posture: PostureChoice, as_json: bool) -> Result<()> {
+    let pb = Problem::load_with(&args.problem, &args.set)?;
     let model = &pb.model;
     let spec = match &posture {
         PostureChoice::Nominal => pb.spec.posture.clone(),
@@ -83,7 +82,7 @@ pub fn run(problem: &Path, posture: PostureChoice, as_json: bool) -> Result<()> 
             .map(|i| json!({"joint": model.joint_name[i], "value": q[i]}))
             .collect();
         let out = json!({
-            "problem": pb.spec.name, "file": pb.file, "model": model.name, "model_source": model.source,
+            "problem": pb.spec.name, "file": pb.file, "overrides": pb.overrides, "model": model.name, "model_source": model.source,
             "q_order": "URDF joint order (posture-opt export urdf)",
             "q": q, "q_named": qv,
             "contacts": contacts,

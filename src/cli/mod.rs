@@ -3,6 +3,7 @@
 pub mod analyze;
 pub mod export;
 pub mod model_show;
+pub mod simulate;
 
 /// Exit code of an error: the library's own classification, or 1 for anything else.
 pub fn exit_code(e: &anyhow::Error) -> i32 {

@@ -31,25 +31,59 @@ pub struct ProblemSpec {
     /// DRM / DRMSI settings; defaults are the paper's choices.
     #[serde(default)]
     pub index: IndexSettings,
+    /// Ground: flat or a ladder of steps.
+    #[serde(default)]
+    pub terrain: crate::terrain::TerrainSpec,
+    /// The posture optimisation problem (`solve`, `sweep`).
+    #[serde(default)]
+    pub optimize: crate::optimize::OptimizeSpec,
+    /// Gait generation for walking (`simulate`).
+    #[serde(default)]
+    pub gait: crate::gait::GaitSpec,
+    /// Walking simulation: contact, control, integration (`simulate`).
+    #[serde(default)]
+    pub simulation: crate::simulate::SimulationSpec,
 }
 
-/// A loaded problem: the spec, its file name (for errors) and its model.
+/// A loaded problem: the spec, its file name (for errors), its model and the `--set` overrides applied.
 #[derive(Clone, Debug)]
 pub struct Problem {
     pub spec: ProblemSpec,
     pub file: String,
     pub model: Model,
+    /// `PATH=VALUE` overrides applied on top of the file, in order (echoed in outputs).
+    pub overrides: Vec<String>,
+    /// The problem JSON after overrides (echoed in reports).
+    pub json: serde_json::Value,
 }
 
 impl Problem {
     /// Reads, parses and validates a problem file and its model.
     pub fn load(path: &Path) -> Result<Problem> {
+        Problem::load_with(path, &[])
+    }
+
+    /// [`Problem::load`] with `--set PATH=VALUE` overrides: PATH is a dotted JSON path (`terrain.rise`,
+    /// `posture.joints.r_knee`, `optimize.seeds.0.waist_height`), VALUE any JSON value (a bare word is a
+    /// string). Missing objects on the path are created; the result is validated like the file itself.
+    pub fn load_with(path: &Path, overrides: &[String]) -> Result<Problem> {
+        let file = path.display().to_string();
         let text = read_file(path)?;
-        Problem::from_json(&path.display().to_string(), &text, path.parent())
+        if overrides.is_empty() {
+            return Problem::from_json(&file, &text, path.parent());
+        }
+        let mut v: serde_json::Value = from_json_str(&file, &text)?;
+        for o in overrides {
+            apply_override(&mut v, o).map_err(|m| Error::invalid(&file, format!("--set {o}"), m))?;
+        }
+        let mut p = Problem::from_json(&file, &v.to_string(), path.parent())?;
+        p.overrides = overrides.to_vec();
+        Ok(p)
     }
 
     /// Parses problem JSON; `dir` resolves a relative model path.
     pub fn from_json(file: &str, text: &str, dir: Option<&Path>) -> Result<Problem> {
+        let json: serde_json::Value = from_json_str(file, text)?;
         let spec: ProblemSpec = from_json_str(file, text)?;
         if spec.name.is_empty() || spec.name.contains(['/', '\\']) {
             return Err(Error::invalid(
@@ -76,10 +110,52 @@ impl Problem {
         };
         spec.posture.validate(&model, file, "posture")?;
         crate::manipulability::drm::validate(&spec.index, file)?;
+        spec.terrain.validate(file)?;
         Ok(Problem {
             spec,
             file: file.to_string(),
             model,
+            overrides: Vec::new(),
+            json,
         })
     }
+}
+
+/// Applies one `PATH=VALUE` override to a JSON document.
+pub fn apply_override(doc: &mut serde_json::Value, o: &str) -> std::result::Result<(), String> {
+    let (path, value) = o.split_once('=').ok_or("expected PATH=VALUE, e.g. terrain.rise=0.02")?;
+    if path.is_empty() {
+        return Err("empty PATH".into());
+    }
+    let value: serde_json::Value =
+        serde_json::from_str(value).unwrap_or_else(|_| serde_json::Value::String(value.to_string()));
+    let keys: Vec<&str> = path.split('.').collect();
+    let mut cur = doc;
+    for (i, k) in keys.iter().enumerate() {
+        let last = i + 1 == keys.len();
+        cur = match cur {
+            serde_json::Value::Object(m) => {
+                if last {
+                    m.insert(k.to_string(), value);
+                    return Ok(());
+                }
+                m.entry(k.to_string())
+                    .or_insert_with(|| serde_json::Value::Object(Default::default()))
+            }
+            serde_json::Value::Array(a) => {
+                let idx: usize = k.parse().map_err(|_| format!("{k:?} is not an index into an array"))?;
+                let len = a.len();
+                let slot = a
+                    .get_mut(idx)
+                    .ok_or_else(|| format!("index {idx} out of range (length {len})"))?;
+                if last {
+                    *slot = value;
+                    return Ok(());
+                }
+                slot
+            }
+            _ => return Err(format!("{:?} is not an object or an array", keys[..i].join("."))),
+        };
+    }
+    Ok(())
 }

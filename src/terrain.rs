@@ -1,0 +1,101 @@
+//! Terrain: flat ground, or a ladder of steps going up and then down (the paper's Fig. 11).
+//!
+//! Heights are z of the walking surface (m) as a function of x (m). A ladder starts at `start` with `steps_up`
+//! risers of height `rise`, each tread `tread` long, then `steps_down` risers down; beyond, the last level
+//! continues. Edges are vertical (risers).
+
+use crate::error::{Error, Result};
+use serde::{Deserialize, Serialize};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum TerrainKind {
+    #[default]
+    Flat,
+    Ladder,
+}
+
+/// The `terrain` section.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TerrainSpec {
+    #[serde(rename = "type")]
+    pub kind: TerrainKind,
+    /// Height of each riser δh, m (≥ 0; the paper uses 0.02 and 0.04). Default 0.04.
+    pub rise: f64,
+    /// Length of each tread, m (> 0). Default 0.30.
+    pub tread: f64,
+    /// x of the first riser, m. Default 0.35.
+    pub start: f64,
+    /// Risers going up, then going down. Defaults 3 and 3.
+    pub steps_up: usize,
+    pub steps_down: usize,
+}
+
+impl Default for TerrainSpec {
+    fn default() -> Self {
+        TerrainSpec {
+            kind: TerrainKind::Flat,
+            rise: 0.04,
+            tread: 0.30,
+            start: 0.35,
+            steps_up: 3,
+            steps_down: 3,
+        }
+    }
+}
+
+impl TerrainSpec {
+    pub fn validate(&self, file: &str) -> Result<()> {
+        if !(self.rise.is_finite() && self.rise >= 0.0 && self.rise <= 0.5) {
+            return Err(Error::invalid(
+                file,
+                "terrain.rise",
+                format!("must be in [0, 0.5] m (got {})", self.rise),
+            ));
+        }
+        if !(self.tread.is_finite() && self.tread > 0.0) {
+            return Err(Error::invalid(
+                file,
+                "terrain.tread",
+                format!("must be > 0 m (got {})", self.tread),
+            ));
+        }
+        if !self.start.is_finite() {
+            return Err(Error::invalid(
+                file,
+                "terrain.start",
+                format!("must be finite (got {})", self.start),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Level index (number of rises above the ground) of the segment containing x.
+    fn level(&self, x: f64) -> f64 {
+        if self.kind == TerrainKind::Flat || x < self.start {
+            return 0.0;
+        }
+        let j = ((x - self.start) / self.tread).floor() as i64 + 1; // segment 1, 2, …
+        let up = self.steps_up as i64;
+        let total = up + self.steps_down as i64;
+        let j = j.min(total);
+        let lv = if j <= up { j } else { up - (j - up) };
+        lv.max(0) as f64
+    }
+
+    /// Surface height at x, m.
+    pub fn height(&self, x: f64) -> f64 {
+        self.level(x) * self.rise
+    }
+
+    /// x positions of the step edges (risers), m.
+    pub fn edges(&self) -> Vec<f64> {
+        if self.kind == TerrainKind::Flat {
+            return Vec::new();
+        }
+        (0..self.steps_up + self.steps_down)
+            .map(|k| self.start + k as f64 * self.tread)
+            .collect()
+    }
+}

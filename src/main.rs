@@ -48,6 +48,11 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Maximise DRMSI under the head task, ZMP, foot-placement and joint-limit constraints; compare nominal and
+    /// optimal postures and write summary.json.
+    Solve(cli::solve::SolveArgs),
+    /// Optimal DRMSI as a function of one fixed variable (e.g. the waist height), as CSV.
+    Sweep(cli::solve::SweepArgs),
     /// Simulate walking with visual lifting on the terrain and write a CSV time series, events and a summary.
     Simulate(cli::simulate::SimulateArgs),
     /// Export a model to another format.
@@ -96,6 +101,8 @@ fn main() -> ExitCode {
             };
             cli::analyze::run(&problem, choice, json)
         }
+        Command::Solve(args) => cli::solve::solve(&args),
+        Command::Sweep(args) => cli::solve::sweep(&args),
         Command::Simulate(args) => cli::simulate::run(&args),
         Command::Export {
             format: ExportFormat::Urdf { model, output },

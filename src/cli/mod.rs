@@ -3,7 +3,9 @@
 pub mod analyze;
 pub mod export;
 pub mod model_show;
+pub mod progress;
 pub mod simulate;
+pub mod solve;
 
 /// Exit code of an error: the library's own classification, or 1 for anything else.
 pub fn exit_code(e: &anyhow::Error) -> i32 {

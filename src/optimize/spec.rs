@@ -1,7 +1,302 @@
-//! The `optimize` section.
+//! The `optimize` section: decision variables, the head task, the ZMP constraint, foot placement and the solver.
+//! Every field has a documented unit and default; `validate` names the offending field.
 
+use crate::error::{Error, Result};
+use crate::model::Model;
 use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 
+/// `[lower, upper]` bounds.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Bounds {
+    pub lower: f64,
+    pub upper: f64,
+}
+
+/// The head task (the paper's work-1: keep the head at its desired height).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct HeadTaskSpec {
+    /// Desired head-tip height (world z), m. Default: the nominal posture's head height.
+    pub height: Option<f64>,
+    /// Desired head-tip x (world), m. Default: free.
+    pub x: Option<f64>,
+}
+
+impl Default for HeadTaskSpec {
+    fn default() -> Self {
+        HeadTaskSpec { height: None, x: None }
+    }
+}
+
+/// How the ZMP is computed for the constraint.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum ZmpMode {
+    /// Standing still: the ZMP is the ground projection of the CoM. Default.
+    #[default]
+    Static,
+    /// With a given CoM acceleration `[a_x, a_z]`: x_zmp = x_c − (z_c − h) a_x / (g + a_z), h the support height.
+    ComAcceleration,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ZmpSpec {
+    pub mode: ZmpMode,
+    /// Distance the ZMP must keep from the support polygon's edges, m (≥ 0). Default 0.02.
+    pub margin: f64,
+    /// CoM acceleration `[a_x, a_z]` for `com_acceleration` mode, m/s². Default `[0, 0]`.
+    pub com_acceleration: [f64; 2],
+}
+
+impl Default for ZmpSpec {
+    fn default() -> Self {
+        ZmpSpec {
+            mode: ZmpMode::Static,
+            margin: 0.02,
+            com_acceleration: [0.0, 0.0],
+        }
+    }
+}
+
+/// Where the feet stand (the contact state itself is `posture.contacts`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct StanceSpec {
+    /// x of the support foot's reference point (ball for `surface`, toe tip for `toe`/`toe_tip`, heel for
+    /// `heel`), m. Default 0.
+    pub support_x: f64,
+    /// In double support: x distance from the support foot's reference point to the other foot's, m.
+    /// Default: where the nominal posture puts it.
+    pub step_length: Option<f64>,
+    /// In single support: the lifted foot's contact points must stay this far above the terrain, m. Default 0.02.
+    pub swing_clearance: f64,
+}
+
+impl Default for StanceSpec {
+    fn default() -> Self {
+        StanceSpec {
+            support_x: 0.0,
+            step_length: None,
+            swing_clearance: 0.02,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    /// Sequential quadratic programming: central-difference gradient, constraints linearised, each step a
+    /// clarabel QP with a trust region, equality constraints restored by projection. Default.
+    #[default]
+    Sqp,
+    /// argmin's Nelder–Mead over the free variables, each point projected on the equality constraints,
+    /// inequalities by an exact (ℓ1) penalty.
+    NelderMead,
+}
+
+/// A start point: partial posture overrides of the nominal.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
-pub struct OptimizeSpec {}
+pub struct Seed {
+    /// Joint angles by name, rad.
+    pub joints: BTreeMap<String, f64>,
+    /// Waist (hip-point) height, m.
+    pub waist_height: Option<f64>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SolverSpec {
+    pub method: Method,
+    /// Iteration limit (SQP iterations; Nelder–Mead iterations per restart). Default 200 (SQP), NM uses 25×.
+    pub max_iterations: usize,
+    /// Stop when the step is below this (∞-norm, rad or m). Default 1e-7.
+    pub step_tolerance: f64,
+    /// Constraint violation accepted as feasible, m or rad. Default 1e-9.
+    pub feasibility_tolerance: f64,
+    /// Initial trust-region radius (∞-norm), rad or m. Default 0.1.
+    pub trust_radius: f64,
+    /// Central-difference step for the DRMSI gradient. Default 1e-5.
+    pub fd_step: f64,
+    /// Extra start points (the nominal is always one). Default none.
+    pub seeds: Vec<Seed>,
+}
+
+impl Default for SolverSpec {
+    fn default() -> Self {
+        SolverSpec {
+            method: Method::Sqp,
+            max_iterations: 200,
+            step_tolerance: 1e-7,
+            feasibility_tolerance: 1e-9,
+            trust_radius: 0.1,
+            fd_step: 1e-5,
+            seeds: Vec::new(),
+        }
+    }
+}
+
+/// The `optimize` section.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct OptimizeSpec {
+    /// Joints held at their nominal value. Default: the arm joints (shoulders, elbows, wrists).
+    pub frozen: Option<Vec<String>>,
+    /// Bounds of the waist (hip-point) height, world z, m. Default [0.55, 0.95].
+    pub waist_height: Bounds,
+    /// Tighter joint bounds by name, rad (within the model's limits).
+    pub joint_bounds: BTreeMap<String, Bounds>,
+    pub head: HeadTaskSpec,
+    pub zmp: ZmpSpec,
+    pub stance: StanceSpec,
+    pub solver: SolverSpec,
+}
+
+impl Default for OptimizeSpec {
+    fn default() -> Self {
+        OptimizeSpec {
+            frozen: None,
+            waist_height: Bounds {
+                lower: 0.55,
+                upper: 0.95,
+            },
+            joint_bounds: BTreeMap::new(),
+            head: HeadTaskSpec::default(),
+            zmp: ZmpSpec::default(),
+            stance: StanceSpec::default(),
+            solver: SolverSpec::default(),
+        }
+    }
+}
+
+impl OptimizeSpec {
+    /// Frozen joint names (the default: every joint whose name contains shoulder, elbow or wrist).
+    pub fn frozen_joints(&self, model: &Model) -> Vec<String> {
+        match &self.frozen {
+            Some(v) => v.clone(),
+            None => (0..model.nv)
+                .filter(|&i| model.actuated[i])
+                .map(|i| model.joint_name[i].clone())
+                .filter(|n| ["shoulder", "elbow", "wrist"].iter().any(|w| n.contains(w)))
+                .collect(),
+        }
+    }
+
+    pub fn validate(&self, model: &Model, file: &str) -> Result<()> {
+        let bad = |f: &str, m: String| Error::invalid(file, format!("optimize.{f}"), m);
+        let joint = |name: &str| model.joint_index(name).filter(|&i| model.actuated[i]);
+        let allowed = || {
+            let v: Vec<&str> = (0..model.nv)
+                .filter(|&i| model.actuated[i])
+                .map(|i| model.joint_name[i].as_str())
+                .collect();
+            v.join(", ")
+        };
+        if let Some(fr) = &self.frozen {
+            for (k, n) in fr.iter().enumerate() {
+                if joint(n).is_none() {
+                    return Err(bad(
+                        &format!("frozen[{k}]"),
+                        format!("unknown joint {n:?}; expected one of {}", allowed()),
+                    ));
+                }
+            }
+        }
+        let w = self.waist_height;
+        if !(w.lower.is_finite() && w.upper.is_finite() && w.lower < w.upper) {
+            return Err(bad(
+                "waist_height",
+                format!("need finite lower < upper, m (got [{}, {}])", w.lower, w.upper),
+            ));
+        }
+        for (n, b) in &self.joint_bounds {
+            let Some(i) = joint(n) else {
+                return Err(bad(
+                    &format!("joint_bounds.{n}"),
+                    format!("unknown joint {n:?}; expected one of {}", allowed()),
+                ));
+            };
+            if !(b.lower.is_finite() && b.upper.is_finite() && b.lower <= b.upper) {
+                return Err(bad(
+                    &format!("joint_bounds.{n}"),
+                    "need finite lower ≤ upper, rad".into(),
+                ));
+            }
+            if b.lower < model.lower[i] - 1e-12 || b.upper > model.upper[i] + 1e-12 {
+                return Err(bad(
+                    &format!("joint_bounds.{n}"),
+                    format!(
+                        "must lie within the model's limits [{}, {}] rad",
+                        model.lower[i], model.upper[i]
+                    ),
+                ));
+            }
+        }
+        for (f, v) in [("head.height", self.head.height), ("head.x", self.head.x)] {
+            if let Some(v) = v {
+                if !v.is_finite() {
+                    return Err(bad(f, format!("must be finite, m (got {v})")));
+                }
+            }
+        }
+        if !(self.zmp.margin.is_finite() && self.zmp.margin >= 0.0) {
+            return Err(bad("zmp.margin", format!("must be ≥ 0 m (got {})", self.zmp.margin)));
+        }
+        if !self.zmp.com_acceleration.iter().all(|a| a.is_finite()) {
+            return Err(bad("zmp.com_acceleration", "must be two finite numbers, m/s²".into()));
+        }
+        if !self.stance.support_x.is_finite() {
+            return Err(bad("stance.support_x", "must be finite, m".into()));
+        }
+        if let Some(s) = self.stance.step_length {
+            if !s.is_finite() {
+                return Err(bad("stance.step_length", "must be finite, m".into()));
+            }
+        }
+        if !(self.stance.swing_clearance.is_finite() && self.stance.swing_clearance >= 0.0) {
+            return Err(bad("stance.swing_clearance", "must be ≥ 0 m".into()));
+        }
+        let s = &self.solver;
+        if s.max_iterations == 0 {
+            return Err(bad("solver.max_iterations", "must be ≥ 1".into()));
+        }
+        for (f, v) in [
+            ("solver.step_tolerance", s.step_tolerance),
+            ("solver.feasibility_tolerance", s.feasibility_tolerance),
+            ("solver.trust_radius", s.trust_radius),
+            ("solver.fd_step", s.fd_step),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(bad(f, format!("must be finite and > 0 (got {v})")));
+            }
+        }
+        for (k, seed) in s.seeds.iter().enumerate() {
+            for (n, v) in &seed.joints {
+                if joint(n).is_none() {
+                    return Err(bad(
+                        &format!("solver.seeds[{k}].joints.{n}"),
+                        format!("unknown joint; expected one of {}", allowed()),
+                    ));
+                }
+                if !v.is_finite() {
+                    return Err(bad(
+                        &format!("solver.seeds[{k}].joints.{n}"),
+                        "must be finite, rad".into(),
+                    ));
+                }
+            }
+            if let Some(h) = seed.waist_height {
+                if !h.is_finite() {
+                    return Err(bad(
+                        &format!("solver.seeds[{k}].waist_height"),
+                        "must be finite, m".into(),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+}

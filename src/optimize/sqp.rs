@@ -1,0 +1,223 @@
+//! SQP with a trust region: each step a clarabel QP in the ∞-norm trust region with the constraints linearised
+//! and the inequalities made elastic (an exact ℓ1 penalty, so every QP is feasible); equality constraints are
+//! restored after each step by projection; damped-BFGS Hessian of the Lagrangian; ℓ1 merit ratio test.
+
+use super::problem::{violation, ConstrainedProblem};
+use super::project::project;
+use super::qp::{self, QpStatus};
+use super::{IterRecord, SolverReport, SolverSettings, SolverStatus};
+use nalgebra::{DMatrix, DVector};
+
+/// Minimises `p` from `x0`.
+pub fn solve(p: &dyn ConstrainedProblem, x0: &[f64], s: &SolverSettings) -> SolverReport {
+    let n = p.dim();
+    let (me, mi) = (p.n_eq(), p.n_ineq());
+    let tol = s.feasibility_tolerance;
+    let proj = project(p, x0, tol * 0.1, 100);
+    if proj.residual > tol {
+        return SolverReport::infeasible(proj.x, p.eq_name(proj.worst), proj.residual, "sqp");
+    }
+    let mut x = proj.x;
+    let (lo, hi) = (p.lower().to_vec(), p.upper().to_vec());
+    let mut h = DMatrix::<f64>::identity(n, n);
+    let mut trust = s.trust_radius;
+    let mut rho = 10.0;
+    let mut f = p.cost(&x);
+    let mut grad = vec![0.0; n];
+    p.gradient(&x, &mut grad);
+    let mut c = vec![0.0; me];
+    let mut gi = vec![0.0; mi];
+    let mut jc = DMatrix::zeros(me, n);
+    let mut jg = DMatrix::zeros(mi, n);
+    let mut history = Vec::new();
+    let mut status = SolverStatus::MaxIterations;
+    let mut last_z: Vec<f64> = vec![0.0; me + mi];
+    let mut iterations = 0;
+    let viol_of = |g: &[f64]| g.iter().map(|v| v.max(0.0)).sum::<f64>();
+    history.push(IterRecord {
+        iteration: 0,
+        objective: f,
+        violation: violation(p, &x).0,
+        step: 0.0,
+        trust,
+    });
+    for it in 1..=s.max_iterations {
+        iterations = it;
+        p.eq(&x, &mut c);
+        p.eq_jacobian(&x, &mut jc);
+        p.ineq(&x, &mut gi);
+        p.ineq_jacobian(&x, &mut jg);
+        // QP in (Δ, t): min ½ΔᵀHΔ + ∇fᵀΔ + ρ Σt  s.t. J_c Δ = −c, g + J_g Δ ≤ t, t ≥ 0, box ∩ trust region.
+        let nv = n + mi;
+        let mut pm = DMatrix::zeros(nv, nv);
+        pm.view_mut((0, 0), (n, n)).copy_from(&h);
+        for k in 0..mi {
+            pm[(n + k, n + k)] = 1e-9;
+        }
+        let mut q = grad.clone();
+        q.extend(std::iter::repeat_n(rho, mi));
+        let mut e = DMatrix::zeros(me, nv);
+        e.view_mut((0, 0), (me, n)).copy_from(&jc);
+        let ev: Vec<f64> = c.iter().map(|v| -v).collect();
+        let ng = 2 * mi + 2 * n;
+        let mut g = DMatrix::zeros(ng, nv);
+        let mut gv = vec![0.0; ng];
+        for k in 0..mi {
+            for j in 0..n {
+                g[(k, j)] = jg[(k, j)];
+            }
+            g[(k, n + k)] = -1.0;
+            gv[k] = -gi[k];
+            g[(mi + k, n + k)] = -1.0;
+        }
+        for j in 0..n {
+            let r = 2 * mi + j;
+            g[(r, j)] = 1.0;
+            gv[r] = (hi[j] - x[j]).min(trust).max(0.0);
+            g[(r + n, j)] = -1.0;
+            gv[r + n] = (x[j] - lo[j]).min(trust).max(0.0);
+        }
+        let sol = qp::solve(&pm, &q, &e, &ev, &g, &gv);
+        if sol.status != QpStatus::Solved {
+            trust *= 0.5;
+            if trust < 1e-12 {
+                status = SolverStatus::NumericalFailure(format!(
+                    "QP subproblem failed ({:?}) at iteration {it}",
+                    sol.status
+                ));
+                break;
+            }
+            continue;
+        }
+        let d = &sol.x[..n];
+        let tvec = &sol.x[n..];
+        last_z = sol.z[..me].iter().chain(&sol.z[me..me + mi]).copied().collect();
+        let mu_max = sol.z[me..me + mi].iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        let dv = DVector::from_column_slice(d);
+        let quad = 0.5 * dv.dot(&(&h * &dv));
+        let lin: f64 = grad.iter().zip(d).map(|(a, b)| a * b).sum();
+        let pred = -(lin + quad) + rho * (viol_of(&gi) - tvec.iter().map(|v| v.max(0.0)).sum::<f64>());
+        let dnorm = d.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        let feasible_now = violation(p, &x).0 <= tol;
+        if dnorm <= s.step_tolerance || pred <= 1e-14 * (1.0 + f.abs()) {
+            if feasible_now {
+                status = SolverStatus::Converged;
+                break;
+            }
+        }
+        let trial: Vec<f64> = (0..n).map(|j| x[j] + d[j]).collect();
+        let pr = project(p, &trial, tol * 0.1, 30);
+        if pr.residual > tol {
+            trust = 0.5 * dnorm.max(1e-12);
+            continue;
+        }
+        let xt = pr.x;
+        let ft = p.cost(&xt);
+        let mut git = vec![0.0; mi];
+        p.ineq(&xt, &mut git);
+        let merit = f + rho * viol_of(&gi);
+        let merit_t = ft + rho * viol_of(&git);
+        let ared = merit - merit_t;
+        let ratio = if pred > 0.0 { ared / pred } else { -1.0 };
+        if ratio > 0.1 && ft.is_finite() {
+            let mut grad_t = vec![0.0; n];
+            p.gradient(&xt, &mut grad_t);
+            // Lagrangian-gradient difference with the QP's multipliers.
+            let mut jct = DMatrix::zeros(me, n);
+            let mut jgt = DMatrix::zeros(mi, n);
+            p.eq_jacobian(&xt, &mut jct);
+            p.ineq_jacobian(&xt, &mut jgt);
+            let lam = DVector::from_column_slice(&sol.z[..me]);
+            let mu = DVector::from_column_slice(&sol.z[me..me + mi]);
+            let y = DVector::from_iterator(n, (0..n).map(|j| grad_t[j] - grad[j]))
+                + (&jct - &jc).transpose() * lam
+                + (&jgt - &jg).transpose() * mu;
+            let sv = DVector::from_iterator(n, (0..n).map(|j| xt[j] - x[j]));
+            bfgs_update(&mut h, &sv, &y);
+            let step = sv.amax();
+            x = xt;
+            f = ft;
+            grad = grad_t;
+            if ratio > 0.75 && dnorm >= 0.9 * trust {
+                trust = (2.0 * trust).min(1.0);
+            }
+            history.push(IterRecord {
+                iteration: it,
+                objective: f,
+                violation: violation(p, &x).0,
+                step,
+                trust,
+            });
+            if step <= s.step_tolerance && violation(p, &x).0 <= tol {
+                status = SolverStatus::Converged;
+                break;
+            }
+        } else {
+            trust = 0.25 * dnorm;
+            if trust <= s.step_tolerance && feasible_now {
+                status = SolverStatus::Converged;
+                break;
+            }
+        }
+        rho = rho.max(2.0 * mu_max);
+    }
+    let (viol, name) = violation(p, &x);
+    if viol > tol {
+        return SolverReport::infeasible(x, name, viol, "sqp").with_history(history, iterations);
+    }
+    let kkt = kkt_residual(p, &x, &last_z);
+    SolverReport {
+        x,
+        status,
+        iterations,
+        history,
+        kkt_residual: kkt,
+        solver: "sqp",
+    }
+}
+
+/// Damped BFGS (Powell) update keeping H positive definite.
+pub fn bfgs_update(h: &mut DMatrix<f64>, s: &DVector<f64>, y: &DVector<f64>) {
+    let hs = &*h * s;
+    let shs = s.dot(&hs);
+    if shs <= 1e-300 {
+        return;
+    }
+    let sy = s.dot(y);
+    let theta = if sy >= 0.2 * shs { 1.0 } else { 0.8 * shs / (shs - sy) };
+    let r = y * theta + &hs * (1.0 - theta);
+    let sr = s.dot(&r);
+    if sr <= 1e-300 {
+        return;
+    }
+    *h += &r * r.transpose() / sr - &hs * hs.transpose() / shs;
+}
+
+/// ‖∇f + J_cᵀλ + J_gᵀμ + ν‖∞ with λ, μ the last QP's multipliers and ν the bound multipliers that best close the
+/// residual on variables at a bound (ν_j ≥ 0 at the upper bound, ≤ 0 at the lower bound).
+pub fn kkt_residual(p: &dyn ConstrainedProblem, x: &[f64], z: &[f64]) -> f64 {
+    let n = p.dim();
+    let (me, mi) = (p.n_eq(), p.n_ineq());
+    let mut grad = vec![0.0; n];
+    p.gradient(x, &mut grad);
+    let mut jc = DMatrix::zeros(me, n);
+    let mut jg = DMatrix::zeros(mi, n);
+    p.eq_jacobian(x, &mut jc);
+    p.ineq_jacobian(x, &mut jg);
+    let mut r = DVector::from_column_slice(&grad);
+    if me > 0 {
+        r += jc.transpose() * DVector::from_column_slice(&z[..me]);
+    }
+    if mi > 0 {
+        r += jg.transpose() * DVector::from_column_slice(&z[me..me + mi]);
+    }
+    let (lo, hi) = (p.lower(), p.upper());
+    for j in 0..n {
+        let at_hi = hi[j] - x[j] <= 1e-9;
+        let at_lo = x[j] - lo[j] <= 1e-9;
+        if (at_hi && r[j] < 0.0) || (at_lo && r[j] > 0.0) {
+            r[j] = 0.0;
+        }
+    }
+    r.amax()
+}

@@ -64,6 +64,8 @@ pub struct SolverSettings {
     pub trust_radius: f64,
     /// Nelder–Mead restarts (simplex size halves each time).
     pub nm_restarts: usize,
+    /// SQP: finite-difference Lagrangian Hessian (true) or damped BFGS (false).
+    pub exact_hessian: bool,
 }
 
 impl From<&spec::SolverSpec> for SolverSettings {
@@ -74,6 +76,7 @@ impl From<&spec::SolverSpec> for SolverSettings {
             feasibility_tolerance: s.feasibility_tolerance,
             trust_radius: s.trust_radius,
             nm_restarts: 8,
+            exact_hessian: s.hessian == spec::HessianKind::FiniteDifference,
         }
     }
 }
@@ -266,6 +269,25 @@ pub fn optimize(pb: &Problem, method: Option<Method>, fix: Option<(usize, f64)>)
                 q[1] = h;
             }
             inits.push((format!("seed {k}"), p.x_of(&q)));
+        }
+        // Generated starts: deterministic perturbations of the nominal's actuated joints.
+        let mut rng = spec.solver.start_seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
+        let mut uniform = || {
+            rng ^= rng << 13;
+            rng ^= rng >> 7;
+            rng ^= rng << 17;
+            (rng >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for k in 1..spec.solver.starts {
+            let mut x = x_nom.clone();
+            for (c, &i) in p.free.iter().enumerate() {
+                let u = uniform();
+                if pb.model.actuated[i] {
+                    let (lo, hi) = (p.lower()[c], p.upper()[c]);
+                    x[c] = (x[c] + spec.solver.start_spread * (2.0 * u - 1.0)).clamp(lo, hi);
+                }
+            }
+            inits.push((format!("random {k}"), x));
         }
         for (label, x0) in inits {
             let r = solver.solve(&p, &x0);

@@ -7,18 +7,52 @@ use super::project::project;
 use super::{IterRecord, SolverReport, SolverSettings, SolverStatus};
 use argmin::core::{CostFunction, Executor, State};
 use argmin::solver::neldermead::NelderMead;
+use nalgebra::DMatrix;
 use std::cell::RefCell;
 
+/// Orthonormal basis (columns) of the null space of the equality Jacobian at x (identity without equalities).
+fn tangent_basis(p: &dyn ConstrainedProblem, x: &[f64]) -> DMatrix<f64> {
+    let n = p.dim();
+    let m = p.n_eq();
+    if m == 0 {
+        return DMatrix::identity(n, n);
+    }
+    let mut j = DMatrix::zeros(m, n);
+    p.eq_jacobian(x, &mut j);
+    // Null space from the SVD of Jᵀ J (n×n): eigenvectors of the zero eigenvalues.
+    let svd = (j.transpose() * &j).svd(true, false);
+    let u = svd.u.expect("requested");
+    let smax = svd.singular_values.max();
+    let cols: Vec<usize> = (0..n)
+        .filter(|&k| svd.singular_values[k] <= 1e-10 * smax.max(1e-300))
+        .collect();
+    let mut b = DMatrix::zeros(n, cols.len());
+    for (c, &k) in cols.iter().enumerate() {
+        b.set_column(c, &u.column(k));
+    }
+    b
+}
+
+/// The penalised cost in tangent coordinates: a point y maps to x = project(centre + N y), with N an
+/// orthonormal basis of the equality constraints' tangent space at the centre, so the simplex has no
+/// directions that the projection would undo.
 struct Penalised<'a> {
     p: &'a dyn ConstrainedProblem,
     tol: f64,
     rho: f64,
+    centre: RefCell<Vec<f64>>,
+    basis: RefCell<DMatrix<f64>>,
     best: RefCell<(f64, Vec<f64>)>,
 }
 
 impl Penalised<'_> {
-    fn value(&self, x: &[f64]) -> (f64, Vec<f64>) {
-        let pr = project(self.p, x, self.tol * 0.1, 30);
+    fn value(&self, y: &[f64]) -> (f64, Vec<f64>) {
+        let c = self.centre.borrow();
+        let b = self.basis.borrow();
+        let x: Vec<f64> = (0..c.len())
+            .map(|i| c[i] + (0..y.len()).map(|k| b[(i, k)] * y[k]).sum::<f64>())
+            .collect();
+        let pr = project(self.p, &x, self.tol * 0.1, 30);
         if pr.residual > self.tol {
             return (1e3 * (1.0 + pr.residual), pr.x);
         }
@@ -58,6 +92,8 @@ pub fn solve(p: &dyn ConstrainedProblem, x0: &[f64], s: &SolverSettings) -> Solv
         p,
         tol,
         rho: 100.0,
+        centre: RefCell::new(proj.x.clone()),
+        basis: RefCell::new(DMatrix::identity(n, n)),
         best: RefCell::new((f64::INFINITY, proj.x.clone())),
     };
     let mut x = proj.x;
@@ -70,16 +106,18 @@ pub fn solve(p: &dyn ConstrainedProblem, x0: &[f64], s: &SolverSettings) -> Solv
     }];
     let mut iterations = 0;
     let mut status = SolverStatus::MaxIterations;
-    let (lo, hi) = (p.lower(), p.upper());
     let mut size = 0.1;
     let mut last_best = f64::INFINITY;
     for restart in 0..s.nm_restarts {
-        // Simplex: x and x + size·e_i (stepping inwards at an upper bound).
-        let mut simplex = vec![x.clone()];
-        for i in 0..n {
-            let mut v = x.clone();
-            let step = if x[i] + size <= hi[i] { size } else { -size };
-            v[i] = (x[i] + step).clamp(lo[i], hi[i]);
+        // Re-centre on the best point; tangent basis there; simplex y = 0 and y = size·e_k.
+        let basis = tangent_basis(p, &x);
+        let d = basis.ncols();
+        *pen.centre.borrow_mut() = x.clone();
+        *pen.basis.borrow_mut() = basis;
+        let mut simplex = vec![vec![0.0; d]];
+        for k in 0..d {
+            let mut v = vec![0.0; d];
+            v[k] = size;
             simplex.push(v);
         }
         let solver = match NelderMead::new(simplex).with_sd_tolerance(1e-12) {
@@ -89,7 +127,7 @@ pub fn solve(p: &dyn ConstrainedProblem, x0: &[f64], s: &SolverSettings) -> Solv
                 break;
             }
         };
-        let iters = s.max_iterations as u64 * 25;
+        let iters = (s.max_iterations as u64 * 5).max(60 * d as u64);
         let res = Executor::new(Borrowed(&pen), solver)
             .configure(|st| st.max_iters(iters))
             .run();

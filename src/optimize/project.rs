@@ -42,46 +42,30 @@ pub fn project<P: ConstrainedProblem + ?Sized>(p: &P, x: &[f64], tol: f64, max_i
         }
         it += 1;
         p.eq_jacobian(&x, &mut j);
-        let jjt = &j * j.transpose();
-        let cv = DVector::from_column_slice(&c);
-        let step = match jjt.clone().cholesky() {
-            Some(ch) => -(j.transpose() * ch.solve(&cv)),
-            None => match jjt.pseudo_inverse(1e-12) {
-                Ok(pinv) => -(j.transpose() * pinv * cv),
-                Err(_) => {
+        let step = match bounded_min_norm_step(&j, &c, &x, lo, hi) {
+            Some(s) => s,
+            None => {
+                // Active-set elimination failed (rank loss): clarabel least-squares step with the bounds.
+                let pm = DMatrix::identity(n, n);
+                let q = vec![0.0; n];
+                let mut g = DMatrix::zeros(2 * n, n);
+                let mut gv = vec![0.0; 2 * n];
+                for i in 0..n {
+                    g[(i, i)] = 1.0;
+                    gv[i] = hi[i] - x[i];
+                    g[(n + i, i)] = -1.0;
+                    gv[n + i] = x[i] - lo[i];
+                }
+                let ev: Vec<f64> = c.iter().map(|v| -v).collect();
+                let sol = qp::solve(&pm, &q, &j, &ev, &g, &gv);
+                if sol.status != QpStatus::Solved {
                     return Projection {
                         x,
                         residual: res,
                         worst,
                         iterations: it,
-                    }
+                    };
                 }
-            },
-        };
-        let inside = (0..n).all(|i| x[i] + step[i] >= lo[i] - 1e-15 && x[i] + step[i] <= hi[i] + 1e-15);
-        let step: Vec<f64> = if inside {
-            step.as_slice().to_vec()
-        } else {
-            // Bounded least-squares step.
-            let pm = DMatrix::identity(n, n);
-            let q = vec![0.0; n];
-            let mut g = DMatrix::zeros(2 * n, n);
-            let mut gv = vec![0.0; 2 * n];
-            for i in 0..n {
-                g[(i, i)] = 1.0;
-                gv[i] = hi[i] - x[i];
-                g[(n + i, i)] = -1.0;
-                gv[n + i] = x[i] - lo[i];
-            }
-            let ev: Vec<f64> = c.iter().map(|v| -v).collect();
-            let sol = qp::solve(&pm, &q, &j, &ev, &g, &gv);
-            if sol.status != QpStatus::Solved {
-                // The linearised constraints cannot be met inside the bounds: go as far as the bounds allow.
-                step.iter()
-                    .enumerate()
-                    .map(|(i, s)| (x[i] + s).clamp(lo[i], hi[i]) - x[i])
-                    .collect()
-            } else {
                 sol.x
             }
         };
@@ -89,4 +73,57 @@ pub fn project<P: ConstrainedProblem + ?Sized>(p: &P, x: &[f64], tol: f64, max_i
             x[i] = (x[i] + step[i]).clamp(lo[i], hi[i]);
         }
     }
+}
+
+/// Minimum-norm Gauss–Newton step `J Δ = −c` that keeps `x + Δ` inside the bounds, by an active set: variables
+/// whose step would cross a bound are fixed at it and the step is recomputed on the others. `None` if the
+/// remaining columns cannot satisfy the linearised constraints.
+fn bounded_min_norm_step(j: &DMatrix<f64>, c: &[f64], x: &[f64], lo: &[f64], hi: &[f64]) -> Option<Vec<f64>> {
+    let (m, n) = (j.nrows(), j.ncols());
+    let mut fixed: Vec<Option<f64>> = vec![None; n];
+    for _ in 0..=n {
+        // Residual after the fixed moves, and the reduced Jacobian of the free columns.
+        let mut r = DVector::from_iterator(m, c.iter().map(|v| -v));
+        for (k, f) in fixed.iter().enumerate() {
+            if let Some(d) = f {
+                for i in 0..m {
+                    r[i] -= j[(i, k)] * d;
+                }
+            }
+        }
+        let mut jr = j.clone();
+        for (k, f) in fixed.iter().enumerate() {
+            if f.is_some() {
+                jr.column_mut(k).fill(0.0);
+            }
+        }
+        let jjt = &jr * jr.transpose();
+        let y = jjt.cholesky()?.solve(&r);
+        let d = jr.transpose() * y;
+        let mut step: Vec<f64> = (0..n).map(|k| fixed[k].unwrap_or(d[k])).collect();
+        let mut newly = false;
+        for k in 0..n {
+            if fixed[k].is_none() {
+                if x[k] + step[k] > hi[k] {
+                    fixed[k] = Some(hi[k] - x[k]);
+                    newly = true;
+                } else if x[k] + step[k] < lo[k] {
+                    fixed[k] = Some(lo[k] - x[k]);
+                    newly = true;
+                }
+            }
+        }
+        if !newly {
+            // Check the linearised residual is met (the reduced system may have lost rank silently).
+            let res = j * DVector::from_column_slice(&step) + DVector::from_column_slice(c);
+            if res.amax() > 1e-9 * (1.0 + DVector::from_column_slice(c).amax()) {
+                return None;
+            }
+            for k in 0..n {
+                step[k] = step[k].clamp(lo[k] - x[k], hi[k] - x[k]);
+            }
+            return Some(step);
+        }
+    }
+    None
 }

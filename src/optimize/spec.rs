@@ -97,6 +97,18 @@ pub enum Method {
     NelderMead,
 }
 
+/// The SQP's Hessian of the Lagrangian.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum HessianKind {
+    /// Forward differences of the Lagrangian gradient, eigenvalues floored to keep it positive definite.
+    /// Default: DRMSI is strongly curved, and BFGS builds that curvature up too slowly.
+    #[default]
+    FiniteDifference,
+    /// Damped BFGS updates from the identity.
+    Bfgs,
+}
+
 /// A start point: partial posture overrides of the nominal.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -121,8 +133,18 @@ pub struct SolverSpec {
     pub trust_radius: f64,
     /// Central-difference step for the DRMSI gradient. Default 1e-5.
     pub fd_step: f64,
-    /// Extra start points (the nominal is always one). Default none.
+    /// Extra start points given explicitly (the nominal is always one). Default none.
     pub seeds: Vec<Seed>,
+    /// Total number of generated starts: the nominal plus `starts − 1` deterministic perturbations of it (each
+    /// free joint moved uniformly within ±`start_spread` rad, inside its bounds). Default 8. DRMSI has several
+    /// local maxima; the best of all starts is reported.
+    pub starts: usize,
+    /// Spread of the generated starts, rad. Default 0.3.
+    pub start_spread: f64,
+    /// Seed of the generated starts (change it to draw a different set). Default 1.
+    pub start_seed: u64,
+    /// SQP Hessian. Default `finite_difference`.
+    pub hessian: HessianKind,
 }
 
 impl Default for SolverSpec {
@@ -135,6 +157,10 @@ impl Default for SolverSpec {
             trust_radius: 0.1,
             fd_step: 1e-5,
             seeds: Vec::new(),
+            starts: 8,
+            start_spread: 0.3,
+            start_seed: 1,
+            hessian: HessianKind::FiniteDifference,
         }
     }
 }
@@ -272,6 +298,15 @@ impl OptimizeSpec {
             if !(v.is_finite() && v > 0.0) {
                 return Err(bad(f, format!("must be finite and > 0 (got {v})")));
             }
+        }
+        if s.starts == 0 {
+            return Err(bad("solver.starts", "must be ≥ 1 (the nominal)".into()));
+        }
+        if !(s.start_spread.is_finite() && s.start_spread >= 0.0) {
+            return Err(bad(
+                "solver.start_spread",
+                format!("must be ≥ 0 rad (got {})", s.start_spread),
+            ));
         }
         for (k, seed) in s.seeds.iter().enumerate() {
             for (n, v) in &seed.joints {

@@ -20,6 +20,11 @@ pub fn solve(p: &dyn ConstrainedProblem, x0: &[f64], s: &SolverSettings) -> Solv
     let mut x = proj.x;
     let (lo, hi) = (p.lower().to_vec(), p.upper().to_vec());
     let mut h = DMatrix::<f64>::identity(n, n);
+    let mut lam = vec![0.0; me];
+    let mut mu = vec![0.0; mi];
+    if s.exact_hessian {
+        h = lagrangian_hessian(p, &x, &lam, &mu);
+    }
     let mut trust = s.trust_radius;
     let mut rho = 10.0;
     let mut f = p.cost(&x);
@@ -119,6 +124,9 @@ pub fn solve(p: &dyn ConstrainedProblem, x0: &[f64], s: &SolverSettings) -> Solv
         let merit_t = ft + rho * viol_of(&git);
         let ared = merit - merit_t;
         let ratio = if pred > 0.0 { ared / pred } else { -1.0 };
+        if std::env::var_os("POSTURE_OPT_DEBUG").is_some() {
+            eprintln!("it {it} f {f:.9} pred {pred:.3e} ared {ared:.3e} ratio {ratio:.3} |d| {dnorm:.3e} trust {trust:.3e} lin {lin:.3e} quad {quad:.3e} proj_move {:.3e}", (0..n).map(|j| (xt[j] - trial[j]).abs()).fold(0.0, f64::max));
+        }
         if ratio > 0.1 && ft.is_finite() {
             let mut grad_t = vec![0.0; n];
             p.gradient(&xt, &mut grad_t);
@@ -127,13 +135,19 @@ pub fn solve(p: &dyn ConstrainedProblem, x0: &[f64], s: &SolverSettings) -> Solv
             let mut jgt = DMatrix::zeros(mi, n);
             p.eq_jacobian(&xt, &mut jct);
             p.ineq_jacobian(&xt, &mut jgt);
-            let lam = DVector::from_column_slice(&sol.z[..me]);
-            let mu = DVector::from_column_slice(&sol.z[me..me + mi]);
+            let lam_v = DVector::from_column_slice(&sol.z[..me]);
+            let mu_v = DVector::from_column_slice(&sol.z[me..me + mi]);
             let y = DVector::from_iterator(n, (0..n).map(|j| grad_t[j] - grad[j]))
-                + (&jct - &jc).transpose() * lam
-                + (&jgt - &jg).transpose() * mu;
+                + (&jct - &jc).transpose() * lam_v
+                + (&jgt - &jg).transpose() * mu_v;
             let sv = DVector::from_iterator(n, (0..n).map(|j| xt[j] - x[j]));
-            bfgs_update(&mut h, &sv, &y);
+            lam.copy_from_slice(&sol.z[..me]);
+            mu.copy_from_slice(&sol.z[me..me + mi]);
+            if s.exact_hessian {
+                h = lagrangian_hessian(p, &xt, &lam, &mu);
+            } else {
+                bfgs_update(&mut h, &sv, &y);
+            }
             let step = sv.amax();
             x = xt;
             f = ft;
@@ -176,6 +190,46 @@ pub fn solve(p: &dyn ConstrainedProblem, x0: &[f64], s: &SolverSettings) -> Solv
     }
 }
 
+/// Hessian of the Lagrangian f + λᵀc + μᵀg by forward differences of its gradient (the objective's gradient
+/// itself by central differences), symmetrised, then made positive definite by raising its eigenvalues to
+/// at least 1e-6 of the largest magnitude (so every QP is convex).
+pub fn lagrangian_hessian(p: &dyn ConstrainedProblem, x: &[f64], lam: &[f64], mu: &[f64]) -> DMatrix<f64> {
+    let n = p.dim();
+    let (me, mi) = (p.n_eq(), p.n_ineq());
+    let grad_l = |x: &[f64]| {
+        let mut g = vec![0.0; n];
+        p.gradient(x, &mut g);
+        let mut jc = DMatrix::zeros(me, n);
+        let mut jg = DMatrix::zeros(mi, n);
+        p.eq_jacobian(x, &mut jc);
+        p.ineq_jacobian(x, &mut jg);
+        let mut v = DVector::from_column_slice(&g);
+        if me > 0 {
+            v += jc.transpose() * DVector::from_column_slice(lam);
+        }
+        if mi > 0 {
+            v += jg.transpose() * DVector::from_column_slice(mu);
+        }
+        v
+    };
+    let g0 = grad_l(x);
+    let mut h = DMatrix::zeros(n, n);
+    let mut xp = x.to_vec();
+    for j in 0..n {
+        let hj = 1e-4 * x[j].abs().max(1.0);
+        xp[j] = x[j] + hj;
+        let gj = grad_l(&xp);
+        xp[j] = x[j];
+        h.set_column(j, &((gj - &g0) / hj));
+    }
+    let h = (&h + h.transpose()) * 0.5;
+    let eig = h.symmetric_eigen();
+    let top = eig.eigenvalues.amax().max(1e-12);
+    let floor = 1e-6 * top;
+    let d = DMatrix::from_diagonal(&eig.eigenvalues.map(|v| v.max(floor)));
+    &eig.eigenvectors * d * eig.eigenvectors.transpose()
+}
+
 /// Damped BFGS (Powell) update keeping H positive definite.
 pub fn bfgs_update(h: &mut DMatrix<f64>, s: &DVector<f64>, y: &DVector<f64>) {
     let hs = &*h * s;
@@ -193,9 +247,10 @@ pub fn bfgs_update(h: &mut DMatrix<f64>, s: &DVector<f64>, y: &DVector<f64>) {
     *h += &r * r.transpose() / sr - &hs * hs.transpose() / shs;
 }
 
-/// ‖∇f + J_cᵀλ + J_gᵀμ + ν‖∞ with λ, μ the last QP's multipliers and ν the bound multipliers that best close the
-/// residual on variables at a bound (ν_j ≥ 0 at the upper bound, ≤ 0 at the lower bound).
-pub fn kkt_residual(p: &dyn ConstrainedProblem, x: &[f64], z: &[f64]) -> f64 {
+/// First-order optimality at x: ‖∇f + J_cᵀλ + J_Aᵀμ + ν‖∞ minimised over the equality multipliers λ (free), the
+/// multipliers μ ≥ 0 of the active inequalities (g ≥ −1e-7) and ν of the active bounds (ν ≥ 0 at an upper bound,
+/// ≤ 0 at a lower one), by a clarabel QP. 0 at a KKT point.
+pub fn kkt_residual(p: &dyn ConstrainedProblem, x: &[f64], _z: &[f64]) -> f64 {
     let n = p.dim();
     let (me, mi) = (p.n_eq(), p.n_ineq());
     let mut grad = vec![0.0; n];
@@ -204,20 +259,49 @@ pub fn kkt_residual(p: &dyn ConstrainedProblem, x: &[f64], z: &[f64]) -> f64 {
     let mut jg = DMatrix::zeros(mi, n);
     p.eq_jacobian(x, &mut jc);
     p.ineq_jacobian(x, &mut jg);
-    let mut r = DVector::from_column_slice(&grad);
-    if me > 0 {
-        r += jc.transpose() * DVector::from_column_slice(&z[..me]);
-    }
-    if mi > 0 {
-        r += jg.transpose() * DVector::from_column_slice(&z[me..me + mi]);
-    }
+    let mut gi = vec![0.0; mi];
+    p.ineq(x, &mut gi);
     let (lo, hi) = (p.lower(), p.upper());
-    for j in 0..n {
-        let at_hi = hi[j] - x[j] <= 1e-9;
-        let at_lo = x[j] - lo[j] <= 1e-9;
-        if (at_hi && r[j] < 0.0) || (at_lo && r[j] > 0.0) {
-            r[j] = 0.0;
+    // Columns of A: constraint normals (eq rows, active ineq rows, ±e_j of active bounds); sign pattern.
+    let mut cols: Vec<(DVector<f64>, bool)> = Vec::new();
+    for r in 0..me {
+        cols.push((jc.row(r).transpose(), false));
+    }
+    for r in 0..mi {
+        if gi[r] >= -1e-7 {
+            cols.push((jg.row(r).transpose(), true));
         }
     }
-    r.amax()
+    for j in 0..n {
+        let mut e = DVector::zeros(n);
+        if hi[j] - x[j] <= 1e-9 {
+            e[j] = 1.0;
+            cols.push((e, true));
+        } else if x[j] - lo[j] <= 1e-9 {
+            e[j] = -1.0;
+            cols.push((e, true));
+        }
+    }
+    let k = cols.len();
+    let gv = DVector::from_column_slice(&grad);
+    if k == 0 {
+        return gv.amax();
+    }
+    let mut a = DMatrix::zeros(n, k);
+    for (c, (v, _)) in cols.iter().enumerate() {
+        a.set_column(c, v);
+    }
+    // min ½‖g + A w‖² = ½ wᵀ(AᵀA)w + (Aᵀg)ᵀw, w_c ≥ 0 for signed columns.
+    let pm = a.transpose() * &a + DMatrix::identity(k, k) * 1e-12;
+    let q = (a.transpose() * &gv).as_slice().to_vec();
+    let signed: Vec<usize> = (0..k).filter(|&c| cols[c].1).collect();
+    let mut g = DMatrix::zeros(signed.len(), k);
+    for (r, &c) in signed.iter().enumerate() {
+        g[(r, c)] = -1.0;
+    }
+    let sol = qp::solve(&pm, &q, &DMatrix::zeros(0, k), &[], &g, &vec![0.0; signed.len()]);
+    if sol.status != QpStatus::Solved {
+        return f64::NAN;
+    }
+    (gv + a * DVector::from_column_slice(&sol.x)).amax()
 }

@@ -9,6 +9,9 @@ pub mod solve;
 
 /// Exit code of an error: the library's own classification, or 1 for anything else.
 pub fn exit_code(e: &anyhow::Error) -> i32 {
+    if e.chain().any(|c| c.downcast_ref::<solve::Infeasible>().is_some()) {
+        return solve::EXIT_INFEASIBLE as i32;
+    }
     e.chain()
         .find_map(|c| c.downcast_ref::<posture_opt::Error>())
         .map(|e| e.exit_code())

@@ -302,7 +302,7 @@ pub fn optimize(pb: &Problem, method: Option<Method>, fix: Option<(usize, f64)>)
                 Some(b) => {
                     let bf = matches!(b.status, SolverStatus::Infeasible { .. });
                     let rf = matches!(r.status, SolverStatus::Infeasible { .. });
-                    (bf && !rf) || (!rf && d > p.drmsi(&b.x))
+                    !rf && (bf || d > p.drmsi(&b.x))
                 }
             };
             if better {

@@ -59,6 +59,9 @@ pub fn solve(p: &DMatrix<f64>, q: &[f64], e: &DMatrix<f64>, ev: &[f64], g: &DMat
     let settings = DefaultSettings {
         verbose: false,
         max_iter: 200,
+        tol_gap_abs: 1e-11,
+        tol_gap_rel: 1e-11,
+        tol_feas: 1e-11,
         ..DefaultSettings::default()
     };
     let mut solver = match DefaultSolver::new(&pc, q, &a, &b, &cones, settings) {

@@ -15,19 +15,13 @@ pub struct Bounds {
 }
 
 /// The head task (the paper's work-1: keep the head at its desired height).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct HeadTaskSpec {
     /// Desired head-tip height (world z), m. Default: the nominal posture's head height.
     pub height: Option<f64>,
     /// Desired head-tip x (world), m. Default: free.
     pub x: Option<f64>,
-}
-
-impl Default for HeadTaskSpec {
-    fn default() -> Self {
-        HeadTaskSpec { height: None, x: None }
-    }
 }
 
 /// How the ZMP is computed for the constraint.

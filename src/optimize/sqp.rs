@@ -63,7 +63,9 @@ pub fn solve(p: &dyn ConstrainedProblem, x0: &[f64], s: &SolverSettings) -> Solv
         q.extend(std::iter::repeat_n(rho, mi));
         let mut e = DMatrix::zeros(me, nv);
         e.view_mut((0, 0), (me, n)).copy_from(&jc);
-        let ev: Vec<f64> = c.iter().map(|v| -v).collect();
+        // After projection c is at round-off level; asking the QP for it exactly makes a rank-deficient J_c
+        // (redundant foot rows) inconsistent, so the step is required to be tangent.
+        let ev: Vec<f64> = c.iter().map(|v| if v.abs() <= tol { 0.0 } else { -v }).collect();
         let ng = 2 * mi + 2 * n;
         let mut g = DMatrix::zeros(ng, nv);
         let mut gv = vec![0.0; ng];
@@ -104,11 +106,9 @@ pub fn solve(p: &dyn ConstrainedProblem, x0: &[f64], s: &SolverSettings) -> Solv
         let pred = -(lin + quad) + rho * (viol_of(&gi) - tvec.iter().map(|v| v.max(0.0)).sum::<f64>());
         let dnorm = d.iter().fold(0.0f64, |a, v| a.max(v.abs()));
         let feasible_now = violation(p, &x).0 <= tol;
-        if dnorm <= s.step_tolerance || pred <= 1e-14 * (1.0 + f.abs()) {
-            if feasible_now {
-                status = SolverStatus::Converged;
-                break;
-            }
+        if (dnorm <= s.step_tolerance || pred <= 1e-14 * (1.0 + f.abs())) && feasible_now {
+            status = SolverStatus::Converged;
+            break;
         }
         let trial: Vec<f64> = (0..n).map(|j| x[j] + d[j]).collect();
         let pr = project(p, &trial, tol * 0.1, 30);
@@ -124,9 +124,6 @@ pub fn solve(p: &dyn ConstrainedProblem, x0: &[f64], s: &SolverSettings) -> Solv
         let merit_t = ft + rho * viol_of(&git);
         let ared = merit - merit_t;
         let ratio = if pred > 0.0 { ared / pred } else { -1.0 };
-        if std::env::var_os("POSTURE_OPT_DEBUG").is_some() {
-            eprintln!("it {it} f {f:.9} pred {pred:.3e} ared {ared:.3e} ratio {ratio:.3} |d| {dnorm:.3e} trust {trust:.3e} lin {lin:.3e} quad {quad:.3e} proj_move {:.3e}", (0..n).map(|j| (xt[j] - trial[j]).abs()).fold(0.0, f64::max));
-        }
         if ratio > 0.1 && ft.is_finite() {
             let mut grad_t = vec![0.0; n];
             p.gradient(&xt, &mut grad_t);
@@ -291,17 +288,30 @@ pub fn kkt_residual(p: &dyn ConstrainedProblem, x: &[f64], _z: &[f64]) -> f64 {
     for (c, (v, _)) in cols.iter().enumerate() {
         a.set_column(c, v);
     }
-    // min ½‖g + A w‖² = ½ wᵀ(AᵀA)w + (Aᵀg)ᵀw, w_c ≥ 0 for signed columns.
-    let pm = a.transpose() * &a + DMatrix::identity(k, k) * 1e-12;
-    let q = (a.transpose() * &gv).as_slice().to_vec();
-    let signed: Vec<usize> = (0..k).filter(|&c| cols[c].1).collect();
-    let mut g = DMatrix::zeros(signed.len(), k);
-    for (r, &c) in signed.iter().enumerate() {
-        g[(r, c)] = -1.0;
+    // min ‖g + A w‖ with w_c ≥ 0 on signed columns: least squares, dropping signed columns whose multiplier
+    // comes out negative until none does (an active-set NNLS; the sets here are small).
+    let mut keep: Vec<bool> = vec![true; k];
+    for _ in 0..=k {
+        let idx: Vec<usize> = (0..k).filter(|&c| keep[c]).collect();
+        if idx.is_empty() {
+            return gv.amax();
+        }
+        let mut ak = DMatrix::zeros(n, idx.len());
+        for (c, &i) in idx.iter().enumerate() {
+            ak.set_column(c, &a.column(i));
+        }
+        let Ok(w) = ak.clone().svd(true, true).solve(&(-&gv), 1e-12) else {
+            return f64::NAN;
+        };
+        let bad = idx
+            .iter()
+            .enumerate()
+            .filter(|(c, &i)| cols[i].1 && w[*c] < 0.0)
+            .min_by(|x, y| w[x.0].total_cmp(&w[y.0]));
+        match bad {
+            Some((_, &i)) => keep[i] = false,
+            None => return (&gv + ak * w).amax(),
+        }
     }
-    let sol = qp::solve(&pm, &q, &DMatrix::zeros(0, k), &[], &g, &vec![0.0; signed.len()]);
-    if sol.status != QpStatus::Solved {
-        return f64::NAN;
-    }
-    (gv + a * DVector::from_column_slice(&sol.x)).amax()
+    f64::NAN
 }

@@ -1,0 +1,17 @@
+//! A full `solve` of problems/ladder.json with the SQP path (nominal + 7 generated starts), as the command runs it.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use posture_opt::optimize::{optimize, Method};
+use posture_opt::problem::Problem;
+use std::hint::black_box;
+
+fn bench(c: &mut Criterion) {
+    let pb = Problem::load(std::path::Path::new("problems/ladder.json")).unwrap();
+    let mut g = c.benchmark_group("solve");
+    g.sample_size(10);
+    g.bench_function("ladder_sqp", |b| b.iter(|| black_box(optimize(&pb, Some(Method::Sqp), None).unwrap().optimal.drmsi)));
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -373,3 +373,46 @@ fn infeasible_cli_exits_3_and_writes_nothing() {
     assert!(err.contains("infeasible") && err.contains("head height"), "{err}");
     assert!(!dir.exists(), "nothing may be written");
 }
+
+/// `sweep` fixes the waist height at each value, re-optimises, and writes one CSV row per value; inside the
+/// reachable window every row is feasible, and its optimal DRMSI is no better than the free optimum.
+#[test]
+fn sweep_writes_one_feasible_row_per_value() {
+    let dir = std::env::temp_dir().join(format!("posture-opt-sweep-{}", std::process::id()));
+    let csv = dir.join("sweep.csv");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_posture-opt"))
+        .args([
+            "sweep",
+            "problems/even.json",
+            "--var",
+            "waist_height",
+            "--from",
+            "0.75",
+            "--to",
+            "0.79",
+            "--steps",
+            "3",
+            "--quiet",
+            "--out",
+        ])
+        .arg(&csv)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let rows: Vec<Vec<&str>> = text.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 3);
+    let free = optimize(&load("even"), Some(Method::Sqp), None).unwrap().optimal.drmsi;
+    for (k, r) in rows.iter().enumerate() {
+        let v: f64 = r[0].parse().unwrap();
+        assert!((v - (0.75 + 0.02 * k as f64)).abs() < 1e-12);
+        assert_eq!(r[2], "converged", "row {k}: {r:?}");
+        let d: f64 = r[1].parse().unwrap();
+        assert!(
+            d > 0.0 && d <= free * (1.0 + 1e-6),
+            "row {k}: {d} vs free optimum {free}"
+        );
+        let viol: f64 = r[5].parse().unwrap();
+        assert!(viol < 1e-6);
+    }
+}

@@ -24,14 +24,19 @@ pub fn project<P: ConstrainedProblem + ?Sized>(p: &P, x: &[f64], tol: f64, max_i
     let (lo, hi) = (p.lower(), p.upper());
     let mut x: Vec<f64> = (0..n).map(|i| x[i].clamp(lo[i], hi[i])).collect();
     let mut c = vec![0.0; m];
+    let mut ct = vec![0.0; m];
     let mut j = DMatrix::zeros(m, n);
+    let norm = |c: &[f64]| c.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    let mut mu = 1e-8;
     let mut it = 0;
     loop {
         p.eq(&x, &mut c);
-        let (worst, res) = c
+        let res = norm(&c);
+        let worst = c
             .iter()
             .enumerate()
-            .fold((0, 0.0f64), |a, (i, v)| if v.abs() > a.1 { (i, v.abs()) } else { a });
+            .fold((0, 0.0f64), |a, (i, v)| if v.abs() > a.1 { (i, v.abs()) } else { a })
+            .0;
         if res <= tol || it >= max_iter || m == 0 {
             return Projection {
                 x,
@@ -42,37 +47,71 @@ pub fn project<P: ConstrainedProblem + ?Sized>(p: &P, x: &[f64], tol: f64, max_i
         }
         it += 1;
         p.eq_jacobian(&x, &mut j);
-        let step = match bounded_min_norm_step(&j, &c, &x, lo, hi) {
-            Some(s) => s,
-            None => {
-                // Active-set elimination failed (rank loss): clarabel least-squares step with the bounds.
-                let pm = DMatrix::identity(n, n);
-                let q = vec![0.0; n];
-                let mut g = DMatrix::zeros(2 * n, n);
-                let mut gv = vec![0.0; 2 * n];
-                for i in 0..n {
-                    g[(i, i)] = 1.0;
-                    gv[i] = hi[i] - x[i];
-                    g[(n + i, i)] = -1.0;
-                    gv[n + i] = x[i] - lo[i];
+        // Gauss–Newton (bounded minimum-norm step), else the clarabel bounded least-squares step, else a
+        // Levenberg–Marquardt step; each backtracked until the residual decreases.
+        let mut moved = false;
+        for kind in 0..3 {
+            // Computed lazily: the clarabel step costs far more than the others.
+            let step = match kind {
+                0 => bounded_min_norm_step(&j, &c, &x, lo, hi),
+                1 => qp_step(&j, &c, &x, lo, hi),
+                _ => lm_step(&j, &c, mu),
+            };
+            let Some(step) = step else { continue };
+            let mut t = 1.0;
+            while t > 1e-4 {
+                let xt: Vec<f64> = (0..n).map(|i| (x[i] + t * step[i]).clamp(lo[i], hi[i])).collect();
+                p.eq(&xt, &mut ct);
+                if norm(&ct) < res {
+                    x = xt;
+                    moved = true;
+                    break;
                 }
-                let ev: Vec<f64> = c.iter().map(|v| -v).collect();
-                let sol = qp::solve(&pm, &q, &j, &ev, &g, &gv);
-                if sol.status != QpStatus::Solved {
-                    return Projection {
-                        x,
-                        residual: res,
-                        worst,
-                        iterations: it,
-                    };
-                }
-                sol.x
+                t *= 0.5;
             }
-        };
-        for i in 0..n {
-            x[i] = (x[i] + step[i]).clamp(lo[i], hi[i]);
+            if moved {
+                mu = (mu * 0.1).max(1e-12);
+                break;
+            }
+        }
+        if !moved {
+            mu *= 100.0;
+            if mu > 1e6 {
+                return Projection {
+                    x,
+                    residual: res,
+                    worst,
+                    iterations: it,
+                };
+            }
         }
     }
+}
+
+/// The clarabel least-squares step min ½‖Δ‖² s.t. J Δ = −c, lower ≤ x + Δ ≤ upper (None if infeasible).
+fn qp_step(j: &DMatrix<f64>, c: &[f64], x: &[f64], lo: &[f64], hi: &[f64]) -> Option<Vec<f64>> {
+    let n = x.len();
+    let pm = DMatrix::identity(n, n);
+    let q = vec![0.0; n];
+    let mut g = DMatrix::zeros(2 * n, n);
+    let mut gv = vec![0.0; 2 * n];
+    for i in 0..n {
+        g[(i, i)] = 1.0;
+        gv[i] = hi[i] - x[i];
+        g[(n + i, i)] = -1.0;
+        gv[n + i] = x[i] - lo[i];
+    }
+    let ev: Vec<f64> = c.iter().map(|v| -v).collect();
+    let sol = qp::solve(&pm, &q, j, &ev, &g, &gv);
+    (sol.status == QpStatus::Solved).then_some(sol.x)
+}
+
+/// Levenberg–Marquardt step Δ = −Jᵀ(JJᵀ + μI)⁻¹c (always defined).
+fn lm_step(j: &DMatrix<f64>, c: &[f64], mu: f64) -> Option<Vec<f64>> {
+    let m = j.nrows();
+    let a = j * j.transpose() + DMatrix::identity(m, m) * mu;
+    let y = a.cholesky()?.solve(&DVector::from_column_slice(c));
+    Some((-(j.transpose() * y)).as_slice().to_vec())
 }
 
 /// Minimum-norm Gauss–Newton step `J Δ = −c` that keeps `x + Δ` inside the bounds, by an active set: variables

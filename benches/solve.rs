@@ -9,7 +9,9 @@ fn bench(c: &mut Criterion) {
     let pb = Problem::load(std::path::Path::new("problems/ladder.json")).unwrap();
     let mut g = c.benchmark_group("solve");
     g.sample_size(10);
-    g.bench_function("ladder_sqp", |b| b.iter(|| black_box(optimize(&pb, Some(Method::Sqp), None).unwrap().optimal.drmsi)));
+    g.bench_function("ladder_sqp", |b| {
+        b.iter(|| black_box(optimize(&pb, Some(Method::Sqp), None).unwrap().optimal.drmsi))
+    });
     g.finish();
 }
 

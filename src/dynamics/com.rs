@@ -20,13 +20,7 @@ pub fn center_of_mass(model: &Model, data: &Data) -> [f64; 2] {
 /// unit rate of joint j divided by the total mass: `(I^c_j S_j)_lin / m`. Writes `data.composite`.
 pub fn com_jacobian(model: &Model, data: &mut Data, out: &mut DMatrix<f64>) {
     let n = model.nv;
-    data.composite.copy_from_slice(&data.inertia);
-    for i in (0..n).rev() {
-        let p = model.parent[i];
-        if p != NONE {
-            data.composite[p] = data.composite[p] + data.composite[i];
-        }
-    }
+    super::crba::composite_inertias(model, data);
     let mtot: f64 = (0..n)
         .filter(|&i| model.parent[i] == NONE)
         .map(|i| data.composite[i].m)

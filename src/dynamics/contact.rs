@@ -162,68 +162,31 @@ impl ConstrainedInertia {
         // Z = J_c M⁻¹ (k×n), G = Z J_cᵀ (k×k), X = G⁻¹ Z, M_c⁻¹ = M⁻¹ − Zᵀ X.
         let mut z = self.y.rows_mut(0, k);
         z.gemm(1.0, &jc, &self.minv, 0.0);
-        let mut g = self.g.view_mut((0, 0), (k, k));
         for r in 0..k {
             for c in 0..k {
                 let mut acc = 0.0;
                 for i in 0..n {
                     acc += z[(r, i)] * jc[(c, i)];
                 }
-                g[(r, c)] = acc;
+                self.g[(r, c)] = acc;
             }
         }
-        if !cholesky_in_place(&mut g) {
+        if !ltdl::dense_cholesky_in_place(&mut self.g, k) {
             return false;
         }
         let mut x = self.x.rows_mut(0, k);
         x.copy_from(&z);
-        cholesky_solve(&g, &mut x);
+        let mut col = [0.0; 6];
+        for c in 0..n {
+            for r in 0..k {
+                col[r] = x[(r, c)];
+            }
+            ltdl::dense_cholesky_solve(&self.g, k, &mut col[..k]);
+            for r in 0..k {
+                x[(r, c)] = col[r];
+            }
+        }
         self.mcinv.gemm_tr(-1.0, &z, &x, 1.0);
         true
-    }
-}
-
-/// In-place Cholesky `G = L Lᵀ` (lower triangle overwritten with L). False if not positive definite.
-fn cholesky_in_place(g: &mut nalgebra::DMatrixViewMut<f64>) -> bool {
-    let k = g.nrows();
-    for j in 0..k {
-        let mut d = g[(j, j)];
-        for p in 0..j {
-            d -= g[(j, p)] * g[(j, p)];
-        }
-        if d.is_nan() || d <= 0.0 {
-            return false;
-        }
-        let d = d.sqrt();
-        g[(j, j)] = d;
-        for i in j + 1..k {
-            let mut s = g[(i, j)];
-            for p in 0..j {
-                s -= g[(i, p)] * g[(j, p)];
-            }
-            g[(i, j)] = s / d;
-        }
-    }
-    true
-}
-
-/// Solves `L Lᵀ X = B` in place for every column of `b`.
-fn cholesky_solve(l: &nalgebra::DMatrixViewMut<f64>, b: &mut nalgebra::DMatrixViewMut<f64>) {
-    let k = l.nrows();
-    for c in 0..b.ncols() {
-        for i in 0..k {
-            let mut s = b[(i, c)];
-            for p in 0..i {
-                s -= l[(i, p)] * b[(p, c)];
-            }
-            b[(i, c)] = s / l[(i, i)];
-        }
-        for i in (0..k).rev() {
-            let mut s = b[(i, c)];
-            for p in i + 1..k {
-                s -= l[(p, i)] * b[(p, c)];
-            }
-            b[(i, c)] = s / l[(i, i)];
-        }
     }
 }

@@ -12,16 +12,21 @@ pub fn crba<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> &'a nalgebra::D
     &data.m
 }
 
-/// M(q) from already computed kinematics (joint axes and world inertias).
-pub fn crba_from_kinematics(model: &Model, data: &mut Data) {
-    let n = model.nv;
+/// Composite (subtree) inertias `data.composite` from the world body inertias of the kinematics.
+pub fn composite_inertias(model: &Model, data: &mut Data) {
     data.composite.copy_from_slice(&data.inertia);
-    for i in (0..n).rev() {
+    for i in (0..model.nv).rev() {
         let p = model.parent[i];
         if p != NONE {
             data.composite[p] = data.composite[p] + data.composite[i];
         }
     }
+}
+
+/// M(q) from already computed kinematics (joint axes and world inertias).
+pub fn crba_from_kinematics(model: &Model, data: &mut Data) {
+    let n = model.nv;
+    composite_inertias(model, data);
     for i in (0..n).rev() {
         let f = data.composite[i].momentum(data.s[i]);
         data.m[(i, i)] = data.s[i].dot(f);

@@ -23,7 +23,19 @@ pub fn point_jacobian(
     for r in r0..r0 + rows {
         out.row_mut(r).fill(0.0);
     }
-    let p = data.body_point(b, local);
+    write_chain_columns(model, data, b, data.body_point(b, local), with_pitch, r0, out);
+}
+
+/// Writes the ancestor columns of a point's Jacobian rows (the others are left as they are).
+fn write_chain_columns(
+    model: &Model,
+    data: &Data,
+    b: usize,
+    p: [f64; 2],
+    with_pitch: bool,
+    r0: usize,
+    out: &mut DMatrix<f64>,
+) {
     let mut j = b;
     while j != NONE {
         let s = data.s[j];
@@ -69,16 +81,6 @@ pub fn point_jdot_qdot(data: &Data, b: usize, local: [f64; 2]) -> [f64; 3] {
 pub fn link_tip_jacobians(model: &Model, data: &Data, out: &mut DMatrix<f64>) {
     out.as_mut_slice().fill(0.0);
     for b in 0..model.nv {
-        let p = data.body_point(b, model.tip[b]);
-        let r0 = 3 * b;
-        let mut j = b;
-        while j != NONE {
-            let s = data.s[j];
-            let v = s.point_velocity(p);
-            out[(r0, j)] = v[0];
-            out[(r0 + 1, j)] = v[1];
-            out[(r0 + 2, j)] = s.w;
-            j = model.parent[j];
-        }
+        write_chain_columns(model, data, b, data.body_point(b, model.tip[b]), true, 3 * b, out);
     }
 }

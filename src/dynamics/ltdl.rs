@@ -142,3 +142,45 @@ pub fn solve_rows_in_place(model: &Model, data: &Data, x: &mut [f64], r: usize) 
         }
     }
 }
+
+/// In-place Cholesky `G = L Lᵀ` of the leading k×k block of a small dense SPD matrix (lower triangle overwritten
+/// with L). False if it is not positive definite. Used for contact Gram matrices (k ≤ 6).
+pub fn dense_cholesky_in_place(g: &mut nalgebra::DMatrix<f64>, k: usize) -> bool {
+    for j in 0..k {
+        let mut d = g[(j, j)];
+        for p in 0..j {
+            d -= g[(j, p)] * g[(j, p)];
+        }
+        if d.is_nan() || d <= 0.0 {
+            return false;
+        }
+        let d = d.sqrt();
+        g[(j, j)] = d;
+        for i in j + 1..k {
+            let mut s = g[(i, j)];
+            for p in 0..j {
+                s -= g[(i, p)] * g[(j, p)];
+            }
+            g[(i, j)] = s / d;
+        }
+    }
+    true
+}
+
+/// Solves `L Lᵀ x = b` in place (first k entries of `b`) with the factor of [`dense_cholesky_in_place`].
+pub fn dense_cholesky_solve(l: &nalgebra::DMatrix<f64>, k: usize, b: &mut [f64]) {
+    for i in 0..k {
+        let mut s = b[i];
+        for p in 0..i {
+            s -= l[(i, p)] * b[p];
+        }
+        b[i] = s / l[(i, i)];
+    }
+    for i in (0..k).rev() {
+        let mut s = b[i];
+        for p in i + 1..k {
+            s -= l[(p, i)] * b[p];
+        }
+        b[i] = s / l[(i, i)];
+    }
+}

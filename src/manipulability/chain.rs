@@ -71,13 +71,7 @@ impl Chain {
     /// in errors; fields are reported as `index.*` / `posture.contacts`.
     pub fn resolve(model: &Model, settings: &IndexSettings, contacts: &[Contact], file: &str) -> Result<Chain> {
         let bad = |field: &str, msg: String| Error::invalid(file, field, msg);
-        let body_names = || {
-            let v: Vec<&str> = (0..model.nv)
-                .filter(|&b| model.real_body[b])
-                .map(|b| model.body_name[b].as_str())
-                .collect();
-            v.join(", ")
-        };
+        let body_names = || model.body_list();
         // Support body.
         let support = match contacts.first() {
             Some(c) => {

@@ -208,7 +208,7 @@ impl DrmWorkspace {
                     self.g[(a, b)] = dot(&jt[(c0 + a) * n..(c0 + a + 1) * n], &wt[(c0 + b) * n..(c0 + b + 1) * n]);
                 }
             }
-            if !cholesky_in_place(&mut self.g, k) {
+            if !ltdl::dense_cholesky_in_place(&mut self.g, k) {
                 return Err("the contact constraints are redundant at this posture".into());
             }
             let (head, tail) = wt.split_at_mut(c0 * n);
@@ -217,7 +217,7 @@ impl DrmWorkspace {
                 for a in 0..k {
                     self.h[a] = dot(&jt[(c0 + a) * n..(c0 + a + 1) * n], wc);
                 }
-                cholesky_solve(&self.g, k, &mut self.h);
+                ltdl::dense_cholesky_solve(&self.g, k, self.h.as_mut_slice());
                 for a in 0..k {
                     let ha = self.h[a];
                     let ya = &tail[a * n..(a + 1) * n];
@@ -407,47 +407,6 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 fn axpy(a: f64, x: &[f64], y: &mut [f64]) {
     for (yi, xi) in y.iter_mut().zip(x) {
         *yi += a * xi;
-    }
-}
-
-/// In-place Cholesky of the leading k×k block (lower triangle overwritten). False if not positive definite.
-fn cholesky_in_place(g: &mut DMatrix<f64>, k: usize) -> bool {
-    for j in 0..k {
-        let mut d = g[(j, j)];
-        for p in 0..j {
-            d -= g[(j, p)] * g[(j, p)];
-        }
-        if d.is_nan() || d <= 0.0 {
-            return false;
-        }
-        let d = d.sqrt();
-        g[(j, j)] = d;
-        for i in j + 1..k {
-            let mut s = g[(i, j)];
-            for p in 0..j {
-                s -= g[(i, p)] * g[(j, p)];
-            }
-            g[(i, j)] = s / d;
-        }
-    }
-    true
-}
-
-/// Solves `L Lᵀ x = b` in place (first k entries) with the factor of [`cholesky_in_place`].
-fn cholesky_solve(l: &DMatrix<f64>, k: usize, b: &mut DVector<f64>) {
-    for i in 0..k {
-        let mut s = b[i];
-        for p in 0..i {
-            s -= l[(i, p)] * b[p];
-        }
-        b[i] = s / l[(i, i)];
-    }
-    for i in (0..k).rev() {
-        let mut s = b[i];
-        for p in i + 1..k {
-            s -= l[(p, i)] * b[p];
-        }
-        b[i] = s / l[(i, i)];
     }
 }
 

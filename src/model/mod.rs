@@ -568,6 +568,24 @@ impl Model {
         &self.ancestors[self.ancestor_start[i]..self.ancestor_start[i + 1]]
     }
 
+    /// Actuated joint names, comma-separated (for "expected one of …" messages).
+    pub fn actuated_joint_list(&self) -> String {
+        let v: Vec<&str> = (0..self.nv)
+            .filter(|&i| self.actuated[i])
+            .map(|i| self.joint_name[i].as_str())
+            .collect();
+        v.join(", ")
+    }
+
+    /// Names of the bodies declared in the file, comma-separated.
+    pub fn body_list(&self) -> String {
+        let v: Vec<&str> = (0..self.nv)
+            .filter(|&b| self.real_body[b])
+            .map(|b| self.body_name[b].as_str())
+            .collect();
+        v.join(", ")
+    }
+
     /// Number of actuated joints.
     pub fn n_actuated(&self) -> usize {
         self.actuated.iter().filter(|a| **a).count()

@@ -208,13 +208,7 @@ impl OptimizeSpec {
     pub fn validate(&self, model: &Model, file: &str) -> Result<()> {
         let bad = |f: &str, m: String| Error::invalid(file, format!("optimize.{f}"), m);
         let joint = |name: &str| model.joint_index(name).filter(|&i| model.actuated[i]);
-        let allowed = || {
-            let v: Vec<&str> = (0..model.nv)
-                .filter(|&i| model.actuated[i])
-                .map(|i| model.joint_name[i].as_str())
-                .collect();
-            v.join(", ")
-        };
+        let allowed = || model.actuated_joint_list();
         if let Some(fr) = &self.frozen {
             for (k, n) in fr.iter().enumerate() {
                 if joint(n).is_none() {

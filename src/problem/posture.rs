@@ -41,13 +41,7 @@ impl PostureSpec {
 
     /// Checks names, values and limits; `prefix` is the JSON path of this section.
     pub fn validate(&self, model: &Model, file: &str, prefix: &str) -> Result<()> {
-        let allowed = || {
-            let v: Vec<&str> = (0..model.nv)
-                .filter(|&i| model.actuated[i])
-                .map(|i| model.joint_name[i].as_str())
-                .collect();
-            v.join(", ")
-        };
+        let allowed = || model.actuated_joint_list();
         for (map, key, to_rad) in [
             (&self.joints, "joints", 1.0),
             (&self.joints_deg, "joints_deg", std::f64::consts::PI / 180.0),

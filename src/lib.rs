@@ -12,6 +12,7 @@ pub mod manipulability;
 pub mod model;
 pub mod optimize;
 pub mod problem;
+pub mod report;
 pub mod simulate;
 pub mod terrain;
 

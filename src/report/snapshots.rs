@@ -1,0 +1,130 @@
+//! `snapshots.png`: a strip of walking snapshots with their DRMEs (the paper's Fig. 8): one panel per snapshot,
+//! each centred on the robot, all with the same equal-axes scale and the same ellipse scale.
+
+use super::draw::{self, derr, Figure};
+use super::{Output, ReportInputs, WalkSeries};
+use crate::error::Result;
+use plotters::prelude::*;
+use std::path::Path;
+
+pub struct Snapshots;
+
+/// Most panels in the strip.
+pub const MAX_PANELS: usize = 5;
+
+impl Output for Snapshots {
+    fn file_name(&self) -> &'static str {
+        "snapshots.png"
+    }
+    fn caption(&self) -> &'static str {
+        "Snapshots of the walk with the DRMEs at the index-link tips (cf. Fig. 8); equal axes, one ellipse scale."
+    }
+    fn applies(&self, inputs: &ReportInputs) -> bool {
+        inputs.animated_walk(false).is_some()
+    }
+    fn render(&self, path: &Path, inputs: &ReportInputs) -> Result<()> {
+        draw::ensure_fonts()?;
+        let Some(w) = inputs.animated_walk(false) else {
+            return Ok(());
+        };
+        let n = w.snapshots.len().min(MAX_PANELS);
+        let picks: Vec<usize> = (0..n)
+            .map(|k| {
+                if n == 1 {
+                    0
+                } else {
+                    k * (w.snapshots.len() - 1) / (n - 1)
+                }
+            })
+            .collect();
+        let pb = inputs.problem;
+        let mut figs: Vec<Figure> = picks
+            .iter()
+            .map(|&i| draw::posture_figure(pb, &w.snapshots[i].1, &w.snapshots[i].2, None))
+            .collect();
+        let scale = draw::ellipse_scale(figs.iter().map(|f| f.sigma_max), 0.8 * super::postures::ELLIPSE_SIZE);
+        for f in &mut figs {
+            draw::rescale(f, scale);
+        }
+        // Common window size: the largest figure extent; each panel centred on its own figure.
+        let (mut wx, mut z0, mut z1) = (0.0f64, f64::INFINITY, f64::NEG_INFINITY);
+        for f in &figs {
+            let b = f.bbox();
+            if b.iter().all(|v| v.is_finite()) {
+                wx = wx.max(b[1] - b[0]);
+                z0 = z0.min(b[2]);
+                z1 = z1.max(b[3]);
+            }
+        }
+        if !z0.is_finite() {
+            (wx, z0, z1) = (1.0, 0.0, 1.6);
+        }
+        let (z0, z1) = (z0.min(0.0) - 0.05, z1 + 0.05);
+        let root = BitMapBackend::new(path, draw::FIG).into_drawing_area();
+        root.fill(&WHITE).map_err(derr(path))?;
+        let root = root
+            .titled(&format!("Walking snapshots: {}", w.label), draw::bold(draw::TITLE - 2))
+            .map_err(derr(path))?;
+        let (ww, hh) = root.dim_in_pixel();
+        let (root, legend_row) = root.split_vertically(hh - 44);
+        let cols: Vec<u32> = (1..n).map(|k| (ww as usize * k / n) as u32).collect();
+        let (margin, xl, yl) = (6u32, 48u32, 58u32);
+        let unit = draw::sigma_unit(pb);
+        for (k, area) in root.split_by_breakpoints(cols, Vec::<u32>::new()).iter().enumerate() {
+            let f = &figs[k];
+            let t = w.snapshots[picks[k]].0;
+            let d = interp(w, t).unwrap_or(f.drmsi);
+            let area = area
+                .titled(
+                    &format!("t = {t:.2} s, DRMSI {}", draw::full(d)),
+                    draw::font(draw::TICK),
+                )
+                .map_err(derr(path))?;
+            let (pw, ph) = draw::plot_size(&area, margin, xl, yl);
+            let b = f.bbox();
+            let cx = if b[0].is_finite() { 0.5 * (b[0] + b[1]) } else { 0.0 };
+            let (x, y) = draw::equal_axes([cx - 0.5 * wx - 0.05, cx + 0.5 * wx + 0.05, z0, z1], pw, ph);
+            let mut chart = ChartBuilder::on(&area)
+                .margin(margin)
+                .x_label_area_size(xl)
+                .y_label_area_size(yl)
+                .build_cartesian_2d(x.0..x.1, y.0..y.1)
+                .map_err(derr(path))?;
+            let lab = |v: &f64| format!("{v:.1}");
+            chart
+                .configure_mesh()
+                .x_desc("x (m)")
+                .y_desc(if k == 0 { "z (m)" } else { "" })
+                .axis_desc_style(draw::font(draw::LABEL - 2))
+                .label_style(draw::font(draw::TICK - 1))
+                .x_label_formatter(&lab)
+                .y_label_formatter(&lab)
+                .x_labels(4)
+                .light_line_style(WHITE.mix(0.0))
+                .bold_line_style(BLACK.mix(0.08))
+                .draw()
+                .map_err(derr(path))?;
+            draw::draw_terrain(&mut chart, &pb.spec.terrain, x, y, path)?;
+            draw::draw_figure(&mut chart, f, None, 2, path)?;
+        }
+        let legend = format!("DRME: σ = 1 {unit} drawn as {:.2} mm", scale * 1e3);
+        draw::legend_row(&legend_row, &legend, path)?;
+        legend_row.present().map_err(derr(path))
+    }
+}
+
+/// The walk's DRMSI at time `t` (linear interpolation between samples), if the series covers `t`.
+pub fn interp(w: &WalkSeries, t: f64) -> Option<f64> {
+    let n = w.t.len().min(w.drmsi.len());
+    if n == 0 || t < w.t[0] || t > w.t[n - 1] {
+        return None;
+    }
+    let i = w.t[..n].partition_point(|&s| s <= t).clamp(1, n - 1);
+    let (t0, t1) = (w.t[i - 1], w.t[i]);
+    let a = if t1 > t0 {
+        ((t - t0) / (t1 - t0)).clamp(0.0, 1.0)
+    } else {
+        1.0
+    };
+    Some(w.drmsi[i - 1] * (1.0 - a) + w.drmsi[i] * a)
+}

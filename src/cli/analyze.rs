@@ -5,6 +5,7 @@ use posture_opt::dynamics::contact::ContactKind;
 use posture_opt::manipulability::{ellipse::Ellipse, DrmWorkspace, RankMode, TaskComponent};
 use posture_opt::problem::{PostureSpec, Problem};
 use serde_json::json;
+use std::fmt::Write as _;
 
 /// Which posture to analyse.
 pub enum PostureChoice {
@@ -13,6 +14,7 @@ pub enum PostureChoice {
 }
 
 pub fn run(args: &crate::ProblemArgs, posture: PostureChoice, as_json: bool) -> Result<()> {
+    let mut o = String::new();
     let pb = Problem::load_with(&args.problem, &args.set)?;
     let model = &pb.model;
     let spec = match &posture {
@@ -90,16 +92,17 @@ pub fn run(args: &crate::ProblemArgs, posture: PostureChoice, as_json: bool) -> 
             "settings": pb.spec.index, "sigma_unit": unit,
             "links": links, "drmsi": drmsi,
         });
-        println!("{}", serde_json::to_string_pretty(&out)?);
-        return Ok(());
+        let _ = writeln!(o, "{}", serde_json::to_string_pretty(&out)?);
+        return super::emit(&o);
     }
     let contact_txt: Vec<String> = spec
         .contacts
         .iter()
         .map(|c| format!("{} {}", c.side.name(), c.kind.name()))
         .collect();
-    println!("problem {} ({}), model {}", pb.spec.name, pb.file, model.name);
-    println!(
+    let _ = writeln!(o, "problem {} ({}), model {}", pb.spec.name, pb.file, model.name);
+    let _ = writeln!(
+        o,
         "contact: {}; prior task: {} ({}); rank: {}; scale s = {}",
         if contact_txt.is_empty() {
             "fixed base".to_string()
@@ -114,9 +117,10 @@ pub fn run(args: &crate::ProblemArgs, posture: PostureChoice, as_json: bool) -> 
         },
         pb.spec.index.scale
     );
-    println!("σ in {unit}; w_j = Π s·σ; V_j = c·w_j; a_j in m^-rank");
-    println!();
-    println!(
+    let _ = writeln!(o, "σ in {unit}; w_j = Π s·σ; V_j = c·w_j; a_j in m^-rank");
+    let _ = writeln!(o);
+    let _ = writeln!(
+        o,
         "{:<14} {:>8} {:>8} {:>11} {:>11} {:>4} {:>11} {:>11} {:>11}",
         "link", "tip x", "tip z", "σ1", "σ2", "rank", "w_j", "V_j", "a_j·V_j"
     );
@@ -127,12 +131,13 @@ pub fn run(args: &crate::ProblemArgs, posture: PostureChoice, as_json: bool) -> 
         } else {
             ""
         };
-        println!(
+        let _ = writeln!(
+            o,
             "{:<14} {:>8.4} {:>8.4} {:>11.4e} {:>11.4e} {:>4} {:>11.5} {:>11.5} {:>11.5}{marker}",
             names[k], l.tip[0], l.tip[1], l.sigma[0], l.sigma[1], l.rank, l.w, l.volume, l.weighted
         );
     }
-    println!();
-    println!("DRMSI = {drmsi:.6}");
-    Ok(())
+    let _ = writeln!(o);
+    let _ = writeln!(o, "DRMSI = {drmsi:.6}");
+    super::emit(&o)
 }

@@ -1,16 +1,12 @@
 //! `posture-opt export urdf`.
 
 use posture_opt::model::{urdf::to_urdf, Model};
-use std::io::Write;
 
 pub fn urdf(model: &str, output: Option<&std::path::Path>) -> anyhow::Result<()> {
     let m = Model::load(model)?;
     let text = to_urdf(&m);
     match output {
         Some(p) => super::write_atomic(p, text.as_bytes()),
-        None => {
-            std::io::stdout().write_all(text.as_bytes())?;
-            Ok(())
-        }
+        None => super::emit(&text),
     }
 }

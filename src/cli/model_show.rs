@@ -2,8 +2,10 @@
 
 use posture_opt::model::{JointKind, Model, NONE};
 use serde_json::json;
+use std::fmt::Write as _;
 
 pub fn run(model: &str, as_json: bool) -> anyhow::Result<()> {
+    let mut o = String::new();
     let m = Model::load(model)?;
     let mass = m.total_mass();
     let height = m.standing_height();
@@ -34,23 +36,26 @@ pub fn run(model: &str, as_json: bool) -> anyhow::Result<()> {
             "total_mass_kg": mass, "standing_height_m": height, "gravity": m.gravity,
             "bodies": bodies, "joints": joints, "points": points, "assumptions": m.spec.assumptions,
         });
-        println!("{}", serde_json::to_string_pretty(&out)?);
-        return Ok(());
+        let _ = writeln!(o, "{}", serde_json::to_string_pretty(&out)?);
+        return super::emit(&o);
     }
-    println!(
+    let _ = writeln!(
+        o,
         "model {} ({}): {} dof, {} actuated",
         m.name,
         m.source,
         m.nv,
         m.n_actuated()
     );
-    println!();
-    println!(
+    let _ = writeln!(o);
+    let _ = writeln!(
+        o,
         "{:<14} {:>8} {:>8} {:>17} {:>12} {:>17}",
         "body", "l [m]", "m [kg]", "com [m]", "I [kg m2]", "tip [m]"
     );
     for i in (0..m.nv).filter(|&i| m.real_body[i]) {
-        println!(
+        let _ = writeln!(
+            o,
             "{:<14} {:>8.3} {:>8.3} {:>17} {:>12.6} {:>17}",
             m.body_name[i],
             m.length[i],
@@ -60,8 +65,9 @@ pub fn run(model: &str, as_json: bool) -> anyhow::Result<()> {
             fmt2(m.tip[i])
         );
     }
-    println!();
-    println!(
+    let _ = writeln!(o);
+    let _ = writeln!(
+        o,
         "{:>2} {:<13} {:<9} {:<13} {:<13} {:>5} {:>16} {:>8} {:>6}",
         "q", "joint", "type", "parent", "child", "paper", "limits [rad|m]", "τmax", "d"
     );
@@ -86,22 +92,23 @@ pub fn run(model: &str, as_json: bool) -> anyhow::Result<()> {
             "base".into()
         };
         let num = m.paper_number[i].map(|n| n.to_string()).unwrap_or_else(|| "-".into());
-        println!(
+        let _ = writeln!(
+            o,
             "{i:>2} {:<13} {kind:<9} {parent:<13} {:<13} {num:>5} {limits:>16} {eff:>8} {:>6.2}",
             m.joint_name[i], m.body_name[i], m.damping[i]
         );
     }
-    println!();
-    println!("total mass       {mass:.1} kg");
-    println!("standing height  {height:.2} m");
+    let _ = writeln!(o);
+    let _ = writeln!(o, "total mass       {mass:.1} kg");
+    let _ = writeln!(o, "standing height  {height:.2} m");
     if !m.spec.assumptions.is_empty() {
-        println!();
-        println!("assumptions:");
+        let _ = writeln!(o);
+        let _ = writeln!(o, "assumptions:");
         for a in &m.spec.assumptions {
-            println!("  - {a}");
+            let _ = writeln!(o, "  - {a}");
         }
     }
-    Ok(())
+    super::emit(&o)
 }
 
 fn fmt2(v: [f64; 2]) -> String {

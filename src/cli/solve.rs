@@ -71,6 +71,7 @@ impl std::fmt::Display for Infeasible {
 impl std::error::Error for Infeasible {}
 
 pub fn solve(args: &SolveArgs) -> Result<()> {
+    let mut text = String::new();
     let pb = Problem::load_with(&args.problem.problem, &args.problem.set)?;
     let progress = Progress::start(&format!("optimising {}", pb.spec.name), args.quiet);
     let o = optimize(&pb, args.method, None)?;
@@ -82,15 +83,15 @@ pub fn solve(args: &SolveArgs) -> Result<()> {
         ))
         .into());
     }
-    print!("{}", table(&pb, &o));
+    let _ = write!(text, "{}", table(&pb, &o));
     let out = args.out.clone().unwrap_or_else(|| Path::new("out").join(&pb.spec.name));
     let summary = summary_json(&pb, &o);
     super::write_atomic(
         &out.join("summary.json"),
         serde_json::to_string_pretty(&summary)?.as_bytes(),
     )?;
-    println!("wrote {}", out.join("summary.json").display());
-    Ok(())
+    let _ = writeln!(text, "wrote {}", out.join("summary.json").display());
+    super::emit(&text)
 }
 
 /// The comparison table printed by `solve`.
@@ -116,7 +117,9 @@ pub fn table(pb: &Problem, o: &Optimization) -> String {
         let _ = writeln!(s, "{name:<22} {a:>14.prec$} {b:>14.prec$} {:>+12.prec$}", b - a);
     };
     row(&mut s, "DRMSI", n.drmsi, x.drmsi, 3);
-    row(&mut s, "waist height [m]", n.waist_height, x.waist_height, 4);
+    if pb.model.floating_base {
+        row(&mut s, "waist height [m]", n.waist_height, x.waist_height, 4);
+    }
     row(&mut s, "head height [m]", n.head[1], x.head[1], 4);
     row(&mut s, "head error [m]", n.head_error, x.head_error, 9);
     if let (Some(a), Some(b)) = (n.zmp_margin, x.zmp_margin) {
@@ -188,6 +191,7 @@ fn finite(v: f64) -> serde_json::Value {
 }
 
 pub fn sweep(args: &SweepArgs) -> Result<()> {
+    let mut text = String::new();
     let pb = Problem::load_with(&args.problem.problem, &args.problem.set)?;
     let m = &pb.model;
     let idx = if args.var == "waist_height" {
@@ -230,13 +234,14 @@ pub fn sweep(args: &SweepArgs) -> Result<()> {
             .join(format!("sweep_{}.csv", args.var))
     });
     super::write_atomic(&out, csv.as_bytes())?;
-    print!("{csv}");
-    println!(
+    let _ = write!(text, "{csv}");
+    let _ = writeln!(
+        text,
         "best {} = {} (DRMSI {:.3}); wrote {}",
         args.var,
         best.1,
         best.0,
         out.display()
     );
-    Ok(())
+    super::emit(&text)
 }

@@ -153,6 +153,7 @@ pub struct PointReport {
     /// q in URDF joint order.
     pub q: Vec<f64>,
     pub drmsi: f64,
+    /// Base z (the hip point), m; NaN (JSON null) for a fixed base.
     pub waist_height: f64,
     pub head: [f64; 2],
     pub head_error: f64,
@@ -186,7 +187,7 @@ pub fn evaluate_point(p: &PostureProblem, x: &[f64]) -> PointReport {
     let (com, zmp) = p.com_zmp(x);
     let (max_violation, worst_constraint) = problem::violation(p, x);
     PointReport {
-        waist_height: q[1],
+        waist_height: if p.model.floating_base { q[1] } else { f64::NAN },
         q,
         drmsi,
         head,

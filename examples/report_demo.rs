@@ -39,5 +39,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         println!("wrote {}", f.display());
     }
     println!("report in {:.2} s total", t0.elapsed().as_secs_f64());
+    // A still of the animation, for a quick look without a GIF viewer.
+    let n = posture_opt::report::gif::frame_png(&out.join("walk_frame.png"), &inputs, 10)?;
+    println!("wrote {} (frame 10 of {n})", out.join("walk_frame.png").display());
     Ok(())
 }

@@ -291,3 +291,81 @@ fn a_report_without_walks_writes_what_it_can() {
         .collect();
     assert_eq!(names, ["postures.png", "convergence.png", "report.html"]);
 }
+
+#[test]
+fn titles_render_as_text() {
+    // DejaVu Sans through ab_glyph: the title band of every figure holds dark glyph pixels, and a figure drawn
+    // with no system fonts at all still gets them (this process never touches fontconfig).
+    let f = fixture();
+    let dir = tmp("text");
+    let inputs = support::inputs(&f.pb, &f.opt);
+    report::write_report(&dir, &inputs).unwrap();
+    for n in [
+        "postures.png",
+        "drmsi_time.png",
+        "convergence.png",
+        "sweep.png",
+        "walk_detail.png",
+        "snapshots.png",
+    ] {
+        let img = read_png(&dir.join(n));
+        let dark = (0..36)
+            .flat_map(|y| (0..img.0 as i32).map(move |x| (x, y)))
+            .filter(|&(x, y)| px(&img, x, y).is_some_and(|p| p.iter().all(|v| *v < 90)))
+            .count();
+        assert!(dark > 300, "{n}: title band has only {dark} dark pixels");
+    }
+}
+
+#[test]
+fn gif_frames_show_the_ellipses_at_the_tips() {
+    let f = fixture();
+    let dir = tmp("gif");
+    let inputs = support::inputs(&f.pb, &f.opt);
+    let p = dir.join("frame.png");
+    let n = report::gif::frame_png(&p, &inputs, 0).unwrap();
+    let w = inputs.animated_walk(true).unwrap();
+    assert_eq!(n, w.snapshots.len());
+    let img = read_png(&p);
+    assert_eq!((img.0, img.1), report::gif::GIF_SIZE);
+    let red = rgb(draw::ELLIPSE);
+    let reds = img.2.chunks(3).filter(|c| close([c[0], c[1], c[2]], red, 40)).count();
+    assert!(reds > 100, "only {reds} ellipse-coloured pixels in the first frame");
+}
+
+#[test]
+fn odd_inputs_give_errors_or_reports_never_panics() {
+    let f = fixture();
+    let dir = tmp("odd");
+    let mut inputs = support::inputs(&f.pb, &f.opt);
+    // NaN samples, a one-point sweep, a posture without contacts, a walk without snapshots or contact series.
+    for d in inputs.walks[0].drmsi.iter_mut().step_by(5) {
+        *d = f64::NAN;
+    }
+    inputs.walks[1].head_z.iter_mut().for_each(|z| *z = f64::NAN);
+    inputs.walks[2].contact_left.clear();
+    inputs.walks[2].snapshots.clear();
+    inputs.sweep = Some(report::SweepCurve {
+        var: "waist_height".into(),
+        values: vec![0.8],
+        drmsi: vec![1.0],
+        optimum: None,
+    });
+    inputs.postures[0].contacts.clear();
+    inputs.history.truncate(1);
+    let files = report::write_report(&dir, &inputs).unwrap();
+    assert!(files.iter().any(|p| p.ends_with("postures.png")));
+    // All-NaN DRMSI: the figure is still drawn (empty), no panic.
+    let mut inputs = support::inputs(&f.pb, &f.opt);
+    inputs
+        .walks
+        .iter_mut()
+        .for_each(|w| w.drmsi.iter_mut().for_each(|d| *d = f64::NAN));
+    inputs.rises.clear();
+    report::write_report(&tmp("nan"), &inputs).unwrap();
+    // Wrong q length in a snapshot: a typed error.
+    let mut inputs = support::inputs(&f.pb, &f.opt);
+    inputs.walks[3].snapshots[0].1.pop();
+    let e = report::write_report(&tmp("badq"), &inputs).unwrap_err();
+    assert!(e.to_string().contains("snapshots"), "{e}");
+}

@@ -3,10 +3,10 @@
 //! oscillates about the nominal or optimal posture (the simulator is not needed).
 #![allow(dead_code)]
 
+use posture_opt::dynamics::contact::Contact;
 use posture_opt::dynamics::kinematics::forward_kinematics;
 use posture_opt::dynamics::Data;
 use posture_opt::manipulability::drm::DrmWorkspace;
-use posture_opt::dynamics::contact::Contact;
 use posture_opt::optimize::{optimize, IterRecord, PointReport};
 use posture_opt::problem::Problem;
 use posture_opt::report::{PostureFigure, ReportInputs, SweepCurve, WalkSeries};
@@ -49,7 +49,7 @@ fn foot_state(ph: f64) -> u8 {
     }
 }
 
-/// A synthetic walk: `duration` s sampled every `dt`, q(t) = q0 + amplitude·sin(…) on the actuated joints, base
+/// A synthetic walk: `duration` s sampled every `dt` (the last argument is (duration, dt, snap_dt)), q(t) = q0 + amplitude·sin(…) on the actuated joints, base
 /// moving forward at 0.1 m/s; DRMSI evaluated for real with the problem's index settings and the optimiser's
 /// contact state. Snapshots every `snap_dt`.
 pub fn synthetic_walk(
@@ -58,9 +58,7 @@ pub fn synthetic_walk(
     posture: &str,
     gain: [f64; 3],
     rise: f64,
-    duration: f64,
-    dt: f64,
-    snap_dt: f64,
+    (duration, dt, snap_dt): (f64, f64, f64),
 ) -> WalkSeries {
     let model = &pb.model;
     let q0 = if posture == "optimal" {
@@ -162,7 +160,7 @@ pub fn inputs<'a>(pb: &'a Problem, opt: &Solved) -> ReportInputs<'a> {
     let mut walks = Vec::new();
     for gain in [[20.0, 290.0, 1050.0], [40.0, 500.0, 2000.0]] {
         for posture in ["nominal", "optimal"] {
-            walks.push(synthetic_walk(pb, opt, posture, gain, 0.04, 3.2, 0.02, 0.1));
+            walks.push(synthetic_walk(pb, opt, posture, gain, 0.04, (3.2, 0.02, 0.1)));
         }
     }
     let rises = [0.02, 0.04, 0.06]
@@ -174,9 +172,7 @@ pub fn inputs<'a>(pb: &'a Problem, opt: &Solved) -> ReportInputs<'a> {
                 "optimal",
                 [20.0 + 200.0 * r, 290.0, 1050.0],
                 r,
-                3.2,
-                0.02,
-                10.0,
+                (3.2, 0.02, 10.0),
             );
             w.label = format!("rise {r:.2} m");
             w

@@ -258,8 +258,11 @@ pub fn sigma_unit(problem: &Problem) -> &'static str {
     }
 }
 
+/// Points (x, z) in metres.
+pub type Polyline = Vec<(f64, f64)>;
+
 /// Terrain outline over [x0, x1] (vertical risers), as a closed polygon down to `z_floor`.
-pub fn terrain_polygon(t: &TerrainSpec, x0: f64, x1: f64, z_floor: f64) -> (Vec<(f64, f64)>, Vec<(f64, f64)>) {
+pub fn terrain_polygon(t: &TerrainSpec, x0: f64, x1: f64, z_floor: f64) -> (Polyline, Polyline) {
     let mut surf = vec![(x0, t.height(x0))];
     for e in t.edges() {
         if e > x0 && e < x1 {

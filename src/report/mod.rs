@@ -9,7 +9,7 @@
 
 mod convergence;
 pub mod draw;
-mod gif;
+pub mod gif;
 mod html;
 pub mod postures;
 mod snapshots;

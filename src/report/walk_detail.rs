@@ -80,10 +80,10 @@ impl Output for WalkDetail {
         let ilab = |v: &f64| draw::short(*v);
 
         // Head height and error.
-        let hz = pad(range(&mut walks.iter().flat_map(|w| w.head_z.iter().copied())), 0.6);
+        let hz = pad(range(&mut walks.iter().flat_map(|w| w.head_z.iter().copied())), 1.2);
         let he = pad(
             range(&mut walks.iter().flat_map(|w| w.head_error.iter().map(|e| e * 1e3))),
-            0.6,
+            1.7,
         );
         let mut chart = ChartBuilder::on(&top)
             .margin(8)
@@ -150,13 +150,13 @@ impl Output for WalkDetail {
                     .copied()
                     .collect::<Vec<_>>()
             })),
-            0.55,
+            1.0,
         );
         let mut chart = ChartBuilder::on(&mid)
             .margin(8)
             .x_label_area_size(28)
             .y_label_area_size(yl)
-            .right_y_label_area_size(yr)
+            .margin_right(8 + yr)
             .build_cartesian_2d(t0..t1, zr.0..zr.1)
             .map_err(derr(path))?;
         chart
@@ -213,7 +213,7 @@ impl Output for WalkDetail {
             .margin(8)
             .x_label_area_size(50)
             .y_label_area_size(yl)
-            .right_y_label_area_size(yr)
+            .margin_right(8 + yr)
             .build_cartesian_2d(t0..t1, 0.0..nl + 0.9)
             .map_err(derr(path))?;
         chart

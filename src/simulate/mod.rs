@@ -1,9 +1,317 @@
 //! Walking simulation: compliant ground contact with friction, joint PD + gravity compensation + visual lifting
 //! (τ_h = J_hᵀ K_p δψ, Eq. 27), fixed-step integration of the floating-base model, events.
+//!
+//! Layers (each usable alone, each allocation-free per step after construction):
+//!
+//! * [`contact`]: every foot contact point (heel, ball, toe tip) against the terrain; spring–damper normal law
+//!   (no pulling), elastic–plastic regularised Coulomb friction (stick spring clamped to μN, slip beyond).
+//! * [`integrator`]: the plant. Symplectic (semi-implicit) Euler on the floating-base model; the articulated-body
+//!   algorithm with the contact forces as external forces, and the joint-space linear terms (joint PD and the
+//!   model's viscous friction) taken implicitly. See [`integrator`] for why and for the default step.
+//! * [`controller`]: joint PD on the gait references, contact-consistent gravity compensation, the visual-lifting
+//!   torque on the chain from the support foot to the head, torque limits.
+//! * [`walk`]: a whole run (gait plan → controller → plant), sampled at the output rate with DRMSI on the
+//!   current contact state, events (contact changes, slips, falls) and a summary.
 
+pub mod contact;
+pub mod controller;
+pub mod integrator;
+pub mod output;
+pub mod walk;
+
+use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 
-/// The `simulation` section (filled in by the walking simulator's issue).
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+/// The paper's three visual-lifting gain sets K_p = diag[k_x, k_y, k_z], N/m (Section 5, Fig. 9).
+pub const PAPER_GAINS: [[f64; 3]; 3] = [[20.0, 290.0, 1000.0], [20.0, 290.0, 1050.0], [20.0, 290.0, 1100.0]];
+
+/// The `simulation` section. Every field is optional; the defaults are documented per field.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
-pub struct SimulationSpec {}
+pub struct SimulationSpec {
+    /// Integration step, s. Default 1e-4 (10 kHz). With the default contact (k = 1e6 N/m, c = 2000 N·s/m per
+    /// point) the explicit contact terms are stable up to about 3e-4 s here (measured); 1e-4 keeps a factor
+    /// ≥ 2.5 of margin and costs ≈ 2 µs per step. Must be in (0, 2e-3].
+    pub dt: f64,
+    /// Simulated time, s. 0 (default): the whole gait (initial stand, every step, final stand). Must be ≥ 0.
+    pub duration: f64,
+    /// Output rate of the CSV time series and of the DRMSI sampling, Hz. Default 200. Must be in [100, 1/dt].
+    pub output_rate: f64,
+    /// Ground contact model.
+    pub contact: ContactSpec,
+    /// Joint PD gains and the other controller settings.
+    pub control: ControlSpec,
+    /// Visual-lifting gain sets K_p = diag[k_x, k_y, k_z] on the head position error, N/m. A run is made for each
+    /// unless `--gain` picks one. Default: the paper's [20, 290, 1000], [20, 290, 1050], [20, 290, 1100]. In the
+    /// sagittal plane only k_x and k_z act; k_y (lateral) has no effect and is only echoed. Each ≥ 0.
+    pub gains: Vec<[f64; 3]>,
+    /// Fall detection.
+    pub fall: FallSpec,
+}
+
+impl Default for SimulationSpec {
+    fn default() -> Self {
+        SimulationSpec {
+            dt: 1e-4,
+            duration: 0.0,
+            output_rate: 200.0,
+            contact: ContactSpec::default(),
+            control: ControlSpec::default(),
+            gains: PAPER_GAINS.to_vec(),
+            fall: FallSpec::default(),
+        }
+    }
+}
+
+/// The `simulation.contact` section: one compliant contact per foot point (heel, ball, toe tip).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ContactSpec {
+    /// Normal stiffness k per contact point, N/m. Default 1e6: the whole standing weight (630 N) on one point
+    /// compresses it 0.63 mm, so penetration stays well under 2 mm in walking. Must be > 0.
+    pub stiffness: f64,
+    /// Normal damping c per contact point, N·s/m: N = max(0, k·d + c·ḋ) (no pulling). Default 2000 (damping
+    /// ratio ≈ 1 for a 1 kg foot on one point, ≈ 0.3 for the robot on six). Must be ≥ 0.
+    pub damping: f64,
+    /// Coulomb friction coefficient μ: |F_t| ≤ μ·N always. Default 0.8. Must be ≥ 0.
+    pub friction: f64,
+    /// Tangential (stick) stiffness, N/m: while sticking the point is held to its anchor by a spring–damper; when
+    /// that force would exceed μN it is clamped to μN and the anchor slides (slip). Default 1e6. Must be > 0.
+    pub tangential_stiffness: f64,
+    /// Tangential damping, N·s/m. Default 2000. Must be ≥ 0.
+    pub tangential_damping: f64,
+    /// A contact point slips when its tangential speed exceeds this, m/s. Default 0.01. Must be > 0.
+    pub slip_speed: f64,
+}
+
+impl Default for ContactSpec {
+    fn default() -> Self {
+        ContactSpec {
+            stiffness: 1e6,
+            damping: 2000.0,
+            friction: 0.8,
+            tangential_stiffness: 1e6,
+            tangential_damping: 2000.0,
+            slip_speed: 0.01,
+        }
+    }
+}
+
+/// Joint PD gains `[kp, kd]` (N·m/rad, N·m·s/rad) for one joint group.
+pub type Pd = [f64; 2];
+
+/// The `simulation.control` section.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ControlSpec {
+    /// Leg joints (hips, knees, ankles: the actuated ancestors of the feet). Default [3000, 100].
+    pub leg: Pd,
+    /// Toe joints. Default [200, 2].
+    pub toe: Pd,
+    /// Trunk joints (actuated ancestors of the head other than the neck). Default [3000, 100].
+    pub trunk: Pd,
+    /// Neck (the head's joint). Default [300, 5].
+    pub neck: Pd,
+    /// Every other joint (shoulders, elbows, wrists). Default [300, 5].
+    pub arm: Pd,
+    /// Per-joint overrides by joint name, `[kp, kd]`.
+    pub joints: BTreeMap<String, Pd>,
+    /// Clamp every actuated torque to the model's `effort`. Default true.
+    pub torque_limits: bool,
+    /// Feed-forward torque (see [`controller`]). Default `inverse_dynamics`.
+    pub feedforward: Feedforward,
+}
+
+/// The controller's feed-forward torque.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Feedforward {
+    /// Contact-consistent inverse dynamics of the planned motion plus its viscous friction (computed with the
+    /// plan). Default.
+    #[default]
+    InverseDynamics,
+    /// Gravity compensation at the current posture, contact-consistent with the planned load weights.
+    Gravity,
+    /// None (PD and visual lifting only).
+    None,
+}
+
+impl Default for ControlSpec {
+    fn default() -> Self {
+        ControlSpec {
+            leg: [3000.0, 100.0],
+            toe: [200.0, 2.0],
+            trunk: [3000.0, 100.0],
+            neck: [300.0, 5.0],
+            arm: [300.0, 5.0],
+            joints: BTreeMap::new(),
+            torque_limits: true,
+            feedforward: Feedforward::InverseDynamics,
+        }
+    }
+}
+
+/// The `simulation.fall` section. A fall is any non-foot body touching the terrain, the head below
+/// `head_height_fraction` of its standing height above the terrain, or |trunk pitch| above `trunk_pitch_deg`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct FallSpec {
+    /// Default 0.7. Must be in (0, 1).
+    pub head_height_fraction: f64,
+    /// Default 45°. Must be in (0, 180).
+    pub trunk_pitch_deg: f64,
+    /// Stop the run at a fall. Default true.
+    pub stop: bool,
+}
+
+impl Default for FallSpec {
+    fn default() -> Self {
+        FallSpec {
+            head_height_fraction: 0.7,
+            trunk_pitch_deg: 45.0,
+            stop: true,
+        }
+    }
+}
+
+fn check(file: &str, field: &str, ok: bool, v: impl std::fmt::Debug, allowed: &str) -> Result<()> {
+    if ok {
+        Ok(())
+    } else {
+        Err(Error::invalid(
+            file,
+            format!("simulation.{field}"),
+            format!("must be {allowed} (got {v:?})"),
+        ))
+    }
+}
+
+impl SimulationSpec {
+    /// Checks every field; errors name the field as `simulation.<field>`. Joint names in `control.joints` are
+    /// checked against the model by [`controller::JointGains::new`].
+    pub fn validate(&self, file: &str) -> Result<()> {
+        let fin = |v: f64| v.is_finite();
+        check(
+            file,
+            "dt",
+            fin(self.dt) && self.dt > 0.0 && self.dt <= 2e-3,
+            self.dt,
+            "in (0, 0.002] s",
+        )?;
+        check(
+            file,
+            "duration",
+            fin(self.duration) && self.duration >= 0.0,
+            self.duration,
+            "≥ 0 s",
+        )?;
+        check(
+            file,
+            "output_rate",
+            fin(self.output_rate) && self.output_rate >= 100.0 && self.output_rate * self.dt <= 1.0 + 1e-9,
+            self.output_rate,
+            "in [100, 1/dt] Hz",
+        )?;
+        let c = &self.contact;
+        check(
+            file,
+            "contact.stiffness",
+            fin(c.stiffness) && c.stiffness > 0.0,
+            c.stiffness,
+            "> 0 N/m",
+        )?;
+        check(
+            file,
+            "contact.damping",
+            fin(c.damping) && c.damping >= 0.0,
+            c.damping,
+            "≥ 0 N·s/m",
+        )?;
+        check(
+            file,
+            "contact.friction",
+            fin(c.friction) && c.friction >= 0.0,
+            c.friction,
+            "≥ 0",
+        )?;
+        check(
+            file,
+            "contact.tangential_stiffness",
+            fin(c.tangential_stiffness) && c.tangential_stiffness > 0.0,
+            c.tangential_stiffness,
+            "> 0 N/m",
+        )?;
+        check(
+            file,
+            "contact.tangential_damping",
+            fin(c.tangential_damping) && c.tangential_damping >= 0.0,
+            c.tangential_damping,
+            "≥ 0 N·s/m",
+        )?;
+        check(
+            file,
+            "contact.slip_speed",
+            fin(c.slip_speed) && c.slip_speed > 0.0,
+            c.slip_speed,
+            "> 0 m/s",
+        )?;
+        let k = &self.control;
+        for (name, pd) in [
+            ("leg", k.leg),
+            ("toe", k.toe),
+            ("trunk", k.trunk),
+            ("neck", k.neck),
+            ("arm", k.arm),
+        ] {
+            check(
+                file,
+                &format!("control.{name}"),
+                pd.iter().all(|g| fin(*g) && *g >= 0.0),
+                pd,
+                "[kp, kd] with both finite and ≥ 0",
+            )?;
+        }
+        for (name, pd) in &k.joints {
+            check(
+                file,
+                &format!("control.joints.{name}"),
+                pd.iter().all(|g| fin(*g) && *g >= 0.0),
+                pd,
+                "[kp, kd] with both finite and ≥ 0",
+            )?;
+        }
+        check(
+            file,
+            "gains",
+            !self.gains.is_empty(),
+            &self.gains,
+            "a non-empty list of [k_x, k_y, k_z]",
+        )?;
+        for (i, g) in self.gains.iter().enumerate() {
+            check(
+                file,
+                &format!("gains[{i}]"),
+                g.iter().all(|v| fin(*v) && *v >= 0.0),
+                g,
+                "[k_x, k_y, k_z] with each finite and ≥ 0 N/m",
+            )?;
+        }
+        let f = &self.fall;
+        check(
+            file,
+            "fall.head_height_fraction",
+            fin(f.head_height_fraction) && f.head_height_fraction > 0.0 && f.head_height_fraction < 1.0,
+            f.head_height_fraction,
+            "in (0, 1)",
+        )?;
+        check(
+            file,
+            "fall.trunk_pitch_deg",
+            fin(f.trunk_pitch_deg) && f.trunk_pitch_deg > 0.0 && f.trunk_pitch_deg < 180.0,
+            f.trunk_pitch_deg,
+            "in (0, 180) degrees",
+        )?;
+        Ok(())
+    }
+}

@@ -1,0 +1,295 @@
+//! The walking controller: joint PD on the gait references, gravity compensation, visual lifting (Eq. 27),
+//! torque limits.
+//!
+//! `τ = kp (q_ref − q) + kd (q̇_ref − q̇) + τ_g + τ_h`, clamped to the model's `effort` (the PD part is integrated
+//! implicitly by the plant, see [`super::integrator`]).
+//!
+//! **Feed-forward** (`simulation.control.feedforward`, a documented choice): by default the plan's
+//! contact-consistent inverse dynamics (RNEA of the planned motion, the required ground wrench shared by the
+//! feet with the planned weights, plus the viscous friction of the planned rates). Alternatively
+//! **gravity compensation**: the actuated part of the gravity torques at the *current* posture, made
+//! contact-consistent: the gravity wrench W (total weight and its moment) is carried by the feet
+//! in support, shared by the gait's planned load weights w_s (Σ w_s = 1; 1/0 in single support, a linear ramp
+//! in double support). Foot s receives the force w_s·W at a centre of pressure on its sole; the CoPs are the foot
+//! centres shifted by one common offset chosen so that the moments balance. Then `τ_g = g(q) − Σ_s J_sᵀ F_s`
+//! has zero base rows: it holds the robot in static equilibrium on its feet whatever the posture.
+//!
+//! **Visual lifting** (Eq. 27): `τ_h = J_hᵀ K_p δψ`, δψ = desired − current head-tip position (x, z),
+//! K_p = diag[k_x, k_y, k_z] with k_y lateral — **k_y has no effect in the sagittal plane**. J_h is the head-tip
+//! position Jacobian on the chain from the support foot to the head (the paper's q1…q4, q8…q10, q17) with the
+//! support body fixed. In a waist-rooted tree that is the head's own chain for the trunk and neck joints and
+//! minus the support leg's chain: with the support body fixed, rotating a support-leg joint moves the part above
+//! it the opposite way. Equivalently τ_h is the generalised force of the spatial force F = (K_p δψ at the head)
+//! applied to the head and −F applied to the support body; the base rows cancel exactly. The support body is
+//! the support foot, or its toe segment when the foot is on its toe.
+
+use super::integrator::Actuation;
+use super::ControlSpec;
+use crate::dynamics::contact::Side;
+use crate::dynamics::{rnea, Data, Force};
+use crate::error::{Error, Result};
+use crate::model::{Model, NONE};
+
+/// Joint PD gains per dof (0 on base joints), from the `simulation.control` groups and overrides.
+#[derive(Clone, Debug)]
+pub struct JointGains {
+    pub kp: Vec<f64>,
+    pub kd: Vec<f64>,
+    /// Group name of each dof (`base`, `leg`, `toe`, `trunk`, `neck`, `arm`).
+    pub group: Vec<&'static str>,
+}
+
+impl JointGains {
+    pub fn new(model: &Model, spec: &ControlSpec, file: &str) -> Result<Self> {
+        let n = model.nv;
+        let group = joint_groups(model);
+        let mut kp = vec![0.0; n];
+        let mut kd = vec![0.0; n];
+        for i in 0..n {
+            let pd = match group[i] {
+                "base" => [0.0, 0.0],
+                "toe" => spec.toe,
+                "leg" => spec.leg,
+                "neck" => spec.neck,
+                "trunk" => spec.trunk,
+                _ => spec.arm,
+            };
+            kp[i] = pd[0];
+            kd[i] = pd[1];
+        }
+        for (name, pd) in &spec.joints {
+            let Some(i) = model.joint_index(name).filter(|&i| model.actuated[i]) else {
+                let all: Vec<&str> = (0..n)
+                    .filter(|&i| model.actuated[i])
+                    .map(|i| model.joint_name[i].as_str())
+                    .collect();
+                return Err(Error::invalid(
+                    file,
+                    format!("simulation.control.joints.{name}"),
+                    format!("unknown joint; expected one of {}", all.join(", ")),
+                ));
+            };
+            kp[i] = pd[0];
+            kd[i] = pd[1];
+        }
+        Ok(JointGains { kp, kd, group })
+    }
+}
+
+/// Group of every dof: `base` (unactuated), `toe` (toe joints), `leg` (actuated ancestors of the feet), `neck`
+/// (the head's joint), `trunk` (the other actuated ancestors of the head), `arm` (everything else).
+pub fn joint_groups(model: &Model) -> Vec<&'static str> {
+    let n = model.nv;
+    let mut leg = vec![false; n];
+    if let Some(feet) = model.feet {
+        for f in feet {
+            let mut b = f.foot;
+            while b != NONE {
+                leg[b] = true;
+                b = model.parent[b];
+            }
+        }
+    }
+    let mut trunk = vec![false; n];
+    let head = model.head.map(|h| h.0);
+    if let Some(h) = head {
+        let mut b = model.parent[h];
+        while b != NONE {
+            trunk[b] = true;
+            b = model.parent[b];
+        }
+    }
+    (0..n)
+        .map(|i| {
+            if !model.actuated[i] {
+                "base"
+            } else if model.feet.is_some_and(|f| f.iter().any(|ft| ft.toe == i)) {
+                "toe"
+            } else if leg[i] {
+                "leg"
+            } else if Some(i) == head {
+                "neck"
+            } else if trunk[i] {
+                "trunk"
+            } else {
+                "arm"
+            }
+        })
+        .collect()
+}
+
+/// Contact-consistent joint torques for a required ground wrench: `τ = τ_rnea − Σ_s J_sᵀ F_s`, where the ground
+/// wrench `w` (world, moment about the origin: what the contacts must supply, e.g. the root force of RNEA) is
+/// shared by the feet with `weights` (Σ = 1); foot s carries the force `w_s·(w.x, w.z)` at a point of its sole,
+/// the foot centres (mid heel–toe tip, at the current kinematics in `data`) shifted by one common offset so that
+/// the moments add up to `w.n`. Writes `out` (nv; base rows are left as computed, ≈ 0) and returns the largest
+/// |base row| (the static/dynamic consistency residual).
+pub fn contact_consistent(
+    model: &Model,
+    data: &Data,
+    tau_rnea: &[f64],
+    w: Force,
+    weights: [f64; 2],
+    out: &mut [f64],
+) -> f64 {
+    out.copy_from_slice(tau_rnea);
+    let Some(feet) = model.feet else {
+        return 0.0;
+    };
+    let mut c = [[0.0; 2]; 2];
+    for s in 0..2 {
+        let h = data.point_position(model, feet[s].heel);
+        let t = data.point_position(model, feet[s].toe_tip);
+        c[s] = [0.5 * (h[0] + t[0]), 0.5 * (h[1] + t[1])];
+    }
+    let mut shift = 0.0;
+    if w.z.abs() > 1e-12 {
+        let mut acc = 0.0;
+        for s in 0..2 {
+            acc += weights[s] * (c[s][1] * w.x - c[s][0] * w.z);
+        }
+        shift = (acc - w.n) / w.z;
+    }
+    for s in 0..2 {
+        if weights[s] == 0.0 {
+            continue;
+        }
+        let p = [c[s][0] + shift, c[s][1]];
+        let f = Force::at_point(p, [weights[s] * w.x, weights[s] * w.z]);
+        let mut j = feet[s].foot;
+        while j != NONE {
+            out[j] -= data.s[j].dot(f);
+            j = model.parent[j];
+        }
+    }
+    (0..model.nv)
+        .filter(|&i| !model.actuated[i])
+        .map(|i| out[i].abs())
+        .fold(0.0, f64::max)
+}
+
+/// What the gait asks for at one instant.
+#[derive(Clone, Copy, Debug)]
+pub struct Targets<'a> {
+    pub q_ref: &'a [f64],
+    pub v_ref: &'a [f64],
+    /// Desired head-tip position (x, z), world, m.
+    pub head: [f64; 2],
+    /// Support foot (for Eq. 27).
+    pub support: Side,
+    /// Planned load weights of the right and left feet (sum 1).
+    pub weights: [f64; 2],
+    /// Feed-forward torques of the plan (contact-consistent inverse dynamics, nv). When given they replace the
+    /// gravity compensation at the current posture.
+    pub tau_ff: Option<&'a [f64]>,
+}
+
+/// Controller workspace (allocation-free per call).
+#[derive(Clone, Debug)]
+pub struct Controller {
+    pub gains: JointGains,
+    /// Visual-lifting gain K_p = diag[k_x, k_y, k_z], N/m.
+    pub kp_head: [f64; 3],
+    /// Compute gravity compensation when no feed-forward is given (`feedforward = gravity`).
+    pub gravity_compensation: bool,
+    pub torque_limits: bool,
+    /// Gravity compensation and visual-lifting torques of the last call (nv, 0 on base joints).
+    pub tau_g: Vec<f64>,
+    pub tau_h: Vec<f64>,
+    /// Head error δψ of the last call (x, z).
+    pub head_error: [f64; 2],
+    /// Base rows of g(q) − Σ J_sᵀ F_s of the last call (zero up to round-off: static consistency).
+    pub base_residual: f64,
+    gdata: Data,
+}
+
+impl Controller {
+    pub fn new(model: &Model, spec: &ControlSpec, kp_head: [f64; 3], file: &str) -> Result<Self> {
+        Ok(Controller {
+            gains: JointGains::new(model, spec, file)?,
+            kp_head,
+            gravity_compensation: spec.feedforward == super::Feedforward::Gravity,
+            torque_limits: spec.torque_limits,
+            tau_g: vec![0.0; model.nv],
+            tau_h: vec![0.0; model.nv],
+            head_error: [0.0; 2],
+            base_residual: 0.0,
+            gdata: Data::new(model),
+        })
+    }
+
+    /// Fills `act` for the state whose kinematics are in `data` (after [`super::integrator::Plant::sense`]).
+    /// `toe_support[s]`: foot s is on its toe (heel up), so its support body is the toe segment.
+    pub fn compute(
+        &mut self,
+        model: &Model,
+        q: &[f64],
+        data: &Data,
+        targets: &Targets,
+        toe_support: [bool; 2],
+        act: &mut Actuation,
+    ) {
+        let n = model.nv;
+        act.q_ref.copy_from_slice(targets.q_ref);
+        act.v_ref.copy_from_slice(targets.v_ref);
+        act.kp.copy_from_slice(&self.gains.kp);
+        act.kd.copy_from_slice(&self.gains.kd);
+        act.limits = self.torque_limits;
+        self.tau_g.fill(0.0);
+        self.tau_h.fill(0.0);
+        let feet = model.feet;
+        if let Some(ff) = targets.tau_ff {
+            self.tau_g.copy_from_slice(ff);
+        } else if self.gravity_compensation && feet.is_some() {
+            let gd = &mut self.gdata;
+            rnea::gravity(model, gd, q);
+            let mut wr = Force::ZERO;
+            for i in 0..n {
+                if model.parent[i] == NONE {
+                    wr = wr + gd.f[i];
+                }
+            }
+            self.base_residual =
+                contact_consistent(model, data, gd.tau.as_slice(), wr, targets.weights, &mut self.tau_g);
+        }
+        for i in 0..n {
+            if !model.actuated[i] {
+                self.tau_g[i] = 0.0;
+            }
+        }
+        // Visual lifting.
+        if let (Some((head_body, head_point)), Some(feet)) = (model.head, feet) {
+            let ph = data.point_position(model, head_point);
+            let d = [targets.head[0] - ph[0], targets.head[1] - ph[1]];
+            self.head_error = d;
+            let f = Force::at_point(ph, [self.kp_head[0] * d[0], self.kp_head[2] * d[1]]);
+            let ft = feet[targets.support.index()];
+            let support_body = if toe_support[targets.support.index()] {
+                ft.toe
+            } else {
+                ft.foot
+            };
+            let mut j = head_body;
+            while j != NONE {
+                if model.actuated[j] {
+                    self.tau_h[j] += data.s[j].dot(f);
+                }
+                j = model.parent[j];
+            }
+            let mut j = support_body;
+            while j != NONE {
+                if model.actuated[j] {
+                    self.tau_h[j] -= data.s[j].dot(f);
+                }
+                j = model.parent[j];
+            }
+        }
+        for i in 0..n {
+            act.tau_ff[i] = if model.actuated[i] {
+                self.tau_g[i] + self.tau_h[i]
+            } else {
+                0.0
+            };
+        }
+    }
+}

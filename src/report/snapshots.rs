@@ -27,39 +27,34 @@ impl Output for Snapshots {
         let Some(w) = inputs.animated_walk(false) else {
             return Ok(());
         };
-        let n = w.snapshots.len().min(MAX_PANELS);
-        let picks: Vec<usize> = (0..n)
-            .map(|k| {
-                if n == 1 {
-                    0
-                } else {
-                    k * (w.snapshots.len() - 1) / (n - 1)
-                }
-            })
-            .collect();
         let pb = inputs.problem;
-        let mut figs: Vec<Figure> = picks
-            .iter()
-            .map(|&i| draw::posture_figure(pb, &w.snapshots[i].1, &w.snapshots[i].2, None))
-            .collect();
-        let scale = draw::ellipse_scale(figs.iter().map(|f| f.sigma_max), 0.8 * super::postures::ELLIPSE_SIZE);
-        for f in &mut figs {
-            draw::rescale(f, scale);
-        }
-        // Common window size: the largest figure extent; each panel centred on its own figure.
-        let (mut wx, mut z0, mut z1) = (0.0f64, f64::INFINITY, f64::NEG_INFINITY);
-        for f in &figs {
-            let b = f.bbox();
-            if b.iter().all(|v| v.is_finite()) {
-                wx = wx.max(b[1] - b[0]);
-                z0 = z0.min(b[2]);
-                z1 = z1.max(b[3]);
+        let (margin, xl, yl) = (6u32, 48u32, 58u32);
+        let (mut n, mut strip) = (w.snapshots.len().min(MAX_PANELS), None);
+        // Fewer, wider panels when the figures need them: each panel's plotting area should be about as wide
+        // (at the common scale) as the widest figure.
+        for _ in 0..MAX_PANELS {
+            let st = Strip::build(pb, w, n);
+            let (_, h) = draw::FIG;
+            let ph = h as f64 - 36.0 - 44.0 - 26.0 - (2 * margin + xl) as f64; // title, legend, panel title, labels
+            let need = st.wx * ph / (st.z.1 - st.z.0) + (2 * margin + yl) as f64;
+            let fit = ((draw::FIG.0 as f64 / need).floor() as usize).max(1);
+            let done = fit >= n || n == 1;
+            strip = Some(st);
+            if done {
+                break;
             }
+            n = fit.min(n - 1);
         }
-        if !z0.is_finite() {
-            (wx, z0, z1) = (1.0, 0.0, 1.6);
-        }
-        let (z0, z1) = (z0.min(0.0) - 0.05, z1 + 0.05);
+        let Some(Strip {
+            picks,
+            figs,
+            scale,
+            wx,
+            z: (z0, z1),
+        }) = strip
+        else {
+            return Ok(());
+        };
         let root = BitMapBackend::new(path, draw::FIG).into_drawing_area();
         root.fill(&WHITE).map_err(derr(path))?;
         let root = root
@@ -68,7 +63,6 @@ impl Output for Snapshots {
         let (ww, hh) = root.dim_in_pixel();
         let (root, legend_row) = root.split_vertically(hh - 44);
         let cols: Vec<u32> = (1..n).map(|k| (ww as usize * k / n) as u32).collect();
-        let (margin, xl, yl) = (6u32, 48u32, 58u32);
         let unit = draw::sigma_unit(pb);
         for (k, area) in root.split_by_breakpoints(cols, Vec::<u32>::new()).iter().enumerate() {
             let f = &figs[k];
@@ -83,7 +77,7 @@ impl Output for Snapshots {
             let (pw, ph) = draw::plot_size(&area, margin, xl, yl);
             let b = f.bbox();
             let cx = if b[0].is_finite() { 0.5 * (b[0] + b[1]) } else { 0.0 };
-            let (x, y) = draw::equal_axes([cx - 0.5 * wx - 0.05, cx + 0.5 * wx + 0.05, z0, z1], pw, ph);
+            let (x, y) = draw::equal_axes([cx - 0.5 * wx, cx + 0.5 * wx, z0, z1], pw, ph);
             let mut chart = ChartBuilder::on(&area)
                 .margin(margin)
                 .x_label_area_size(xl)
@@ -110,6 +104,51 @@ impl Output for Snapshots {
         let legend = format!("DRME: σ = 1 {unit} drawn as {:.2} mm", scale * 1e3);
         draw::legend_row(&legend_row, &legend, path)?;
         legend_row.present().map_err(derr(path))
+    }
+}
+
+/// The snapshots picked for a strip of `n` panels, their figures at one ellipse scale, the widest figure's width
+/// and the common z range (m).
+struct Strip {
+    picks: Vec<usize>,
+    figs: Vec<Figure>,
+    scale: f64,
+    wx: f64,
+    z: (f64, f64),
+}
+
+impl Strip {
+    fn build(pb: &crate::problem::Problem, w: &WalkSeries, n: usize) -> Strip {
+        let m = w.snapshots.len();
+        let picks: Vec<usize> = (0..n).map(|k| if n <= 1 { 0 } else { k * (m - 1) / (n - 1) }).collect();
+        let mut figs: Vec<Figure> = picks
+            .iter()
+            .map(|&i| draw::posture_figure(pb, &w.snapshots[i].1, &w.snapshots[i].2, None))
+            .collect();
+        let scale = draw::ellipse_scale(figs.iter().map(|f| f.sigma_max), 0.8 * super::postures::ELLIPSE_SIZE);
+        for f in &mut figs {
+            draw::rescale(f, scale);
+        }
+        // Common window size: the widest figure; each panel is centred on its own figure.
+        let (mut wx, mut z0, mut z1) = (0.0f64, f64::INFINITY, f64::NEG_INFINITY);
+        for f in &figs {
+            let b = f.bbox();
+            if b.iter().all(|v| v.is_finite()) {
+                wx = wx.max(b[1] - b[0]);
+                z0 = z0.min(b[2]);
+                z1 = z1.max(b[3]);
+            }
+        }
+        if !z0.is_finite() {
+            (wx, z0, z1) = (1.0, 0.0, 1.6);
+        }
+        Strip {
+            picks,
+            figs,
+            scale,
+            wx: wx + 0.1,
+            z: (z0.min(0.0) - 0.05, z1 + 0.05),
+        }
     }
 }
 

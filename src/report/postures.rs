@@ -29,7 +29,8 @@ impl Output for Postures {
     }
     fn caption(&self) -> &'static str {
         "Nominal and optimal postures with the DRMEs at the index-link tips (cf. the paper's Fig. 7); equal axes, \
-         one ellipse scale for both panels."
+         one ellipse scale for both panels (stated in the legend). A DRME of rank 1 is drawn as a segment, of rank 0 \
+         (the head, fully taken by the prior task) as its tip marker only."
     }
     fn applies(&self, inputs: &ReportInputs) -> bool {
         !inputs.postures.is_empty()

@@ -72,6 +72,100 @@ pub struct WalkSeries {
     pub snapshots: Vec<(f64, Vec<f64>, Vec<Contact>)>,
 }
 
+/// A walk's sample table as the simulator keeps it (`WalkResult::columns` / `rows`), plus what is not numeric.
+#[derive(Clone, Copy, Debug)]
+pub struct SampleTable<'a> {
+    /// Column names: `t`, `q_<joint>` for every joint in model order, `zmp_x`, `support_min_x`, `support_max_x`,
+    /// `head_z`, `head_err_z`, `drmsi` (others are ignored; all but `t` and `drmsi` optional).
+    pub columns: &'a [String],
+    /// Row-major samples, `columns.len()` values each.
+    pub rows: &'a [f64],
+    /// Foot states per sample, `[right, left]`, coded 0 none, 1 heel, 2 toe, 3 surface, 4 slip (may be empty).
+    pub feet: &'a [[u8; 2]],
+    /// DRM contact state per sample, support foot first (may be empty: then no snapshots and no surface marks).
+    pub contacts: &'a [Vec<Contact>],
+    /// Snapshot spacing, s (snapshots need the `q_` columns and `contacts`); 0 for none.
+    pub snapshot_dt: f64,
+}
+
+impl WalkSeries {
+    /// Builds a series from a sample table. Errors name the missing column or the inconsistent length.
+    pub fn from_table(
+        label: &str,
+        posture: &str,
+        gain: [f64; 3],
+        rise: f64,
+        model: &crate::model::Model,
+        table: &SampleTable,
+    ) -> Result<WalkSeries> {
+        let file = "walk sample table";
+        let nc = table.columns.len();
+        if nc == 0 || table.rows.len() % nc != 0 {
+            return Err(Error::invalid(
+                file,
+                "rows",
+                format!("{} values do not fill rows of {nc} columns", table.rows.len()),
+            ));
+        }
+        let n = table.rows.len() / nc;
+        for (name, len) in [("feet", table.feet.len()), ("contacts", table.contacts.len())] {
+            if len != 0 && len != n {
+                return Err(Error::invalid(file, name, format!("{len} entries for {n} samples")));
+            }
+        }
+        let col = |name: &str| table.columns.iter().position(|c| c == name);
+        let series = |name: &str| -> Vec<f64> {
+            col(name)
+                .map(|k| (0..n).map(|i| table.rows[i * nc + k]).collect())
+                .unwrap_or_default()
+        };
+        let required = |name: &str| -> Result<Vec<f64>> {
+            col(name)
+                .map(|k| (0..n).map(|i| table.rows[i * nc + k]).collect())
+                .ok_or_else(|| Error::invalid(file, "columns", format!("no `{name}` column")))
+        };
+        let t = required("t")?;
+        let drmsi = required("drmsi")?;
+        let qcols: Option<Vec<usize>> = model.joint_name.iter().map(|j| col(&format!("q_{j}"))).collect();
+        let mut snapshots = Vec::new();
+        if let (Some(qc), true) = (&qcols, table.snapshot_dt > 0.0 && !table.contacts.is_empty()) {
+            let mut next = f64::NEG_INFINITY;
+            for i in 0..n {
+                if t[i] + 1e-9 >= next {
+                    let q = qc.iter().map(|&k| table.rows[i * nc + k]).collect();
+                    snapshots.push((t[i], q, table.contacts[i].clone()));
+                    next = t[i] + table.snapshot_dt;
+                }
+            }
+        }
+        let surface_contact = table
+            .contacts
+            .iter()
+            .map(|c| {
+                c.first()
+                    .is_some_and(|c| c.kind == crate::dynamics::contact::ContactKind::Surface)
+            })
+            .collect();
+        Ok(WalkSeries {
+            label: label.to_string(),
+            posture: posture.to_string(),
+            gain,
+            rise,
+            drmsi,
+            surface_contact,
+            head_z: series("head_z"),
+            head_error: series("head_err_z"),
+            zmp_x: series("zmp_x"),
+            support_min: series("support_min_x"),
+            support_max: series("support_max_x"),
+            contact_right: table.feet.iter().map(|f| f[0]).collect(),
+            contact_left: table.feet.iter().map(|f| f[1]).collect(),
+            snapshots,
+            t,
+        })
+    }
+}
+
 /// A one-variable sweep of the optimum DRMSI (or of the DRMSI) against a fixed variable.
 #[derive(Clone, Debug, Default)]
 pub struct SweepCurve {

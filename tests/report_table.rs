@@ -1,0 +1,112 @@
+//! `WalkSeries::from_table`: a simulator-style sample table becomes the report's walk series.
+
+#[path = "report_support.rs"]
+mod support;
+
+use posture_opt::dynamics::contact::{Contact, ContactKind, Side};
+use posture_opt::report::{SampleTable, WalkSeries};
+
+#[test]
+fn a_sample_table_maps_column_by_column() {
+    let pb = support::ladder();
+    let model = &pb.model;
+    let mut columns = vec!["t".to_string()];
+    columns.extend(model.joint_name.iter().map(|j| format!("q_{j}")));
+    columns.extend(
+        [
+            "zmp_x",
+            "extra",
+            "support_min_x",
+            "support_max_x",
+            "head_z",
+            "head_err_z",
+            "drmsi",
+        ]
+        .map(String::from),
+    );
+    let nc = columns.len();
+    let n = 11;
+    let mut rows = Vec::new();
+    for i in 0..n {
+        let t = 0.01 * i as f64;
+        rows.push(t);
+        rows.extend((0..model.nv).map(|k| 0.001 * (k * 100 + i) as f64));
+        rows.extend([
+            0.1 + t,
+            -1.0,
+            0.0 + t,
+            0.3 + t,
+            1.5 + t,
+            0.002 * i as f64,
+            1000.0 + i as f64,
+        ]);
+    }
+    assert_eq!(rows.len(), n * nc);
+    let feet: Vec<[u8; 2]> = (0..n).map(|i| [3, (i % 5) as u8]).collect();
+    let surface = Contact {
+        side: Side::Right,
+        kind: ContactKind::Surface,
+    };
+    let heel = Contact {
+        side: Side::Right,
+        kind: ContactKind::Heel,
+    };
+    let contacts: Vec<Vec<Contact>> = (0..n).map(|i| vec![if i < 4 { heel } else { surface }]).collect();
+    let table = SampleTable {
+        columns: &columns,
+        rows: &rows,
+        feet: &feet,
+        contacts: &contacts,
+        snapshot_dt: 0.045,
+    };
+    let w = WalkSeries::from_table(
+        "optimal, Kp = diag[1, 2, 3]",
+        "optimal",
+        [1.0, 2.0, 3.0],
+        0.04,
+        model,
+        &table,
+    )
+    .unwrap();
+    assert_eq!(w.t.len(), n);
+    assert_eq!(w.drmsi[7], 1007.0);
+    assert!((w.zmp_x[3] - 0.13).abs() < 1e-12);
+    assert!((w.support_max[10] - 0.4).abs() < 1e-12);
+    assert!((w.head_z[2] - 1.52).abs() < 1e-12);
+    assert!((w.head_error[5] - 0.010).abs() < 1e-12);
+    assert_eq!(w.contact_left[7], 2);
+    assert_eq!(w.contact_right[0], 3);
+    assert_eq!(w.surface_contact[..5], [false, false, false, false, true]);
+    // Snapshots every 0.045 s: t = 0, 0.05, 0.10 (first sample at or past each mark).
+    let ts: Vec<f64> = w.snapshots.iter().map(|s| s.0).collect();
+    assert_eq!(ts.len(), 3, "{ts:?}");
+    assert!((ts[1] - 0.05).abs() < 1e-12);
+    let (_, q, c) = &w.snapshots[1];
+    assert_eq!(q.len(), model.nv);
+    assert!(
+        (q[2] - 0.001 * 205.0).abs() < 1e-12,
+        "q in model order from the q_ columns"
+    );
+    assert_eq!(c, &vec![surface]);
+
+    // A missing drmsi column, and rows that do not fill the columns, are typed errors.
+    let cut: Vec<String> = columns[..nc - 1].to_vec();
+    let rows_cut: Vec<f64> = rows.chunks(nc).flat_map(|r| r[..nc - 1].to_vec()).collect();
+    let t2 = SampleTable {
+        columns: &cut,
+        rows: &rows_cut,
+        feet: &[],
+        contacts: &[],
+        snapshot_dt: 0.0,
+    };
+    let e = WalkSeries::from_table("x", "nominal", [0.0; 3], 0.0, model, &t2).unwrap_err();
+    assert!(e.to_string().contains("drmsi"), "{e}");
+    let t3 = SampleTable {
+        columns: &columns,
+        rows: &rows[1..],
+        feet: &[],
+        contacts: &[],
+        snapshot_dt: 0.0,
+    };
+    assert!(WalkSeries::from_table("x", "nominal", [0.0; 3], 0.0, model, &t3).is_err());
+}

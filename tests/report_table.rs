@@ -42,7 +42,10 @@ fn a_sample_table_maps_column_by_column() {
         ]);
     }
     assert_eq!(rows.len(), n * nc);
-    let feet: Vec<[u8; 2]> = (0..n).map(|i| [3, (i % 5) as u8]).collect();
+    // Right support until sample 8, then the left foot (surface) takes over.
+    let feet: Vec<[u8; 2]> = (0..n)
+        .map(|i| if i < 8 { [3, (i % 5) as u8] } else { [0, 3] })
+        .collect();
     let surface = Contact {
         side: Side::Right,
         kind: ContactKind::Surface,
@@ -51,7 +54,18 @@ fn a_sample_table_maps_column_by_column() {
         side: Side::Right,
         kind: ContactKind::Heel,
     };
-    let contacts: Vec<Vec<Contact>> = (0..n).map(|i| vec![if i < 4 { heel } else { surface }]).collect();
+    let left = Contact {
+        side: Side::Left,
+        kind: ContactKind::Surface,
+    };
+    let contacts: Vec<Vec<Contact>> = (0..n)
+        .map(|i| match i {
+            0 => vec![],
+            1..=3 => vec![heel],
+            4..=7 => vec![surface],
+            _ => vec![left],
+        })
+        .collect();
     let table = SampleTable {
         columns: &columns,
         rows: &rows,
@@ -76,15 +90,20 @@ fn a_sample_table_maps_column_by_column() {
     assert!((w.head_error[5] - 0.010).abs() < 1e-12);
     assert_eq!(w.contact_left[7], 2);
     assert_eq!(w.contact_right[0], 3);
-    assert_eq!(w.surface_contact[..5], [false, false, false, false, true]);
-    // Snapshots every 0.045 s: t = 0, 0.05, 0.10 (first sample at or past each mark).
+    // Surface runs start at the first surface sample and again one sample after the support passes to the left.
+    assert_eq!(
+        w.surface_contact,
+        [false, false, false, false, true, true, true, true, false, true, true]
+    );
+    // Snapshots every 0.045 s from the first sample with a contact state: t = 0.01, then 0.06 (first at or past
+    // 0.055); sample 0 has no contact state and is skipped.
     let ts: Vec<f64> = w.snapshots.iter().map(|s| s.0).collect();
-    assert_eq!(ts.len(), 3, "{ts:?}");
-    assert!((ts[1] - 0.05).abs() < 1e-12);
+    assert_eq!(ts.len(), 2, "{ts:?}");
+    assert!((ts[0] - 0.01).abs() < 1e-12 && (ts[1] - 0.06).abs() < 1e-12, "{ts:?}");
     let (_, q, c) = &w.snapshots[1];
     assert_eq!(q.len(), model.nv);
     assert!(
-        (q[2] - 0.001 * 205.0).abs() < 1e-12,
+        (q[2] - 0.001 * 206.0).abs() < 1e-12,
         "q in model order from the q_ columns"
     );
     assert_eq!(c, &vec![surface]);

@@ -388,7 +388,9 @@ pub fn legend_row(area: &DrawingArea<BitMapBackend<'_>, Shift>, drme: &str, path
 
 /// Formats a value for titles and tables: integers up to 1e7, else 4 significant digits.
 pub fn full(v: f64) -> String {
-    if v.is_finite() && v.abs() >= 100.0 && v.abs() < 1e7 {
+    if !v.is_finite() {
+        "n/a".into()
+    } else if v.is_finite() && v.abs() >= 100.0 && v.abs() < 1e7 {
         format!("{v:.0}")
     } else if v.is_finite() && v.abs() >= 1e-3 && v.abs() < 100.0 {
         format!("{v:.4}")

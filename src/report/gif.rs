@@ -107,7 +107,7 @@ impl<'a> Plan<'a> {
         let (f, t) = (&self.figs[k], self.times[k]);
         let (margin, xl, yl) = (10u32, 45u32, 60u32);
         root.fill(&WHITE).map_err(derr(path))?;
-        let d = interp(self.walk, t).unwrap_or(f.drmsi);
+        let d = interp(self.walk, t).filter(|d| d.is_finite()).unwrap_or(f.drmsi);
         let title = format!("{}   t = {t:.2} s   DRMSI = {}", self.walk.posture, draw::full(d));
         let area = root.titled(&title, draw::bold(draw::LABEL)).map_err(derr(path))?;
         let (pw, ph) = draw::plot_size(&area, margin, xl, yl);

@@ -80,7 +80,7 @@ pub struct SampleTable<'a> {
     pub columns: &'a [String],
     /// Row-major samples, `columns.len()` values each.
     pub rows: &'a [f64],
-    /// Foot states per sample, `[right, left]`, coded 0 none, 1 heel, 2 toe, 3 surface, 4 slip (may be empty).
+    /// Foot states per sample, `[right, left]` (index = `Side::index()`), coded 0 none, 1 heel, 2 toe, 3 surface, 4 slip (may be empty).
     pub feet: &'a [[u8; 2]],
     /// DRM contact state per sample, support foot first (may be empty: then no snapshots and no surface marks).
     pub contacts: &'a [Vec<Contact>],
@@ -131,19 +131,24 @@ impl WalkSeries {
         if let (Some(qc), true) = (&qcols, table.snapshot_dt > 0.0 && !table.contacts.is_empty()) {
             let mut next = f64::NEG_INFINITY;
             for i in 0..n {
-                if t[i] + 1e-9 >= next {
+                // Samples without a contact state (e.g. before the first contact detection) are skipped.
+                if t[i] + 1e-9 >= next && !table.contacts[i].is_empty() {
                     let q = qc.iter().map(|&k| table.rows[i * nc + k]).collect();
                     snapshots.push((t[i], q, table.contacts[i].clone()));
                     next = t[i] + table.snapshot_dt;
                 }
             }
         }
-        let surface_contact = table
-            .contacts
-            .iter()
-            .map(|c| {
-                c.first()
-                    .is_some_and(|c| c.kind == crate::dynamics::contact::ContactKind::Surface)
+        // Support foot (first DRM contact) in surface contact, and that foot's own state surface when states are
+        // given. The sample where the support passes to the other foot counts as not in contact, so that every
+        // new support foot's surface contact starts a run (its first sample is an instant marked in Fig. 10).
+        let support = |i: usize| table.contacts.get(i).and_then(|c| c.first().copied());
+        let surface_contact = (0..table.contacts.len())
+            .map(|i| {
+                let Some(c) = support(i) else { return false };
+                let own = table.feet.get(i).is_none_or(|f| f[c.side.index()] == 3);
+                let switched = i > 0 && support(i - 1).is_some_and(|p| p.side != c.side);
+                c.kind == crate::dynamics::contact::ContactKind::Surface && own && !switched
             })
             .collect();
         Ok(WalkSeries {

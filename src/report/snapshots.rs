@@ -67,7 +67,7 @@ impl Output for Snapshots {
         for (k, area) in root.split_by_breakpoints(cols, Vec::<u32>::new()).iter().enumerate() {
             let f = &figs[k];
             let t = w.snapshots[picks[k]].0;
-            let d = interp(w, t).unwrap_or(f.drmsi);
+            let d = interp(w, t).filter(|d| d.is_finite()).unwrap_or(f.drmsi);
             let area = area
                 .titled(
                     &format!("t = {t:.2} s, DRMSI {}", draw::full(d)),

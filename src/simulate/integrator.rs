@@ -1,14 +1,25 @@
 //! The plant: the floating-base model under contact forces and joint torques, integrated with a fixed step.
 //!
-//! Scheme: symplectic (semi-implicit) Euler, `v⁺ = v + dt·q̈`, `q⁺ = q + dt·v⁺`, with q̈ from the articulated-body
-//! algorithm (ABA) with the contact forces as external spatial forces. The contact forces are explicit
-//! (evaluated at the start of the step). The joint-space linear terms — the joint PD `kp (q_ref − q) + kd
-//! (q̇_ref − q̇)` and the model's viscous friction `−D q̇` — are taken implicitly at the end of the step
-//! (linearly-implicit Euler): with `q⁺ = q + dt v + dt² q̈` and `v⁺ = v + dt q̈`,
+//! Scheme: the symplectic drift–kick–drift leapfrog (Störmer–Verlet, position form), one dynamics evaluation
+//! per step:
 //!
 //! ```text
-//! (M + A) q̈ = τ_ff + kp (q_ref − q − dt v) + kd (q̇_ref − v) − D v − h(q, v) + Σ J_kᵀ F_k,
-//! A = diag(dt (kd + D) + dt² kp)
+//! q_h = q + (dt/2) v               drift to the half step
+//! q̈   = ABA(q_h, v; τ, contact forces at (q_h, v))
+//! v⁺  = v + dt q̈                   kick
+//! q⁺  = q_h + (dt/2) v⁺            drift
+//! ```
+//!
+//! It is second order and exact for constant forces (symplectic Euler, `q⁺ = q + dt v⁺`, lags a falling body
+//! by g·dt·t/2 and drifts the energy at O(dt)); its stability limit for a spring is ω·dt < 2, as for
+//! symplectic Euler. The contact forces are explicit (at the half-step configuration, with the start-of-step
+//! velocity). The joint-space linear terms — the joint PD `kp (q_ref − q) + kd (q̇_ref − q̇)` and the model's
+//! viscous friction `−D q̇` — are taken implicitly at the end of the step (linearly implicit): with
+//! `q⁺ = q + dt v + (dt²/2) q̈` and `v⁺ = v + dt q̈`,
+//!
+//! ```text
+//! (M + A) q̈ = τ_ff + kp (q_ref − q − dt v) + kd (q̇_ref − v) − D v − h(q_h, v) + Σ J_kᵀ F_k,
+//! A = diag(dt (kd + D) + (dt²/2) kp)
 //! ```
 //!
 //! A diagonal addition to M is exactly an "armature" term of ABA (added to each joint's D_i = SᵀU), so the
@@ -20,7 +31,7 @@
 //!
 //! Default step 1e-4 s: the explicit contact spring k = 1e6 N/m on the lightest contact (the toe tip, ≈ 0.3 kg
 //! effective mass once the toe's implicit terms are in) has ω·dt ≈ 0.2, and the damper c = 2000 N·s/m has
-//! c·dt/m ≈ 0.7, inside the symplectic-Euler stability region with margin.
+//! c·dt/m ≈ 0.7, inside the stability region with margin.
 
 use super::contact::ContactModel;
 use crate::dynamics::spatial::Motion;
@@ -108,10 +119,14 @@ impl Actuation {
 /// The simulated robot: state, contact and the per-step workspaces.
 #[derive(Clone, Debug)]
 pub struct Plant {
+    /// Time of the state (q, v), s.
     pub t: f64,
     pub dt: f64,
     pub q: Vec<f64>,
     pub v: Vec<f64>,
+    /// Half-step configuration `q + (dt/2) v` at which the last [`Plant::sense`] evaluated kinematics, contact
+    /// forces and (then) the dynamics; `data` holds its kinematics with the velocities `v`.
+    pub qh: Vec<f64>,
     /// Accelerations of the last [`Plant::evaluate`] (at the state before [`Plant::advance`]).
     pub a: Vec<f64>,
     /// Applied actuator torques of the last evaluation (0 on base joints), N·m; friction not included.
@@ -136,6 +151,7 @@ impl Plant {
             dt,
             q: q.to_vec(),
             v: v.to_vec(),
+            qh: q.to_vec(),
             a: vec![0.0; n],
             tau: vec![0.0; n],
             saturated: vec![false; n],
@@ -149,10 +165,14 @@ impl Plant {
         }
     }
 
-    /// Kinematics and velocities at the current state, then the contact forces (updating stick/slip anchors).
-    /// Called by [`Plant::evaluate`]; the controller may read `data` and `contact` after it.
+    /// Drift to the half step, kinematics and velocities there, then the contact forces (updating stick/slip
+    /// anchors). The controller may read `qh`, `data` and `contact` after it.
     pub fn sense(&mut self, model: &Model) {
-        kinematics::forward_kinematics_vel(model, &mut self.data, &self.q, &self.v);
+        let h = 0.5 * self.dt;
+        for i in 0..model.nv {
+            self.qh[i] = self.q[i] + h * self.v[i];
+        }
+        kinematics::forward_kinematics_vel(model, &mut self.data, &self.qh, &self.v);
         self.contact.compute(&self.data, &mut self.fext);
     }
 
@@ -166,7 +186,7 @@ impl Plant {
                     + act.kp[i] * (act.q_ref[i] - self.q[i] - dt * self.v[i])
                     + act.kd[i] * (act.v_ref[i] - self.v[i]);
                 self.explicit[i] = e;
-                self.pd_armature[i] = dt * act.kd[i] + dt * dt * act.kp[i];
+                self.pd_armature[i] = dt * act.kd[i] + 0.5 * dt * dt * act.kp[i];
                 self.rhs[i] = e - model.damping[i] * self.v[i];
                 self.armature[i] = self.pd_armature[i] + dt * model.damping[i];
             } else {
@@ -206,13 +226,13 @@ impl Plant {
         self.a.copy_from_slice(self.data.qdd.as_slice());
     }
 
-    /// Symplectic Euler update with the accelerations of the last evaluation. Errors (numerical failure) if the
+    /// Kick and second drift with the accelerations of the last evaluation. Errors (numerical failure) if the
     /// state stops being finite or blows up (|q| or |q̇| beyond 1e3), naming the time and the state.
     pub fn advance(&mut self, model: &Model) -> Result<()> {
         let dt = self.dt;
         for i in 0..model.nv {
             self.v[i] += dt * self.a[i];
-            self.q[i] += dt * self.v[i];
+            self.q[i] = self.qh[i] + 0.5 * dt * self.v[i];
         }
         self.t += dt;
         let bad = self.q.iter().chain(&self.v).any(|x| !x.is_finite() || x.abs() > 1e3);

@@ -456,7 +456,7 @@ pub fn run(
             matches!(fc[0].kind(), Some(ContactKind::Toe | ContactKind::ToeTip)),
             matches!(fc[1].kind(), Some(ContactKind::Toe | ContactKind::ToeTip)),
         ];
-        ctrl.compute(model, &plant.q, &plant.data, &targets, toe_support, &mut act);
+        ctrl.compute(model, &plant.qh, &plant.data, &targets, toe_support, &mut act);
         plant.evaluate(model, &act);
         inv.max_gravity_base_residual = inv.max_gravity_base_residual.max(ctrl.base_residual);
         // Statistics.
@@ -579,8 +579,8 @@ pub fn run(
                 .terrain
                 .height(plant.data.origin[feet[ps.support.index()].foot][0]);
             let (cop, _, _) = plant.contact.center_of_pressure(plane);
-            let zm =
-                zmp::zmp_from_accelerations(model, &mut zdata, &plant.q, &plant.v, &plant.a, plane).unwrap_or(f64::NAN);
+            let zm = zmp::zmp_from_accelerations(model, &mut zdata, &plant.qh, &plant.v, &plant.a, plane)
+                .unwrap_or(f64::NAN);
             if cop.is_finite() && zm.is_finite() {
                 inv.max_zmp_difference = inv.max_zmp_difference.max((cop - zm).abs());
             }
@@ -598,7 +598,7 @@ pub fn run(
             head_n += 1;
             let ncont = plant.contact.contact_state(ps.support, &mut contacts);
             let d = if ncont > 0 {
-                drm.evaluate(model, &contacts, &plant.q)
+                drm.evaluate(model, &contacts, &plant.qh)
             } else {
                 f64::NAN
             };

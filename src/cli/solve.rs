@@ -71,6 +71,7 @@ impl std::fmt::Display for Infeasible {
 impl std::error::Error for Infeasible {}
 
 pub fn solve(args: &SolveArgs) -> Result<()> {
+    let t0 = std::time::Instant::now();
     let mut text = String::new();
     let pb = Problem::load_with(&args.problem.problem, &args.problem.set)?;
     let progress = Progress::start(&format!("optimising {}", pb.spec.name), args.quiet);
@@ -85,12 +86,42 @@ pub fn solve(args: &SolveArgs) -> Result<()> {
     }
     let _ = write!(text, "{}", table(&pb, &o));
     let out = args.out.clone().unwrap_or_else(|| Path::new("out").join(&pb.spec.name));
-    let summary = summary_json(&pb, &o);
+    // Everything is computed before anything is written: a failure leaves no partial report.
+    let progress = Progress::start("walking nominal and optimal gaits", args.quiet);
+    let walks = super::walks::simulate_both(&pb, &o)?;
+    progress.finish();
+    let progress = Progress::start("sweeping the waist height", args.quiet);
+    let sweep = super::walks::waist_sweep(&pb, &o);
+    progress.finish();
+    let comparison = super::walks::comparison_table(&walks);
+    let verdict = super::walks::verdict(&walks);
+    let _ = write!(text, "\n{comparison}\n{verdict}\n");
+    let mut summary = summary_json(&pb, &o);
+    summary["walks"] = super::walks::walks_json(&walks);
+    summary["verdict"] = serde_json::Value::String(verdict.clone());
+    let mut data_files = vec!["summary.json".to_string()];
+    let mut csvs = Vec::new();
+    for w in walks.iter().filter_map(|w| w.result.as_ref().ok().map(|r| (w, r))) {
+        let name = format!("walk_{}_{}.csv", w.0.posture, super::walks::gain_tag(w.0.gain));
+        csvs.push((name.clone(), super::walks::csv(w.1)));
+        data_files.push(name);
+    }
+    for (name, body) in &csvs {
+        super::write_atomic(&out.join(name), body.as_bytes())?;
+    }
     super::write_atomic(
         &out.join("summary.json"),
         serde_json::to_string_pretty(&summary)?.as_bytes(),
     )?;
-    let _ = writeln!(text, "wrote {}", out.join("summary.json").display());
+    let inputs = super::walks::report_inputs(&pb, &o, &walks, sweep, &text, data_files);
+    let files = posture_opt::report::write_report(&out, &inputs)?;
+    let _ = writeln!(
+        text,
+        "wrote {} ({} report files) in {:.2} s",
+        out.display(),
+        files.len() + csvs.len() + 1,
+        t0.elapsed().as_secs_f64()
+    );
     super::emit(&text)
 }
 

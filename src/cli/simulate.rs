@@ -1,14 +1,146 @@
-//! `posture-opt simulate` (walking simulation; see the simulator issue).
+//! `posture-opt simulate PROBLEM.json [--posture nominal|optimal|FILE] [--gain KX,KY,KZ] [--set PATH=VALUE]...
+//! [--out DIR] [--quiet]`: walking simulation with visual lifting; writes a CSV time series and an events file per
+//! gain set and one `summary.json` (see `posture_opt::simulate::output`). Every run is computed before anything
+//! is written, and each file is written atomically, so a failed run leaves no partial output.
 
 use crate::ProblemArgs;
+use anyhow::{Context, Result};
+use posture_opt::problem::{PostureSpec, Problem};
+use posture_opt::simulate::{output, walk};
+use std::fmt::Write;
+use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
 pub struct SimulateArgs {
     #[command(flatten)]
     pub problem: ProblemArgs,
+    /// `nominal` (the problem's posture), `optimal` (the optimiser's, `solve`) or a posture JSON file.
+    #[arg(long, default_value = "nominal")]
+    pub posture: String,
+    /// One visual-lifting gain set K_p = diag[k_x, k_y, k_z] in N/m (k_y has no effect in the sagittal plane)
+    /// instead of the problem's `simulation.gains` (default: the paper's three).
+    #[arg(long, value_name = "KX,KY,KZ")]
+    pub gain: Option<String>,
+    /// Output folder (default `out/<problem name>/simulate/`).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
 }
 
-pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
-    let _ = posture_opt::problem::Problem::load_with(&args.problem.problem, &args.problem.set)?;
-    anyhow::bail!("simulate is not implemented yet")
+/// Parses `KX,KY,KZ`.
+fn parse_gain(s: &str) -> posture_opt::Result<[f64; 3]> {
+    let bad = || {
+        posture_opt::Error::invalid(
+            "(command line)",
+            "--gain",
+            format!("expected three comma-separated gains ≥ 0 in N/m, e.g. 20,290,1050 (got {s:?})"),
+        )
+    };
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|x| x.trim().parse::<f64>())
+        .collect::<std::result::Result<_, _>>()
+        .map_err(|_| bad())?;
+    match v[..] {
+        [a, b, c] if v.iter().all(|g| g.is_finite() && *g >= 0.0) => Ok([a, b, c]),
+        _ => Err(bad()),
+    }
+}
+
+pub fn run(args: &SimulateArgs) -> Result<()> {
+    let pb = Problem::load_with(&args.problem.problem, &args.problem.set)?;
+    let gains = match &args.gain {
+        Some(g) => vec![parse_gain(g)?],
+        None => pb.spec.simulation.gains.clone(),
+    };
+    let posture: PostureSpec = match args.posture.as_str() {
+        "nominal" => pb.spec.posture.clone(),
+        "optimal" => posture_opt::optimize::optimal_posture(&pb).context("--posture optimal")?,
+        file => {
+            let p = PostureSpec::load(std::path::Path::new(file))?;
+            p.validate(&pb.model, file, "(posture file)")?;
+            p
+        }
+    };
+    let plan = walk::prepare(&pb, &posture)?;
+    let duration = if pb.spec.simulation.duration > 0.0 {
+        pb.spec.simulation.duration
+    } else {
+        plan.duration
+    };
+    let total = (duration * 1000.0 * gains.len() as f64).round() as u64;
+    let bar = if args.quiet {
+        indicatif::ProgressBar::hidden()
+    } else {
+        let b = indicatif::ProgressBar::with_draw_target(Some(total), indicatif::ProgressDrawTarget::stderr());
+        if let Ok(style) =
+            indicatif::ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} ms simulated, {elapsed} ({eta} left)")
+        {
+            b.set_style(style.progress_chars("=> "));
+        }
+        b
+    };
+    let mut runs = Vec::with_capacity(gains.len());
+    for (k, &g) in gains.iter().enumerate() {
+        bar.set_message(format!("simulate {} {}", pb.spec.name, walk::gain_label(g)));
+        let base = (k as f64 * duration * 1000.0) as u64;
+        let r = walk::run(&pb, &plan, g, &mut |t, _| bar.set_position(base + (t * 1000.0) as u64))?;
+        runs.push(r);
+    }
+    bar.finish_and_clear();
+    let dir = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("out").join(&pb.spec.name).join("simulate"));
+    let summary = output::summary_json(&pb, &args.posture, &plan, &runs);
+    for r in &runs {
+        let (ts, ev) = output::file_names(r);
+        crate::cli::write_atomic(&dir.join(ts), output::timeseries_csv(r).as_bytes())?;
+        crate::cli::write_atomic(&dir.join(ev), output::events_csv(&r.events).as_bytes())?;
+    }
+    crate::cli::write_atomic(
+        &dir.join("summary.json"),
+        serde_json::to_string_pretty(&summary)?.as_bytes(),
+    )?;
+    let mut text = String::new();
+    let _ = writeln!(
+        text,
+        "simulate {} ({}), posture {}{}",
+        pb.spec.name,
+        pb.file,
+        args.posture,
+        if pb.overrides.is_empty() {
+            String::new()
+        } else {
+            format!(", --set {}", pb.overrides.join(" --set "))
+        }
+    );
+    let _ = writeln!(
+        text,
+        "{:<18} {:>6} {:>8} {:>11} {:>11} {:>11} {:>11} {:>9}",
+        "K_p (N/m)", "steps", "fell", "DRMSI mean", "DRMSI surf", "head rms m", "ZMP marg m", "× real"
+    );
+    for r in &runs {
+        let s = &r.summary;
+        let _ = writeln!(
+            text,
+            "{:<18} {:>2}/{:<3} {:>8} {:>11.2} {:>11.2} {:>11.5} {:>11.4} {:>9.0}",
+            s.label.trim_start_matches("kp_"),
+            s.steps_completed,
+            s.steps_planned,
+            match s.fall_time {
+                Some(t) => format!("{t:.2} s"),
+                None => "no".into(),
+            },
+            s.drmsi.all.mean,
+            s.drmsi.surface_contact.mean,
+            s.head_error_rms,
+            s.zmp_margin_min,
+            s.real_time_factor
+        );
+    }
+    let _ = writeln!(text, "wrote {}", dir.display());
+    crate::cli::emit(&text)
 }

@@ -150,6 +150,8 @@ pub struct GaitPlan {
     pub zmp_tracking_error: f64,
     /// Largest |multibody ZMP of the planned motion − reference| after the corrections, m.
     pub zmp_multibody_error: f64,
+    /// Largest base-row residual of the feed-forward torques (≈ 0: the ground wrench is fully carried), N, N·m.
+    pub feedforward_base_residual: f64,
     pub max_ik_residual: f64,
     /// Joint references that touch a joint limit somewhere.
     pub at_limit: bool,
@@ -380,6 +382,7 @@ impl GaitPlan {
         let mut max_res: f64 = 0.0;
         let mut at_limit = false;
         let mut zmp_multibody_error = f64::NAN;
+        let mut ff_residual: f64 = 0.0;
         for pass in 0..=spec.preview.corrections {
             samples.clear();
             max_res = 0.0;
@@ -449,6 +452,7 @@ impl GaitPlan {
                 samples[i].v = v;
             }
             let mut err = vec![0.0; m];
+            ff_residual = 0.0;
             let mut worst: f64 = 0.0;
             for i in 0..m {
                 let a: Vec<f64> = (0..model.nv).map(|j| diff(&|k| samples[k].v[j], i)).collect();
@@ -456,7 +460,8 @@ impl GaitPlan {
                 let zm = zmp::zmp_of_wrench(w, samples[i].ground).unwrap_or(samples[i].zmp_ref);
                 samples[i].zmp_multibody = zm;
                 let mut tau = vec![0.0; model.nv];
-                contact_consistent(model, &d, d.tau.as_slice(), w, samples[i].weights, &mut tau);
+                let residual = contact_consistent(model, &d, d.tau.as_slice(), w, samples[i].weights, &mut tau);
+                ff_residual = ff_residual.max(residual);
                 for j in 0..model.nv {
                     tau[j] = if model.actuated[j] {
                         tau[j] + model.damping[j] * samples[i].v[j]
@@ -502,6 +507,7 @@ impl GaitPlan {
             preview_iterations: pc.iterations,
             zmp_tracking_error,
             zmp_multibody_error,
+            feedforward_base_residual: ff_residual,
             max_ik_residual: max_res,
             at_limit,
         })

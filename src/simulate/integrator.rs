@@ -31,7 +31,8 @@
 //!
 //! Default step 1e-4 s: the explicit contact spring k = 1e6 N/m on the lightest contact (the toe tip, ≈ 0.3 kg
 //! effective mass once the toe's implicit terms are in) has ω·dt ≈ 0.2, and the damper c = 2000 N·s/m has
-//! c·dt/m ≈ 0.7, inside the stability region with margin.
+//! c·dt/m ≈ 0.7, inside the stability region; the walking results are converged there (see
+//! [`super::SimulationSpec::dt`] for the measured step study).
 
 use super::contact::ContactModel;
 use crate::dynamics::spatial::Motion;
@@ -245,7 +246,7 @@ impl Plant {
                 .unwrap_or(0);
             return Err(Error::Numerical(format!(
                 "simulation blew up at t = {:.5} s (dt = {} s): joint {} has q = {:.4e}, q̇ = {:.4e}; base [x, z, pitch] \
-                 = [{:.4e}, {:.4e}, {:.4e}]; max penetration {:.4e} m. Reduce simulation.dt or the contact stiffness.",
+                 = [{:.4e}, {:.4e}, {:.4e}]; max penetration {:.4e} m. Reduce simulation.dt, the contact stiffness or the contact damping.",
                 self.t,
                 dt,
                 model.joint_name[worst],

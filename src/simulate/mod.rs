@@ -30,9 +30,11 @@ pub const PAPER_GAINS: [[f64; 3]; 3] = [[20.0, 290.0, 1000.0], [20.0, 290.0, 105
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SimulationSpec {
-    /// Integration step, s. Default 1e-4 (10 kHz). With the default contact (k = 1e6 N/m, c = 2000 N·s/m per
-    /// point) the explicit contact terms are stable up to about 3e-4 s here (measured); 1e-4 keeps a factor
-    /// ≥ 2.5 of margin and costs ≈ 2 µs per step. Must be in (0, 2e-3].
+    /// Integration step, s. Default 1e-4 (10 kHz), chosen for accuracy with a margin of 2: with the default
+    /// contact (k = 1e6 N/m, c = 2000 N·s/m per point) the even-ground walk gives the same head error and ZMP
+    /// margin to three digits at 1e-4 and 2e-4 s, loses 3 % of its ZMP margin at 3e-4 s and 40 % at 5e-4 s
+    /// (contact transients), and stumbles at 1e-3 s (measured). Passive flight conserves energy to 1e-6 at 1e-4.
+    /// Must be in (0, 2e-3].
     pub dt: f64,
     /// Simulated time, s. 0 (default): the whole gait (initial stand, every step, final stand). Must be ≥ 0.
     pub duration: f64,

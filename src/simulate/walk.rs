@@ -153,8 +153,10 @@ pub struct Invariants {
     pub max_friction_cone_excess: f64,
     /// Largest |ZMP from momentum rate − CoP of contact forces| over the output samples, m.
     pub max_zmp_difference: f64,
-    /// Largest base-row residual of the gravity compensation, N or N·m (static consistency).
-    pub max_gravity_base_residual: f64,
+    /// Largest base-row residual of the feed-forward torques, N or N·m: those of the plan's inverse dynamics
+    /// (`feedforward = inverse_dynamics`) or of the gravity compensation at every step (`gravity`); ≈ 0 means
+    /// the feed-forward is contact-consistent (the base needs no force the feet do not supply).
+    pub max_feedforward_base_residual: f64,
 }
 
 /// Summary of one run (`summary.json`).
@@ -407,7 +409,7 @@ pub fn run(
         max_penetration: 0.0,
         max_friction_cone_excess: f64::NEG_INFINITY,
         max_zmp_difference: 0.0,
-        max_gravity_base_residual: 0.0,
+        max_feedforward_base_residual: if use_ff { plan.feedforward_base_residual } else { 0.0 },
     };
     let (mut head_sq, mut head_max, mut head_n) = (0.0, 0.0_f64, 0usize);
     let (mut margin_min, mut margin_t) = (f64::INFINITY, 0.0);
@@ -458,7 +460,9 @@ pub fn run(
         ];
         ctrl.compute(model, &plant.qh, &plant.data, &targets, toe_support, &mut act);
         plant.evaluate(model, &act);
-        inv.max_gravity_base_residual = inv.max_gravity_base_residual.max(ctrl.base_residual);
+        if !use_ff {
+            inv.max_feedforward_base_residual = inv.max_feedforward_base_residual.max(ctrl.base_residual);
+        }
         // Statistics.
         inv.max_penetration = inv.max_penetration.max(plant.contact.max_penetration());
         inv.max_friction_cone_excess = inv.max_friction_cone_excess.max(plant.contact.max_cone_violation());

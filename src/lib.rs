@@ -14,6 +14,7 @@ pub mod optimize;
 pub mod problem;
 pub mod report;
 pub mod simulate;
+pub mod study;
 pub mod terrain;
 
 pub use error::{Error, Result};

@@ -55,6 +55,8 @@ enum Command {
     Sweep(cli::solve::SweepArgs),
     /// Simulate walking with visual lifting on the terrain and write a CSV time series, events and a summary.
     Simulate(cli::simulate::SimulateArgs),
+    /// Run the file's `study` grid (gain sets × ladder rises × postures × fields) in parallel; one CSV row per run.
+    Study(cli::study::StudyArgs),
     /// Export a model to another format.
     Export {
         #[command(subcommand)]
@@ -104,6 +106,7 @@ fn main() -> ExitCode {
         Command::Solve(args) => cli::solve::solve(&args),
         Command::Sweep(args) => cli::solve::sweep(&args),
         Command::Simulate(args) => cli::simulate::run(&args),
+        Command::Study(args) => cli::study::run(&args),
         Command::Export {
             format: ExportFormat::Urdf { model, output },
         } => cli::export::urdf(&model, output.as_deref()),

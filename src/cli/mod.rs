@@ -6,6 +6,7 @@ pub mod model_show;
 pub mod progress;
 pub mod simulate;
 pub mod solve;
+pub mod study;
 pub mod walks;
 
 /// Exit code of an error: the library's own classification, or 1 for anything else.

@@ -43,6 +43,9 @@ pub struct ProblemSpec {
     /// Walking simulation: contact, control, integration (`simulate`).
     #[serde(default)]
     pub simulation: crate::simulate::SimulationSpec,
+    /// A grid of walking runs (`study`).
+    #[serde(default)]
+    pub study: crate::study::StudySpec,
 }
 
 /// A loaded problem: the spec, its file name (for errors), its model and the `--set` overrides applied.
@@ -111,6 +114,7 @@ impl Problem {
         spec.posture.validate(&model, file, "posture")?;
         crate::manipulability::drm::validate(&spec.index, file)?;
         spec.terrain.validate(file)?;
+        spec.study.validate(file)?;
         Ok(Problem {
             spec,
             file: file.to_string(),

@@ -1,0 +1,31 @@
+//! The paper's two studies through the library API (copy this to script your own): the gain study on even
+//! ground (Figs. 9–10) and the ladder study (Figs. 11–12). Prints both CSVs and the README's "What the paper
+//! found and what we find" table; `--write-readme` puts the table into README.md between its markers.
+//!
+//!     cargo run --release --example paper_studies [-- --write-readme]
+
+use posture_opt::problem::Problem;
+use posture_opt::study;
+use std::path::Path;
+
+fn run(file: &str) -> String {
+    let path = Path::new(file);
+    let pb = Problem::load(path).unwrap_or_else(|e| panic!("{e}"));
+    let runs = study::expand(&pb.spec.study, &pb.spec.simulation.gains);
+    let results = study::run_all(path, &[], &runs, 0, &|| {}).unwrap_or_else(|e| panic!("{e}"));
+    study::csv(&results)
+}
+
+fn main() {
+    let gain = run("problems/gain-study.json");
+    let ladder = run("problems/ladder-study.json");
+    println!("{gain}\n{ladder}");
+    let table = study::paper_table(&gain, &ladder);
+    println!("{table}");
+    if std::env::args().any(|a| a == "--write-readme") {
+        let readme = std::fs::read_to_string("README.md").expect("README.md");
+        let updated = study::replace_marked(&readme, &table).expect("README.md has the paper-table markers");
+        std::fs::write("README.md", updated).expect("write README.md");
+        println!("README.md updated");
+    }
+}

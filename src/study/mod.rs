@@ -332,11 +332,11 @@ pub fn parse_csv(text: &str) -> Vec<Row> {
         col("drmsi_surface_mean"),
     );
     lines
-        .filter_map(|l| {
+        .map(|l| {
             let c: Vec<&str> = l.split(',').collect();
             let g = |i: Option<usize>| i.and_then(|i| c.get(i)).copied().unwrap_or("");
             let f = |i: Option<usize>| g(i).parse::<f64>().unwrap_or(f64::NAN);
-            Some(Row {
+            Row {
                 posture: g(ip).to_string(),
                 gain: [f(ikx), f(iky), f(ikz)],
                 rise: g(ir).parse().ok(),
@@ -345,7 +345,7 @@ pub fn parse_csv(text: &str) -> Vec<Row> {
                 fell: g(ifell) == "true",
                 drmsi_mean: f(idm),
                 drmsi_surface_mean: f(ids),
-            })
+            }
         })
         .collect()
 }

@@ -257,7 +257,9 @@ fn visual_lifting_torque_is_the_support_chain_jacobian_transpose() {
 /// Validation names each field as `gait.<field>` / `simulation.<field>`.
 #[test]
 fn validation_names_the_field() {
-    let bad_gait: [(&str, fn(&mut GaitSpec)); 5] = [
+    type GaitEdit = fn(&mut GaitSpec);
+    type SimEdit = fn(&mut SimulationSpec);
+    let bad_gait: [(&str, GaitEdit); 5] = [
         ("gait.step_length", |g| g.step_length = -0.1),
         ("gait.step_period", |g| g.step_period = 0.0),
         ("gait.steps", |g| g.steps = 0),
@@ -270,7 +272,7 @@ fn validation_names_the_field() {
         let e = g.validate("p.json").unwrap_err().to_string();
         assert!(e.contains(field), "{e}");
     }
-    let bad_sim: [(&str, fn(&mut SimulationSpec)); 5] = [
+    let bad_sim: [(&str, SimEdit); 5] = [
         ("simulation.dt", |s| s.dt = 0.0),
         ("simulation.output_rate", |s| s.output_rate = 50.0),
         ("simulation.contact.stiffness", |s| s.contact.stiffness = -1.0),

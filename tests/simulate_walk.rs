@@ -221,3 +221,36 @@ fn outputs_sample_drmsi_and_echo_overrides() {
     let top = zs.iter().cloned().fold(0.0, f64::max);
     assert!((top - 0.06).abs() < 1e-12, "top tread at {top} m, expected 3 × 0.02");
 }
+
+/// A robot without joint torques collapses: the fall is detected (head low or a non-foot body on the ground),
+/// reported with its time and reason in the summary and the events, and the run stops there.
+#[test]
+fn a_collapse_is_detected_as_a_fall() {
+    let pb = load(
+        "even.json",
+        &[
+            "simulation.control.feedforward=none",
+            "simulation.control.leg=[0,0]",
+            "simulation.control.trunk=[0,0]",
+            "simulation.control.torque_limits=false",
+        ],
+    );
+    let plan = walk::prepare(&pb, &pb.spec.posture).unwrap();
+    let r = walk::run(&pb, &plan, [20.0, 290.0, 1050.0], &mut |_, _| {}).unwrap();
+    let s = &r.summary;
+    eprintln!(
+        "collapse: fell at {:?} ({:?}), {} steps",
+        s.fall_time, s.fall_reason, s.steps_completed
+    );
+    assert!(s.fell);
+    let t = s.fall_time.unwrap();
+    assert!(t > 0.0 && t < 2.0, "fell at {t}");
+    assert!(
+        (s.duration_simulated - t).abs() < 1e-9,
+        "the run did not stop at the fall"
+    );
+    assert_eq!(s.steps_completed, 0);
+    let fall = r.events.iter().find(|e| e.kind == EventKind::Fall).unwrap();
+    assert_eq!(Some(fall.t), s.fall_time);
+    assert_eq!(fall.reason, s.fall_reason);
+}

@@ -290,24 +290,41 @@ pub fn optimize(pb: &Problem, method: Option<Method>, fix: Option<(usize, f64)>)
             }
             inits.push((format!("random {k}"), x));
         }
-        for (label, x0) in inits {
-            let r = solver.solve(&p, &x0);
-            let d = if matches!(r.status, SolverStatus::Infeasible { .. }) {
-                f64::NAN
-            } else {
-                p.drmsi(&r.x)
-            };
+        // Starts are independent: each runs on its own copy of the problem (the workspaces are per copy), in
+        // parallel on the current rayon pool; results are combined in start order, so the outcome does not
+        // depend on the thread count.
+        use rayon::prelude::*;
+        let f_scale = p.f_scale;
+        let runs: Vec<Result<(String, SolverReport, f64, usize)>> = inits
+            .into_par_iter()
+            .map(|(label, x0)| {
+                let mut pk = PostureProblem::new(pb, &q_nom, fix)?;
+                pk.f_scale = f_scale;
+                let r = solver_for(method, settings.clone()).solve(&pk, &x0);
+                let d = if matches!(r.status, SolverStatus::Infeasible { .. }) {
+                    f64::NAN
+                } else {
+                    pk.drmsi(&r.x)
+                };
+                Ok((label, r, d, pk.evaluations.get()))
+            })
+            .collect();
+        let mut best_d = f64::NAN;
+        for run in runs {
+            let (label, r, d, evals) = run?;
+            p.evaluations.set(p.evaluations.get() + evals);
             starts.push((label, d, r.status.clone()));
             let better = match &best {
                 None => true,
                 Some(b) => {
                     let bf = matches!(b.status, SolverStatus::Infeasible { .. });
                     let rf = matches!(r.status, SolverStatus::Infeasible { .. });
-                    !rf && (bf || d > p.drmsi(&b.x))
+                    !rf && (bf || d > best_d)
                 }
             };
             if better {
                 best = Some(r);
+                best_d = d;
             }
         }
     }

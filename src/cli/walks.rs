@@ -205,6 +205,20 @@ pub fn waist_sweep(pb: &Problem, o: &Optimization) -> Option<SweepCurve> {
     }
     let mut quick = pb.clone();
     quick.spec.optimize.solver.starts = quick.spec.optimize.solver.starts.min(3);
+    // Warm start from the free optimum, so that at its own waist height the sweep reproduces it.
+    let joints = (0..pb.model.nv)
+        .filter(|&i| pb.model.actuated[i])
+        .map(|i| (pb.model.joint_name[i].clone(), o.optimal.q[i]))
+        .collect();
+    quick
+        .spec
+        .optimize
+        .solver
+        .seeds
+        .push(posture_opt::optimize::spec::Seed {
+            joints,
+            waist_height: None,
+        });
     let h = o.optimal.waist_height;
     let (mut values, mut drmsi) = (Vec::new(), Vec::new());
     for k in 0..9 {
@@ -217,7 +231,7 @@ pub fn waist_sweep(pb: &Problem, o: &Optimization) -> Option<SweepCurve> {
         }
     }
     (!values.is_empty()).then(|| SweepCurve {
-        var: "waist height [m]".into(),
+        var: "waist height".into(),
         values,
         drmsi,
         optimum: Some((h, o.optimal.drmsi)),

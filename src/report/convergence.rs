@@ -65,7 +65,6 @@ impl Output for Convergence {
             .margin(12)
             .x_label_area_size(45)
             .y_label_area_size(95)
-            .right_y_label_area_size(20)
             .build_cartesian_2d(0.0..imax, o0..o1)
             .map_err(derr(path))?;
         let ylab = |v: &f64| draw::short(*v);
@@ -119,7 +118,6 @@ impl Output for Convergence {
             .margin(12)
             .x_label_area_size(55)
             .y_label_area_size(95)
-            .right_y_label_area_size(20)
             .build_cartesian_2d(0.0..imax, v0..v1)
             .map_err(derr(path))?;
         let vlab = |v: &f64| format!("1e{}", v.round() as i32);

@@ -405,8 +405,19 @@ pub fn short(v: f64) -> String {
     if a == 0.0 {
         "0".into()
     } else if !(1e-3..1e5).contains(&a) {
-        let s = format!("{v:.1e}");
-        s.replace("e0", "").replace(".0e", "e")
+        // Up to four significant digits, trailing zeros dropped: 3.4e5, 3.35e5 (ticks on a narrow range differ).
+        let s = format!("{v:.3e}");
+        let (m, e) = s.split_once('e').unwrap_or((&s, "0"));
+        let m = if m.contains('.') {
+            m.trim_end_matches('0').trim_end_matches('.')
+        } else {
+            m
+        };
+        if e == "0" {
+            m.to_string()
+        } else {
+            format!("{m}e{e}")
+        }
     } else if a >= 100.0 {
         format!("{v:.0}")
     } else {

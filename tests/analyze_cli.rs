@@ -149,3 +149,9 @@ fn arm4_has_segments_at_both_ends() {
     assert_eq!(ranks, [1, 2, 1, 0]);
     assert!(v["drmsi"].as_f64().unwrap() > 0.0);
 }
+
+/// Walking settings are validated when the file is loaded, by every command (not only when a walk starts).
+#[test]
+fn bad_simulation_settings_are_rejected_by_every_command() {
+    assert_rejected("dt", |v| v["simulation"] = serde_json::json!({"dt": -1e-4}), "simulation.dt", "");
+}

@@ -115,6 +115,8 @@ impl Problem {
         crate::manipulability::drm::validate(&spec.index, file)?;
         spec.terrain.validate(file)?;
         spec.study.validate(file)?;
+        spec.gait.validate(file)?;
+        spec.simulation.validate(file)?;
         Ok(Problem {
             spec,
             file: file.to_string(),

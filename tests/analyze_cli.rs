@@ -153,5 +153,10 @@ fn arm4_has_segments_at_both_ends() {
 /// Walking settings are validated when the file is loaded, by every command (not only when a walk starts).
 #[test]
 fn bad_simulation_settings_are_rejected_by_every_command() {
-    assert_rejected("dt", |v| v["simulation"] = serde_json::json!({"dt": -1e-4}), "simulation.dt", "");
+    assert_rejected(
+        "dt",
+        |v| v["simulation"] = serde_json::json!({"dt": -1e-4}),
+        "simulation.dt",
+        "",
+    );
 }

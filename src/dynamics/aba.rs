@@ -24,6 +24,13 @@ pub fn aba<'a>(
 
 /// ABA reusing the kinematics already in `data`.
 pub fn aba_from_kinematics(model: &Model, data: &mut Data, qd: &[f64], tau: &[f64], fext: &[Force]) {
+    aba_with_armature(model, data, qd, tau, fext, &[]);
+}
+
+/// ABA with a diagonal armature: `q̈ = (M + diag(armature))⁻¹ (τ − h − g + Σ J_kᵀ F_k)` into `data.qdd`, the
+/// armature added to each joint's `D_i = S_iᵀ U_i` (an empty slice for none). Reuses the kinematics in `data`.
+/// The simulator's implicit PD and viscous friction enter this way.
+pub fn aba_with_armature(model: &Model, data: &mut Data, qd: &[f64], tau: &[f64], fext: &[Force], armature: &[f64]) {
     let n = model.nv;
     // Pass 1: velocities, velocity-product accelerations c_i, bias forces p_i.
     for i in 0..n {
@@ -45,7 +52,7 @@ pub fn aba_from_kinematics(model: &Model, data: &mut Data, qd: &[f64], tau: &[f6
     for i in (0..n).rev() {
         let s = data.s[i];
         let u = data.ia[i].momentum(s);
-        let d = s.dot(u);
+        let d = s.dot(u) + armature.get(i).copied().unwrap_or(0.0);
         let dinv = 1.0 / d;
         let uu = tau[i] - s.dot(data.f[i]);
         data.u[i] = u;

@@ -35,57 +35,15 @@
 //! [`super::SimulationSpec::dt`] for the measured step study).
 
 use super::contact::ContactModel;
-use crate::dynamics::spatial::Motion;
 use crate::dynamics::{kinematics, Data, Force};
 use crate::error::{Error, Result};
-use crate::model::{Model, NONE};
+use crate::model::Model;
 
 /// ABA with a diagonal armature: `q̈ = (M + diag(armature))⁻¹ (τ − h − g + Σ J_kᵀ F_k)` into `data.qdd` (and
 /// `data.a`, with gravity). Needs forward kinematics in `data`. `armature = 0` gives
 /// [`crate::dynamics::aba::aba_from_kinematics`] exactly.
 pub fn aba_armature(model: &Model, data: &mut Data, qd: &[f64], tau: &[f64], fext: &[Force], armature: &[f64]) {
-    let n = model.nv;
-    for i in 0..n {
-        let p = model.parent[i];
-        let vp = if p == NONE { Motion::ZERO } else { data.v[p] };
-        let s = data.s[i];
-        let v = vp.add_scaled(s, qd[i]);
-        data.v[i] = v;
-        data.c[i] = v.cross_motion(s).scale(qd[i]);
-        let inertia = data.inertia[i];
-        data.ia[i] = inertia.to_sym();
-        let mut pb = v.cross_force(inertia.momentum(v));
-        if !fext.is_empty() {
-            pb = pb - fext[i];
-        }
-        data.f[i] = pb;
-    }
-    for i in (0..n).rev() {
-        let s = data.s[i];
-        let u = data.ia[i].momentum(s);
-        let d = s.dot(u) + armature[i];
-        let dinv = 1.0 / d;
-        let uu = tau[i] - s.dot(data.f[i]);
-        data.u[i] = u;
-        data.dinv[i] = dinv;
-        data.uu[i] = uu;
-        let p = model.parent[i];
-        if p != NONE {
-            let ia = data.ia[i].sub_outer(u, dinv);
-            let pa = data.f[i] + ia.momentum(data.c[i]).add_scaled(u, uu * dinv);
-            data.ia[p].add_assign(&ia);
-            data.f[p] = data.f[p] + pa;
-        }
-    }
-    let a0 = Motion::new(0.0, 0.0, model.gravity);
-    for i in 0..n {
-        let p = model.parent[i];
-        let ap = if p == NONE { a0 } else { data.a[p] };
-        let a = ap + data.c[i];
-        let qdd = (data.uu[i] - a.dot(data.u[i])) * data.dinv[i];
-        data.qdd[i] = qdd;
-        data.a[i] = a.add_scaled(data.s[i], qdd);
-    }
+    crate::dynamics::aba::aba_with_armature(model, data, qd, tau, fext, armature);
 }
 
 /// What the controller asks of the actuators for one step (all vectors of length nv, q order; entries of the

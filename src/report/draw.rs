@@ -82,21 +82,19 @@ pub struct PanelMap {
 }
 
 impl PanelMap {
-    pub fn of<X, Y>(
-        chart: &ChartContext<'_, BitMapBackend<'_>, Cartesian2d<X, Y>>,
-        x: (f64, f64),
-        y: (f64, f64),
-    ) -> Self
+    /// The map of a chart: its plotting area's pixels and its data ranges.
+    pub fn of<X, Y>(chart: &ChartContext<'_, BitMapBackend<'_>, Cartesian2d<X, Y>>) -> Self
     where
         X: plotters::coord::ranged1d::Ranged<ValueType = f64>,
         Y: plotters::coord::ranged1d::Ranged<ValueType = f64>,
     {
         let (rx, ry) = chart.plotting_area().get_pixel_range();
+        let (x, y) = (chart.x_range(), chart.y_range());
         PanelMap {
             px: (rx.start, rx.end),
             py: (ry.start, ry.end),
-            x,
-            y,
+            x: (x.start, x.end),
+            y: (y.start, y.end),
         }
     }
 
@@ -277,21 +275,37 @@ pub fn terrain_polygon(t: &TerrainSpec, x0: f64, x1: f64, z_floor: f64) -> (Poly
     (surf, poly)
 }
 
-type Chart<'a, 'b> = ChartContext<
+/// The x–z charts of the report (f64 axes on a bitmap).
+pub type Chart<'a, 'b> = ChartContext<
     'a,
     BitMapBackend<'b>,
     Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
 >;
 
-/// Draws terrain over the chart's x range.
-pub fn draw_terrain<'a, 'b: 'a>(
-    chart: &mut Chart<'a, 'b>,
-    t: &TerrainSpec,
-    x: (f64, f64),
-    y: (f64, f64),
+/// A chart on `area` whose data ranges contain `bbox` (xmin, xmax, zmin, zmax) at equal scale in x and z
+/// ([`equal_axes`] on the plotting area the margin and label areas leave).
+pub fn equal_axes_chart<'a, 'b>(
+    area: &'a DrawingArea<BitMapBackend<'b>, Shift>,
+    bbox: [f64; 4],
+    margin: u32,
+    x_label: u32,
+    y_label: u32,
     path: &Path,
-) -> Result<()> {
-    let (surf, poly) = terrain_polygon(t, x.0, x.1, y.0);
+) -> Result<Chart<'a, 'b>> {
+    let (pw, ph) = plot_size(area, margin, x_label, y_label);
+    let (x, y) = equal_axes(bbox, pw, ph);
+    ChartBuilder::on(area)
+        .margin(margin)
+        .x_label_area_size(x_label)
+        .y_label_area_size(y_label)
+        .build_cartesian_2d(x.0..x.1, y.0..y.1)
+        .map_err(derr(path))
+}
+
+/// Draws terrain over the chart's x range, filled down to its lower z bound.
+pub fn draw_terrain<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>, t: &TerrainSpec, path: &Path) -> Result<()> {
+    let (x, y) = (chart.x_range(), chart.y_range());
+    let (surf, poly) = terrain_polygon(t, x.start, x.end, y.start);
     chart
         .draw_series(std::iter::once(Polygon::new(poly, GROUND.mix(0.6).filled())))
         .map_err(derr(path))?;

@@ -110,14 +110,7 @@ impl<'a> Plan<'a> {
         let d = interp(self.walk, t).filter(|d| d.is_finite()).unwrap_or(f.drmsi);
         let title = format!("{}   t = {t:.2} s   DRMSI = {}", self.walk.posture, draw::full(d));
         let area = root.titled(&title, draw::bold(draw::LABEL)).map_err(derr(path))?;
-        let (pw, ph) = draw::plot_size(&area, margin, xl, yl);
-        let (x, y) = draw::equal_axes(self.bb, pw, ph);
-        let mut chart = ChartBuilder::on(&area)
-            .margin(margin)
-            .x_label_area_size(xl)
-            .y_label_area_size(yl)
-            .build_cartesian_2d(x.0..x.1, y.0..y.1)
-            .map_err(derr(path))?;
+        let mut chart = draw::equal_axes_chart(&area, self.bb, margin, xl, yl, path)?;
         chart
             .configure_mesh()
             .x_desc("x (m)")
@@ -128,14 +121,14 @@ impl<'a> Plan<'a> {
             .bold_line_style(BLACK.mix(0.08))
             .draw()
             .map_err(derr(path))?;
-        draw::draw_terrain(&mut chart, &pb.spec.terrain, x, y, path)?;
+        draw::draw_terrain(&mut chart, &pb.spec.terrain, path)?;
         draw::draw_figure(&mut chart, f, None, 2, path)?;
         let note = format!(
             "red: DRME, σ = 1 {} drawn as {:.2} mm",
             draw::sigma_unit(pb),
             self.scale * 1e3
         );
-        let (px, py) = chart.backend_coord(&(x.0, y.1));
+        let (px, py) = chart.backend_coord(&(chart.x_range().start, chart.y_range().end));
         root.draw(&Text::new(note, (px + 8, py + 6), draw::font(draw::TICK - 3)))
             .map_err(derr(path))?;
         Ok(())

@@ -85,14 +85,7 @@ pub fn render(path: &Path, inputs: &ReportInputs) -> Result<Layout> {
         let p = &inputs.postures[k];
         let title = format!("{}: DRMSI = {}", p.label, draw::full(p.drmsi));
         let area = area.titled(&title, draw::font(draw::LABEL + 2)).map_err(derr(path))?;
-        let (pw, ph) = draw::plot_size(&area, margin, xl, yl);
-        let (x, y) = draw::equal_axes(bb, pw, ph);
-        let mut chart = ChartBuilder::on(&area)
-            .margin(margin)
-            .x_label_area_size(xl)
-            .y_label_area_size(yl)
-            .build_cartesian_2d(x.0..x.1, y.0..y.1)
-            .map_err(derr(path))?;
+        let mut chart = draw::equal_axes_chart(&area, bb, margin, xl, yl, path)?;
         chart
             .configure_mesh()
             .x_desc("x (m)")
@@ -105,9 +98,9 @@ pub fn render(path: &Path, inputs: &ReportInputs) -> Result<Layout> {
             .bold_line_style(BLACK.mix(0.08))
             .draw()
             .map_err(derr(path))?;
-        draw::draw_terrain(&mut chart, &pb.spec.terrain, x, y, path)?;
+        draw::draw_terrain(&mut chart, &pb.spec.terrain, path)?;
         draw::draw_figure(&mut chart, f, None, 3, path)?;
-        maps.push(PanelMap::of(&chart, x, y));
+        maps.push(PanelMap::of(&chart));
     }
     draw::legend_row(&legend_row, &legend, path)?;
     legend_row.present().map_err(derr(path))?;

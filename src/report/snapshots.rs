@@ -74,16 +74,10 @@ impl Output for Snapshots {
                     draw::font(draw::TICK),
                 )
                 .map_err(derr(path))?;
-            let (pw, ph) = draw::plot_size(&area, margin, xl, yl);
             let b = f.bbox();
             let cx = if b[0].is_finite() { 0.5 * (b[0] + b[1]) } else { 0.0 };
-            let (x, y) = draw::equal_axes([cx - 0.5 * wx, cx + 0.5 * wx, z0, z1], pw, ph);
-            let mut chart = ChartBuilder::on(&area)
-                .margin(margin)
-                .x_label_area_size(xl)
-                .y_label_area_size(yl)
-                .build_cartesian_2d(x.0..x.1, y.0..y.1)
-                .map_err(derr(path))?;
+            let mut chart =
+                draw::equal_axes_chart(&area, [cx - 0.5 * wx, cx + 0.5 * wx, z0, z1], margin, xl, yl, path)?;
             let lab = |v: &f64| format!("{v:.1}");
             chart
                 .configure_mesh()
@@ -98,7 +92,7 @@ impl Output for Snapshots {
                 .bold_line_style(BLACK.mix(0.08))
                 .draw()
                 .map_err(derr(path))?;
-            draw::draw_terrain(&mut chart, &pb.spec.terrain, x, y, path)?;
+            draw::draw_terrain(&mut chart, &pb.spec.terrain, path)?;
             draw::draw_figure(&mut chart, f, None, 2, path)?;
         }
         let legend = format!("DRME: σ = 1 {unit} drawn as {:.2} mm", scale * 1e3);

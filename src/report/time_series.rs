@@ -240,7 +240,7 @@ pub fn render(path: &Path, walks: &[WalkSeries], g: Grouping, title: &str) -> Re
         .border_style(BLACK.mix(0.4))
         .draw()
         .map_err(derr(path))?;
-    let panel = PanelMap::of(&chart, (tmin, tmax), (y0, y1));
+    let panel = PanelMap::of(&chart);
     root.present().map_err(derr(path))?;
     Ok(Layout { panel, log })
 }

@@ -9,21 +9,9 @@ use posture_opt::simulate::contact::ContactModel;
 use posture_opt::simulate::controller::{Controller, Targets};
 use posture_opt::simulate::integrator::{Actuation, Plant};
 use posture_opt::simulate::walk;
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
-struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        unsafe { System.dealloc(p, l) }
-    }
-}
+#[path = "common/counting_alloc.rs"]
+mod counting_alloc;
+use counting_alloc::{allocations, Counting};
 
 #[global_allocator]
 static GLOBAL: Counting = Counting;
@@ -73,15 +61,15 @@ fn simulation_steps_do_not_allocate() {
     for _ in 0..10_000 {
         run(&mut plant, &mut ctrl, &mut act, &mut qref, &mut vref, &mut tff);
     }
-    let before = ALLOCS.load(Ordering::SeqCst);
-    for k in 0..2000 {
-        run(&mut plant, &mut ctrl, &mut act, &mut qref, &mut vref, &mut tff);
-        if k % 50 == 0 {
-            plant.contact.contact_state(Side::Left, &mut state);
-            let _ = ws.evaluate(model, &plant.qh);
+    let allocs = allocations(|| {
+        for k in 0..2000 {
+            run(&mut plant, &mut ctrl, &mut act, &mut qref, &mut vref, &mut tff);
+            if k % 50 == 0 {
+                plant.contact.contact_state(Side::Left, &mut state);
+                let _ = ws.evaluate(model, &plant.qh);
+            }
         }
-    }
-    let allocs = ALLOCS.load(Ordering::SeqCst) - before;
+    });
     assert_eq!(allocs, 0, "{allocs} allocations in 2000 simulation steps");
     assert!(
         plant.t > 1.19 && plant.contact.foot(Side::Right).state().name() == "none",

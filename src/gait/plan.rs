@@ -547,8 +547,8 @@ impl GaitPlan {
         i
     }
 
-    /// Desired head position at t (linear between samples).
-    pub fn head(&self, t: f64) -> [f64; 2] {
+    /// The samples around t and the fraction u ∈ [0, 1] of the way from the first to the second.
+    fn bracket(&self, t: f64) -> (&PlanSample, &PlanSample, f64) {
         let i = self.index(t);
         let j = (i + 1).min(self.samples.len() - 1);
         let (a, b) = (&self.samples[i], &self.samples[j]);
@@ -557,6 +557,12 @@ impl GaitPlan {
         } else {
             ((t - a.t) / self.sample_time).clamp(0.0, 1.0)
         };
+        (a, b, u)
+    }
+
+    /// Desired head position at t (linear between samples).
+    pub fn head(&self, t: f64) -> [f64; 2] {
+        let (a, b, u) = self.bracket(t);
         [
             a.head[0] + (b.head[0] - a.head[0]) * u,
             a.head[1] + (b.head[1] - a.head[1]) * u,
@@ -565,14 +571,7 @@ impl GaitPlan {
 
     /// Feed-forward torques at t (linear between samples), into `out`.
     pub fn feedforward(&self, t: f64, out: &mut [f64]) {
-        let i = self.index(t);
-        let j = (i + 1).min(self.samples.len() - 1);
-        let (a, b) = (&self.samples[i], &self.samples[j]);
-        let u = if i == j {
-            0.0
-        } else {
-            ((t - a.t) / self.sample_time).clamp(0.0, 1.0)
-        };
+        let (a, b, u) = self.bracket(t);
         for k in 0..out.len() {
             out[k] = a.tau[k] + (b.tau[k] - a.tau[k]) * u;
         }
@@ -580,14 +579,7 @@ impl GaitPlan {
 
     /// Planned load weights at t (linear between samples).
     pub fn weights(&self, t: f64) -> [f64; 2] {
-        let i = self.index(t);
-        let j = (i + 1).min(self.samples.len() - 1);
-        let (a, b) = (&self.samples[i], &self.samples[j]);
-        let u = if i == j {
-            0.0
-        } else {
-            ((t - a.t) / self.sample_time).clamp(0.0, 1.0)
-        };
+        let (a, b, u) = self.bracket(t);
         [
             a.weights[0] + (b.weights[0] - a.weights[0]) * u,
             a.weights[1] + (b.weights[1] - a.weights[1]) * u,

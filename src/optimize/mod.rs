@@ -331,7 +331,7 @@ pub fn optimize(pb: &Problem, method: Option<Method>, fix: Option<(usize, f64)>)
     let mut report = best.expect("at least one start");
     if !matches!(report.status, SolverStatus::Infeasible { .. }) {
         // The same first-order measure for every solver, at the reported optimum.
-        report.kkt_residual = sqp::kkt_residual(&p, &report.x, &[]);
+        report.kkt_residual = sqp::kkt_residual(&p, &report.x);
     }
     let optimal = evaluate_point(&p, &report.x);
     Ok(Optimization {

@@ -36,7 +36,6 @@ pub fn solve(p: &dyn ConstrainedProblem, x0: &[f64], s: &SolverSettings) -> Solv
     let mut jg = DMatrix::zeros(mi, n);
     let mut history = Vec::new();
     let mut status = SolverStatus::MaxIterations;
-    let mut last_z: Vec<f64> = vec![0.0; me + mi];
     let mut iterations = 0;
     let viol_of = |g: &[f64]| g.iter().map(|v| v.max(0.0)).sum::<f64>();
     history.push(IterRecord {
@@ -98,7 +97,6 @@ pub fn solve(p: &dyn ConstrainedProblem, x0: &[f64], s: &SolverSettings) -> Solv
         }
         let d = &sol.x[..n];
         let tvec = &sol.x[n..];
-        last_z = sol.z[..me].iter().chain(&sol.z[me..me + mi]).copied().collect();
         let mu_max = sol.z[me..me + mi].iter().fold(0.0f64, |a, v| a.max(v.abs()));
         let dv = DVector::from_column_slice(d);
         let quad = 0.5 * dv.dot(&(&h * &dv));
@@ -176,7 +174,7 @@ pub fn solve(p: &dyn ConstrainedProblem, x0: &[f64], s: &SolverSettings) -> Solv
     if viol > tol {
         return SolverReport::infeasible(x, name, viol, "sqp").with_history(history, iterations);
     }
-    let kkt = kkt_residual(p, &x, &last_z);
+    let kkt = kkt_residual(p, &x);
     SolverReport {
         x,
         status,
@@ -246,8 +244,8 @@ pub fn bfgs_update(h: &mut DMatrix<f64>, s: &DVector<f64>, y: &DVector<f64>) {
 
 /// First-order optimality at x: ‖∇f + J_cᵀλ + J_Aᵀμ + ν‖∞ minimised over the equality multipliers λ (free), the
 /// multipliers μ ≥ 0 of the active inequalities (g ≥ −1e-7) and ν of the active bounds (ν ≥ 0 at an upper bound,
-/// ≤ 0 at a lower one), by a clarabel QP. 0 at a KKT point.
-pub fn kkt_residual(p: &dyn ConstrainedProblem, x: &[f64], _z: &[f64]) -> f64 {
+/// ≤ 0 at a lower one), by active-set non-negative least squares. 0 at a KKT point.
+pub fn kkt_residual(p: &dyn ConstrainedProblem, x: &[f64]) -> f64 {
     let n = p.dim();
     let (me, mi) = (p.n_eq(), p.n_ineq());
     let mut grad = vec![0.0; n];

@@ -23,6 +23,14 @@ pub enum Error {
         field: String,
         message: String,
     },
+    /// A well-formed problem whose constraints cannot all hold (an unreachable head target, a ZMP margin wider
+    /// than the support polygon, …): the constraint named, with its violation.
+    #[error("{file}: the posture problem is infeasible: {constraint} (violated by {violation:.3e}); nothing written")]
+    Infeasible {
+        file: String,
+        constraint: String,
+        violation: f64,
+    },
     /// A numerical failure the caller could not have prevented by validating input (singular matrix, …).
     #[error("numerical failure: {0}")]
     Numerical(String),
@@ -37,11 +45,13 @@ impl Error {
         }
     }
 
-    /// Process exit code for this error: 2 for bad input (parse or validation), 1 for I/O and numerical failures.
+    /// Process exit code for this error: 1 for I/O failures, 2 for bad input (parse or validation), 3 for an
+    /// infeasible problem, 4 for numerical failures.
     pub fn exit_code(&self) -> i32 {
         match self {
             Error::Parse { .. } | Error::Invalid { .. } => 2,
             Error::Io { .. } => 1,
+            Error::Infeasible { .. } => 3,
             Error::Numerical(_) => 4,
         }
     }

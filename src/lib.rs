@@ -13,6 +13,7 @@ pub mod model;
 pub mod optimize;
 pub mod problem;
 pub mod report;
+pub mod scenario;
 pub mod simulate;
 pub mod study;
 pub mod terrain;

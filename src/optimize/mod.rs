@@ -356,11 +356,11 @@ pub fn optimal_posture(problem: &Problem) -> Result<PostureSpec> {
             &o.optimal.q,
             &problem.spec.posture.contacts,
         )),
-        SolverStatus::Infeasible { constraint, violation } => Err(Error::invalid(
-            &problem.file,
-            "optimize",
-            format!("the posture problem is infeasible: {constraint} violated by {violation:.3e}"),
-        )),
+        SolverStatus::Infeasible { constraint, violation } => Err(Error::Infeasible {
+            file: problem.file.clone(),
+            constraint: constraint.clone(),
+            violation: *violation,
+        }),
         SolverStatus::NumericalFailure(m) => Err(Error::Numerical(m.clone())),
     }
 }

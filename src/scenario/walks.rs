@@ -1,12 +1,12 @@
 //! The walking part of `solve`: simulate the nominal and optimal postures for every gain set, compare them, and
 //! turn the runs into the report's inputs.
 
-use posture_opt::dynamics::contact::Contact;
-use posture_opt::optimize::{optimize, Optimization, SolverStatus};
-use posture_opt::problem::posture::posture_from_q;
-use posture_opt::problem::Problem;
-use posture_opt::report::{PostureFigure, ReportInputs, SampleTable, SweepCurve, WalkSeries};
-use posture_opt::simulate::walk::{self, WalkResult};
+use crate::dynamics::contact::Contact;
+use crate::optimize::{optimize, Optimization, SolverStatus};
+use crate::problem::posture::posture_from_q;
+use crate::problem::Problem;
+use crate::report::{PostureFigure, ReportInputs, SampleTable, SweepCurve, WalkSeries};
+use crate::simulate::walk::{self, WalkResult};
 use serde_json::json;
 use std::fmt::Write as _;
 
@@ -20,7 +20,7 @@ pub struct Walk {
 /// Walks the nominal posture (the file's `posture`, as `simulate --posture nominal` does) and the optimal one
 /// with every gain set of `simulation.gains`. A posture the gait planner rejects, or a run that blows up, is
 /// recorded with its reason (the report says so) instead of failing.
-pub fn simulate_both(pb: &Problem, o: &Optimization) -> anyhow::Result<Vec<Walk>> {
+pub fn simulate_both(pb: &Problem, o: &Optimization) -> crate::Result<Vec<Walk>> {
     let contacts = &pb.spec.posture.contacts;
     let mut walks = Vec::new();
     for label in ["nominal", "optimal"] {
@@ -210,15 +210,10 @@ pub fn waist_sweep(pb: &Problem, o: &Optimization) -> Option<SweepCurve> {
         .filter(|&i| pb.model.actuated[i])
         .map(|i| (pb.model.joint_name[i].clone(), o.optimal.q[i]))
         .collect();
-    quick
-        .spec
-        .optimize
-        .solver
-        .seeds
-        .push(posture_opt::optimize::spec::Seed {
-            joints,
-            waist_height: None,
-        });
+    quick.spec.optimize.solver.seeds.push(crate::optimize::spec::Seed {
+        joints,
+        waist_height: None,
+    });
     let h = o.optimal.waist_height;
     let (mut values, mut drmsi) = (Vec::new(), Vec::new());
     for k in 0..9 {

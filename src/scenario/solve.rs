@@ -1,0 +1,183 @@
+//! The `solve` pipeline: optimise, walk the nominal and the optimal posture for every gain set, sweep the waist
+//! height, and write summary.json, the walk CSVs, the posture files and the report. The command line and the
+//! Python package both call [`solve`] and [`Solved::write`].
+
+use super::walks::{self, Walk};
+use crate::error::{Error, Result};
+use crate::optimize::{optimize, Method, Optimization, SolverStatus};
+use crate::problem::Problem;
+use crate::report::SweepCurve;
+use serde_json::json;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// Everything a `solve` computes, before anything is written.
+pub struct Solved {
+    /// The optimisation (nominal and optimal points, solver report, every start).
+    pub optimization: Optimization,
+    /// The walks, nominal and optimal, per gain set.
+    pub walks: Vec<Walk>,
+    /// The waist-height sweep around the optimum (None for a fixed base or when nothing is feasible).
+    pub sweep: Option<SweepCurve>,
+    /// The printed text: posture table, walk comparison and verdict.
+    pub text: String,
+    /// summary.json.
+    pub summary: serde_json::Value,
+}
+
+/// Runs the whole pipeline. `stage` is called with a short description before each stage (for progress
+/// indicators). An infeasible posture problem is [`Error::Infeasible`].
+pub fn solve(pb: &Problem, method: Option<Method>, stage: &mut dyn FnMut(&str)) -> Result<Solved> {
+    stage(&format!("optimising {}", pb.spec.name));
+    let o = optimize(pb, method, None)?;
+    if let SolverStatus::Infeasible { constraint, violation } = &o.report.status {
+        return Err(Error::Infeasible {
+            file: pb.file.clone(),
+            constraint: constraint.clone(),
+            violation: *violation,
+        });
+    }
+    let mut text = table(pb, &o);
+    stage("walking nominal and optimal gaits");
+    let walks = walks::simulate_both(pb, &o)?;
+    stage("sweeping the waist height");
+    let sweep = walks::waist_sweep(pb, &o);
+    let comparison = walks::comparison_table(&walks);
+    let verdict = walks::verdict(&walks);
+    let _ = write!(text, "\n{comparison}\n{verdict}\n");
+    let mut summary = summary_json(pb, &o);
+    summary["walks"] = walks::walks_json(&walks);
+    summary["verdict"] = serde_json::Value::String(verdict);
+    Ok(Solved {
+        optimization: o,
+        walks,
+        sweep,
+        text,
+        summary,
+    })
+}
+
+impl Solved {
+    /// Writes summary.json, one CSV per walk and the report into `out`. Returns the files written.
+    pub fn write(&self, pb: &Problem, out: &Path) -> Result<Vec<PathBuf>> {
+        let mut data_files = vec!["summary.json".to_string()];
+        let mut written = Vec::new();
+        for (w, r) in self.walks.iter().filter_map(|w| w.result.as_ref().ok().map(|r| (w, r))) {
+            let name = format!("walk_{}_{}.csv", w.posture, walks::gain_tag(w.gain));
+            let path = out.join(&name);
+            super::files::write_atomic(&path, walks::csv(r).as_bytes())?;
+            written.push(path);
+            data_files.push(name);
+        }
+        let path = out.join("summary.json");
+        let body = serde_json::to_string_pretty(&self.summary).map_err(|e| Error::Numerical(e.to_string()))?;
+        super::files::write_atomic(&path, body.as_bytes())?;
+        written.push(path);
+        let inputs = walks::report_inputs(
+            pb,
+            &self.optimization,
+            &self.walks,
+            self.sweep.clone(),
+            &self.text,
+            data_files,
+        );
+        written.extend(crate::report::write_report(out, &inputs)?);
+        Ok(written)
+    }
+}
+
+/// The comparison table printed by `solve`.
+pub fn table(pb: &Problem, o: &Optimization) -> String {
+    let (n, x) = (&o.nominal, &o.optimal);
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "problem {} ({}), solver {}, status {}",
+        pb.spec.name,
+        pb.file,
+        o.report.solver,
+        o.report.status.name()
+    );
+    let _ = writeln!(
+        s,
+        "iterations {}, DRMSI evaluations {}, wall time {:.3} s, KKT residual {:.2e}, max violation {:.2e} ({})",
+        o.report.iterations, o.evaluations, o.wall_time_s, o.report.kkt_residual, x.max_violation, x.worst_constraint
+    );
+    let _ = writeln!(s);
+    let _ = writeln!(s, "{:<22} {:>14} {:>14} {:>12}", "", "nominal", "optimal", "change");
+    let row = |s: &mut String, name: &str, a: f64, b: f64, prec: usize| {
+        let _ = writeln!(s, "{name:<22} {a:>14.prec$} {b:>14.prec$} {:>+12.prec$}", b - a);
+    };
+    row(&mut s, "DRMSI", n.drmsi, x.drmsi, 3);
+    if pb.model.floating_base {
+        row(&mut s, "waist height [m]", n.waist_height, x.waist_height, 4);
+    }
+    row(&mut s, "head height [m]", n.head[1], x.head[1], 4);
+    row(&mut s, "head error [m]", n.head_error, x.head_error, 9);
+    if let (Some(a), Some(b)) = (n.zmp_margin, x.zmp_margin) {
+        row(&mut s, "ZMP margin [m]", a, b, 4);
+    }
+    row(&mut s, "CoM x [m]", n.com[0], x.com[0], 4);
+    let m = &pb.model;
+    for i in 0..m.nv {
+        let unit = if m.actuated[i] || i == 2 { "rad" } else { "m" };
+        row(&mut s, &format!("{} [{unit}]", m.joint_name[i]), n.q[i], x.q[i], 4);
+    }
+    let _ = writeln!(s);
+    for (label, d, st) in &o.starts {
+        let _ = writeln!(s, "start {label:<10} → DRMSI {d:.3} ({})", st.name());
+    }
+    s
+}
+
+/// `summary.json`: enough to recheck every claim from the exported URDF.
+pub fn summary_json(pb: &Problem, o: &Optimization) -> serde_json::Value {
+    let m = &pb.model;
+    let p = &o.problem;
+    let point = |r: &crate::optimize::PointReport| {
+        json!({
+            "q": r.q, "drmsi": r.drmsi, "waist_height": r.waist_height,
+            "head_tip": r.head, "head_tip_frame": p.task_frame, "head_error": r.head_error,
+            "com": r.com, "zmp_x": r.zmp, "zmp_margin": r.zmp_margin,
+            "max_violation": r.max_violation, "worst_constraint": r.worst_constraint,
+        })
+    };
+    let x = p.x_of(&o.optimal.q);
+    let mut c = vec![0.0; crate::optimize::problem::ConstrainedProblem::n_eq(p)];
+    crate::optimize::problem::ConstrainedProblem::eq(p, &x, &mut c);
+    let mut g = vec![0.0; crate::optimize::problem::ConstrainedProblem::n_ineq(p)];
+    crate::optimize::problem::ConstrainedProblem::ineq(p, &x, &mut g);
+    let eqs: Vec<_> = p
+        .eq_names()
+        .into_iter()
+        .zip(&c)
+        .map(|(n, v)| json!({"name": n, "residual": v}))
+        .collect();
+    let ineqs: Vec<_> = (0..g.len())
+        .map(|i| json!({"name": crate::optimize::problem::ConstrainedProblem::ineq_name(p, i), "value": g[i]}))
+        .collect();
+    json!({
+        "problem": pb.spec.name, "file": pb.file, "overrides": pb.overrides,
+        "model": m.name, "q_order": m.joint_name, "urdf": "posture-opt export urdf (joint order = q order)",
+        "contacts": pb.spec.posture.contacts,
+        "support_polygon": p.polygon, "zmp_interval_with_margin": p.zmp_interval,
+        "head_target_height": p.head_target(),
+        "free_variables": p.free.iter().map(|&i| &m.joint_name[i]).collect::<Vec<_>>(),
+        "nominal": point(&o.nominal), "optimal": point(&o.optimal),
+        "constraints": {"equalities": eqs, "inequalities": ineqs},
+        "solver": {
+            "method": o.report.solver, "status": o.report.status, "iterations": o.report.iterations,
+            "evaluations": o.evaluations, "wall_time_s": o.wall_time_s, "kkt_residual": finite(o.report.kkt_residual),
+            "history": o.report.history,
+            "starts": o.starts.iter().map(|(l, d, st)| json!({"start": l, "drmsi": finite(*d), "status": st.name()})).collect::<Vec<_>>(),
+        },
+    })
+}
+
+fn finite(v: f64) -> serde_json::Value {
+    if v.is_finite() {
+        json!(v)
+    } else {
+        serde_json::Value::Null
+    }
+}

@@ -41,7 +41,8 @@ enum Command {
     Analyze {
         #[command(flatten)]
         problem: ProblemArgs,
-        /// `nominal` (the problem's posture) or a posture JSON file.
+        /// `nominal` (the file's posture projected onto the constraints: feet on the terrain, head at its target),
+        /// `file` (the file's posture as written), `optimal` (the optimiser's) or a posture JSON file.
         #[arg(long, default_value = "nominal")]
         posture: String,
         /// Print JSON (q in URDF joint order, frames, every ellipse) instead of a table.
@@ -96,12 +97,7 @@ fn main() -> ExitCode {
             action: ModelAction::Show { model, json },
         } => cli::model_show::run(&model, json),
         Command::Analyze { problem, posture, json } => {
-            let choice = if posture == "nominal" {
-                cli::analyze::PostureChoice::Nominal
-            } else {
-                cli::analyze::PostureChoice::File(posture.into())
-            };
-            cli::analyze::run(&problem, choice, json)
+            cli::analyze::run(&problem, cli::analyze::PostureChoice::parse(&posture), json)
         }
         Command::Solve(args) => cli::solve::solve(&args),
         Command::Sweep(args) => cli::solve::sweep(&args),

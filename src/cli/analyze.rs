@@ -9,20 +9,50 @@ use std::fmt::Write as _;
 
 /// Which posture to analyse.
 pub enum PostureChoice {
+    /// The problem's nominal: the file's posture projected onto the constraints (head target, feet on the terrain).
     Nominal,
-    File(std::path::PathBuf),
+    /// The file's `posture` section as written, not projected.
+    FileSection,
+    /// The optimiser's optimum (runs the configured solve).
+    Optimal,
+    /// A posture file (e.g. `optimal_posture.json` written by `solve`).
+    Path(std::path::PathBuf),
+}
+
+impl PostureChoice {
+    /// `nominal`, `file`, `optimal` or a path.
+    pub fn parse(s: &str) -> PostureChoice {
+        match s {
+            "nominal" => PostureChoice::Nominal,
+            "file" => PostureChoice::FileSection,
+            "optimal" => PostureChoice::Optimal,
+            p => PostureChoice::Path(p.into()),
+        }
+    }
 }
 
 pub fn run(args: &crate::ProblemArgs, posture: PostureChoice, as_json: bool) -> Result<()> {
     let mut o = String::new();
     let pb = Problem::load_with(&args.problem, &args.set)?;
     let model = &pb.model;
-    let spec = match &posture {
-        PostureChoice::Nominal => pb.spec.posture.clone(),
-        PostureChoice::File(p) => {
+    let (spec, described) = match &posture {
+        PostureChoice::Nominal => (
+            posture_opt::optimize::nominal(&pb)?.0,
+            "nominal (the file's posture projected onto the constraints: feet on the terrain, head at its target)"
+                .to_string(),
+        ),
+        PostureChoice::FileSection => (
+            pb.spec.posture.clone(),
+            "the file's posture as written (unprojected: head not at its target)".to_string(),
+        ),
+        PostureChoice::Optimal => (
+            posture_opt::optimize::optimal_posture(&pb)?,
+            "optimal (the optimiser's optimum)".to_string(),
+        ),
+        PostureChoice::Path(p) => {
             let s = PostureSpec::load(p)?;
             s.validate(model, &p.display().to_string(), "(posture file)")?;
-            s
+            (s, format!("from {}", p.display()))
         }
     };
     let q = spec.to_q(model);
@@ -85,6 +115,7 @@ pub fn run(args: &crate::ProblemArgs, posture: PostureChoice, as_json: bool) -> 
             .collect();
         let out = json!({
             "problem": pb.spec.name, "file": pb.file, "overrides": pb.overrides, "model": model.name, "model_source": model.source,
+            "posture": described,
             "q_order": "URDF joint order (posture-opt export urdf)",
             "q": q, "q_named": qv,
             "contacts": contacts,
@@ -101,6 +132,7 @@ pub fn run(args: &crate::ProblemArgs, posture: PostureChoice, as_json: bool) -> 
         .map(|c| format!("{} {}", c.side.name(), c.kind.name()))
         .collect();
     let _ = writeln!(o, "problem {} ({}), model {}", pb.spec.name, pb.file, model.name);
+    let _ = writeln!(o, "posture: {described}");
     let _ = writeln!(
         o,
         "contact: {}; prior task: {} ({}); rank: {}; scale s = {}",
@@ -138,6 +170,6 @@ pub fn run(args: &crate::ProblemArgs, posture: PostureChoice, as_json: bool) -> 
         );
     }
     let _ = writeln!(o);
-    let _ = writeln!(o, "DRMSI = {drmsi:.6}");
+    let _ = writeln!(o, "DRMSI = {drmsi:.6} (static posture)");
     super::emit(&o)
 }

@@ -14,7 +14,8 @@ use std::path::PathBuf;
 pub struct SimulateArgs {
     #[command(flatten)]
     pub problem: ProblemArgs,
-    /// `nominal` (the problem's posture), `optimal` (the optimiser's, `solve`) or a posture JSON file.
+    /// `nominal` (the file's posture projected onto the constraints: feet on the terrain, head at its target),
+    /// `file` (the file's posture as written), `optimal` (the optimiser's, as `solve`) or a posture JSON file.
     #[arg(long, default_value = "nominal")]
     pub posture: String,
     /// One visual-lifting gain set K_p = diag[k_x, k_y, k_z] in N/m (k_y has no effect in the sagittal plane)
@@ -56,7 +57,8 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         None => pb.spec.simulation.gains.clone(),
     };
     let posture: PostureSpec = match args.posture.as_str() {
-        "nominal" => pb.spec.posture.clone(),
+        "nominal" => posture_opt::optimize::nominal(&pb)?.0,
+        "file" => pb.spec.posture.clone(),
         "optimal" => posture_opt::optimize::optimal_posture(&pb).context("--posture optimal")?,
         file => {
             let p = PostureSpec::load(std::path::Path::new(file))?;

@@ -5,7 +5,7 @@
 //!
 //! | rows   | task |
 //! |--------|------|
-//! | 0–2    | right ankle (foot-frame origin) x, z and foot pitch |
+//! | 0–2    | right ankle (foot-frame origin) x, z and foot pitch (a swing foot's pitch soft, see `pitch_weight`) |
 //! | 3–5    | left ankle x, z and foot pitch |
 //! | 6      | whole-body CoM x (from preview control) |
 //! | 7–8    | waist height z and waist pitch (the posture's, above the ground level) |
@@ -37,7 +37,14 @@ pub struct IkTargets {
     pub waist_pitch: f64,
     /// Head-tip height expected (checked, not solved).
     pub head_z: f64,
+    /// Weight of each foot's pitch row: 1 holds the pitch exactly; a swing foot in the air gets
+    /// [`SWING_PITCH_WEIGHT`], so its pitch gives way when its ankle reaches a limit (its sole need not be level
+    /// in flight, and the exact tasks stay exact).
+    pub pitch_weight: [f64; 2],
 }
+
+/// Pitch-row weight of a swing foot in the air (see [`IkTargets::pitch_weight`]).
+pub const SWING_PITCH_WEIGHT: f64 = 0.05;
 
 /// Outcome of one solve.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -121,6 +128,10 @@ impl Ik {
             r[3 * s + 1] = o[1] - t.feet[s][1];
             r[3 * s + 2] = d.angle[b] - t.feet[s][2];
             jacobian::point_jacobian(model, d, b, [0.0, 0.0], true, 3 * s, &mut self.jfull);
+            r[3 * s + 2] *= t.pitch_weight[s];
+            for c in 0..model.nv {
+                self.jfull[(3 * s + 2, c)] *= t.pitch_weight[s];
+            }
         }
         let c = com::center_of_mass(model, d);
         r[6] = c[0] - t.com_x;
@@ -188,9 +199,15 @@ impl Ik {
         }
         self.residual(model, q, targets, &mut r);
         let head = self.data.point_position(model, self.head);
+        // The exact tasks: every row but a soft (down-weighted) foot-pitch row.
+        let residual = r
+            .iter()
+            .enumerate()
+            .filter(|&(k, _)| k >= 6 || k % 3 != 2 || targets.pitch_weight[k / 3] == 1.0)
+            .fold(0.0_f64, |m, (_, x)| m.max(x.abs()));
         IkResult {
             iterations,
-            residual: r.iter().fold(0.0_f64, |m, x| m.max(x.abs())),
+            residual,
             head_residual: head[1] - targets.head_z,
             head,
             at_limit,
@@ -221,6 +238,7 @@ mod tests {
             waist_z: 0.0,
             waist_pitch: 0.0,
             head_z: 0.0,
+            pitch_weight: [1.0; 2],
         };
         let rows = ik.rows();
         let mut r = vec![0.0; rows];

@@ -298,6 +298,8 @@ impl GaitPlan {
             support: Side,
             ground: f64,
             feet: [[f64; 3]; 2],
+            /// The swing foot while it is in the air.
+            swing: Option<Side>,
         }
         let stance0 = fs[0].side;
         let mut layout = Vec::with_capacity(count);
@@ -307,6 +309,7 @@ impl GaitPlan {
             let mut feet = [[0.0; 3]; 2];
             let mut weights = [0.5; 2];
             let (zmp, support, ground);
+            let mut swing = None;
             if k == 0 {
                 for f in &fs[..2] {
                     feet[f.side.index()] = [f.x, f.z + foot.ankle_height, 0.0];
@@ -342,6 +345,7 @@ impl GaitPlan {
                 if phase == Phase::Single {
                     let p = stp.swing.at(s);
                     feet[sw.index()] = [p[0], p[1], 0.0];
+                    swing = Some(sw);
                     zmp = c_st;
                     set(&mut weights, st, 1.0);
                     support = st;
@@ -364,6 +368,7 @@ impl GaitPlan {
                 support,
                 ground,
                 feet,
+                swing,
             });
         }
         // CoM by preview control.
@@ -400,6 +405,11 @@ impl GaitPlan {
                     waist_z: l.ground + post.waist_height,
                     waist_pitch: post.waist_pitch,
                     head_z: l.ground + post.head_height,
+                    pitch_weight: match l.swing {
+                        Some(Side::Right) => [super::ik::SWING_PITCH_WEIGHT, 1.0],
+                        Some(Side::Left) => [1.0, super::ik::SWING_PITCH_WEIGHT],
+                        None => [1.0; 2],
+                    },
                 };
                 let r = ik.solve(model, &targets, &mut q);
                 let res = r.residual.max(r.head_residual.abs());

@@ -219,6 +219,44 @@ fn precheck(p: &PostureProblem, pb: &Problem) -> Option<SolverStatus> {
     None
 }
 
+/// Projects the file's posture `q_nom` onto the constraints; the status is `Some(Infeasible)` when the ZMP margin
+/// cannot fit or the projection does not reach the equalities.
+fn project_nominal(
+    p: &PostureProblem,
+    pb: &Problem,
+    q_nom: &[f64],
+    settings: &SolverSettings,
+) -> (Vec<f64>, Option<SolverStatus>) {
+    let pr = project::project(p, &p.x_of(q_nom), settings.feasibility_tolerance * 0.1, 100);
+    let status = precheck(p, pb).or_else(|| {
+        (pr.residual > settings.feasibility_tolerance).then(|| SolverStatus::Infeasible {
+            constraint: p.eq_name(pr.worst),
+            violation: pr.residual,
+        })
+    });
+    (pr.x, status)
+}
+
+/// The problem's nominal posture: the file's `posture` projected onto the posture problem's constraints (feet on
+/// the terrain, head tip at `optimize.head.height`), the one nominal that `analyze`, `solve`, `simulate`, `study`
+/// and the report all use. [`Error::Infeasible`] when the projection cannot reach the constraints.
+pub fn nominal(pb: &Problem) -> Result<(PostureSpec, PointReport)> {
+    let q_nom = nominal_q(pb);
+    let p = PostureProblem::new(pb, &q_nom, None)?;
+    let settings = SolverSettings::from(&pb.spec.optimize.solver);
+    let (x, status) = project_nominal(&p, pb, &q_nom, &settings);
+    if let Some(SolverStatus::Infeasible { constraint, violation }) = status {
+        return Err(Error::Infeasible {
+            file: pb.file.clone(),
+            constraint,
+            violation,
+        });
+    }
+    let point = evaluate_point(&p, &x);
+    let posture = crate::problem::posture::posture_from_q(&pb.model, &point.q, &pb.spec.posture.contacts);
+    Ok((posture, point))
+}
+
 /// Runs the problem's optimisation (method from the file unless `method` is given) from the nominal posture and
 /// every seed; the best feasible result is the optimum. `fix` fixes one q index (sweeps).
 pub fn optimize(pb: &Problem, method: Option<Method>, fix: Option<(usize, f64)>) -> Result<Optimization> {
@@ -229,20 +267,12 @@ pub fn optimize(pb: &Problem, method: Option<Method>, fix: Option<(usize, f64)>)
     let method = method.unwrap_or(spec.solver.method);
     let settings = SolverSettings::from(&spec.solver);
     // The nominal posture, placed on the constraints (feet on the terrain, head at its height).
-    let x_nom0 = p.x_of(&q_nom);
-    let pr = project::project(&p, &x_nom0, settings.feasibility_tolerance * 0.1, 100);
-    let x_nom = pr.x.clone();
+    let (x_nom, pre) = project_nominal(&p, pb, &q_nom, &settings);
     let nominal_drmsi = p.drmsi(&x_nom);
     if nominal_drmsi.is_finite() && nominal_drmsi > 0.0 {
         p.f_scale = nominal_drmsi;
     }
     let nominal = evaluate_point(&p, &x_nom);
-    let pre = precheck(&p, pb).or_else(|| {
-        (pr.residual > settings.feasibility_tolerance).then(|| SolverStatus::Infeasible {
-            constraint: p.eq_name(pr.worst),
-            violation: pr.residual,
-        })
-    });
     let solver = solver_for(method, settings.clone());
     let mut starts = Vec::new();
     let mut best: Option<SolverReport> = None;

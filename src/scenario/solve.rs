@@ -69,6 +69,19 @@ impl Solved {
             written.push(path);
             data_files.push(name);
         }
+        // The two postures in the posture-file format (`analyze`/`simulate --posture FILE` read them back).
+        let contacts = &pb.spec.posture.contacts;
+        for (name, q) in [
+            ("nominal_posture.json", &self.optimization.nominal.q),
+            ("optimal_posture.json", &self.optimization.optimal.q),
+        ] {
+            let posture = crate::problem::posture::posture_from_q(&pb.model, q, contacts);
+            let body = serde_json::to_string_pretty(&posture).map_err(|e| Error::Numerical(e.to_string()))?;
+            let path = out.join(name);
+            super::files::write_atomic(&path, body.as_bytes())?;
+            written.push(path);
+            data_files.push(name.to_string());
+        }
         let path = out.join("summary.json");
         let body = serde_json::to_string_pretty(&self.summary).map_err(|e| Error::Numerical(e.to_string()))?;
         super::files::write_atomic(&path, body.as_bytes())?;

@@ -17,18 +17,16 @@ pub struct Walk {
     pub result: std::result::Result<WalkResult, String>,
 }
 
-/// Walks the nominal posture (the file's `posture`, as `simulate --posture nominal` does) and the optimal one
-/// with every gain set of `simulation.gains`. A posture the gait planner rejects, or a run that blows up, is
+/// Walks the nominal posture (the file's `posture` projected onto the constraints, as `simulate --posture
+/// nominal` does) and the optimal one with every gain set of `simulation.gains`. A posture the gait planner rejects, or a run that blows up, is
 /// recorded with its reason (the report says so) instead of failing.
 pub fn simulate_both(pb: &Problem, o: &Optimization) -> crate::Result<Vec<Walk>> {
     let contacts = &pb.spec.posture.contacts;
     let mut walks = Vec::new();
     for label in ["nominal", "optimal"] {
-        let posture = if label == "nominal" {
-            pb.spec.posture.clone()
-        } else {
-            posture_from_q(&pb.model, &o.optimal.q, contacts)
-        };
+        // Both walks start from a posture on the posture problem's constraints (the same head target).
+        let q = if label == "nominal" { &o.nominal.q } else { &o.optimal.q };
+        let posture = posture_from_q(&pb.model, q, contacts);
         let plan = walk::prepare(pb, &posture);
         for &gain in &pb.spec.simulation.gains {
             let result = match &plan {

@@ -158,8 +158,8 @@ pub fn expand(spec: &StudySpec, default_gains: &[[f64; 3]]) -> Vec<Run> {
     runs
 }
 
-/// The walked posture of a run and its static DRMSI: the file's posture for `nominal` (as `simulate --posture
-/// nominal`), the optimiser's optimum for `optimal`.
+/// The walked posture of a run and its static DRMSI: the problem's nominal (the file's posture projected onto
+/// the constraints, as `simulate --posture nominal`) or the optimiser's optimum for `optimal`.
 fn posture_of(pb: &Problem, which: &str) -> std::result::Result<(PostureSpec, f64), String> {
     if which == "optimal" {
         let o = optimize(pb, None, None).map_err(|e| e.to_string())?;
@@ -168,12 +168,8 @@ fn posture_of(pb: &Problem, which: &str) -> std::result::Result<(PostureSpec, f6
             o.optimal.drmsi,
         ))
     } else {
-        let q = crate::optimize::nominal_q(pb);
-        let mut ws =
-            crate::manipulability::DrmWorkspace::new(&pb.model, &pb.spec.index, &pb.spec.posture.contacts, &pb.file)
-                .map_err(|e| e.to_string())?;
-        let d = ws.evaluate(&pb.model, &q).unwrap_or(f64::NAN);
-        Ok((pb.spec.posture.clone(), d))
+        let (posture, point) = crate::optimize::nominal(pb).map_err(|e| e.to_string())?;
+        Ok((posture, point.drmsi))
     }
 }
 

@@ -6,41 +6,58 @@ use crate::optimize::{optimize, Optimization, SolverStatus};
 use crate::problem::posture::posture_from_q;
 use crate::problem::Problem;
 use crate::report::{PostureFigure, ReportInputs, SampleTable, SweepCurve, WalkSeries};
+use crate::simulate::metrics::{self, distinguishable, Measured, WalkMetrics};
 use crate::simulate::walk::{self, WalkResult};
 use serde_json::json;
 use std::fmt::Write as _;
 
-/// One walk: which posture, which gain, and the run (or why it could not run).
+/// One walk: which posture, which gain, and the run with its metrics and their dt-vs-dt/2 noise (or why it could
+/// not run).
 pub struct Walk {
     pub posture: &'static str,
     pub gain: [f64; 3],
     pub result: std::result::Result<WalkResult, String>,
+    pub metrics: Option<Measured>,
 }
 
 /// Walks the nominal posture (the file's `posture` projected onto the constraints, as `simulate --posture
-/// nominal` does) and the optimal one with every gain set of `simulation.gains`. A posture the gait planner rejects, or a run that blows up, is
-/// recorded with its reason (the report says so) instead of failing.
+/// nominal` does) and the optimal one with every gain set of `simulation.gains`, each also at dt/2 for its noise,
+/// in parallel. A posture the gait planner rejects, or a run that blows up, is recorded with its reason (the
+/// report says so) instead of failing.
 pub fn simulate_both(pb: &Problem, o: &Optimization) -> crate::Result<Vec<Walk>> {
+    use rayon::prelude::*;
     let contacts = &pb.spec.posture.contacts;
-    let mut walks = Vec::new();
+    let mut jobs = Vec::new();
     for label in ["nominal", "optimal"] {
         // Both walks start from a posture on the posture problem's constraints (the same head target).
         let q = if label == "nominal" { &o.nominal.q } else { &o.optimal.q };
         let posture = posture_from_q(&pb.model, q, contacts);
-        let plan = walk::prepare(pb, &posture);
+        let plan =
+            walk::prepare(pb, &posture).map_err(|e| format!("the gait planner rejects the {label} posture: {e}"));
+        let plan = std::sync::Arc::new(plan);
         for &gain in &pb.spec.simulation.gains {
-            let result = match &plan {
-                Ok(plan) => walk::run(pb, plan, gain, &mut |_, _| {}).map_err(|e| e.to_string()),
-                Err(e) => Err(format!("the gait planner rejects the {label} posture: {e}")),
+            jobs.push((label, gain, plan.clone()));
+        }
+    }
+    Ok(jobs
+        .into_par_iter()
+        .map(|(label, gain, plan)| {
+            let run = match plan.as_ref() {
+                Ok(plan) => metrics::measure(pb, plan, gain, &mut |_, _| {}).map_err(|e| e.to_string()),
+                Err(e) => Err(e.clone()),
             };
-            walks.push(Walk {
+            let (result, metrics) = match run {
+                Ok((r, m)) => (Ok(r), Some(m)),
+                Err(e) => (Err(e), None),
+            };
+            Walk {
                 posture: label,
                 gain,
                 result,
-            });
-        }
-    }
-    Ok(walks)
+                metrics,
+            }
+        })
+        .collect())
 }
 
 /// Short file-name tag of a gain set: `20-290-1050`.
@@ -60,121 +77,166 @@ pub fn csv(r: &WalkResult) -> String {
     s
 }
 
-/// The final comparison table: per gain set, nominal vs optimal, the better value marked with `*`.
+/// Distinct gain sets of the walks, in order.
+fn gain_sets(walks: &[Walk]) -> Vec<[f64; 3]> {
+    let mut g: Vec<[f64; 3]> = Vec::new();
+    for w in walks {
+        if !g.contains(&w.gain) {
+            g.push(w.gain);
+        }
+    }
+    g
+}
+
+/// One compared quantity of the table: its name, unit scale, precision and which way is better.
+struct Column {
+    head: &'static str,
+    unit: &'static str,
+    scale: f64,
+    prec: usize,
+    higher_is_better: bool,
+    get: fn(&WalkMetrics) -> f64,
+}
+
+const COLUMNS: [Column; 5] = [
+    Column {
+        head: "DRMSI mean",
+        unit: "all samples",
+        scale: 1.0,
+        prec: 1,
+        higher_is_better: true,
+        get: |m| m.drmsi_mean,
+    },
+    Column {
+        head: "DRMSI surf.",
+        unit: "surface ct.",
+        scale: 1.0,
+        prec: 1,
+        higher_is_better: true,
+        get: |m| m.drmsi_surface_mean,
+    },
+    Column {
+        head: "head sag",
+        unit: "[mm] surf.",
+        scale: 1e3,
+        prec: 3,
+        higher_is_better: false,
+        get: |m| m.head_sag_surface_mean,
+    },
+    Column {
+        head: "waist h.",
+        unit: "[mm] surf.",
+        scale: 1e3,
+        prec: 2,
+        higher_is_better: true,
+        get: |m| m.waist_height_surface_mean,
+    },
+    Column {
+        head: "ZMP min",
+        unit: "[mm]",
+        scale: 1e3,
+        prec: 2,
+        higher_is_better: true,
+        get: |m| m.zmp_margin_min,
+    },
+];
+
+/// The final comparison table: per gain set, nominal vs optimal walks, each value with its numerical noise (the
+/// same walk at dt/2); `*` marks the better of the two where the difference exceeds the noises, `≈` where it
+/// does not (not distinguishable).
 pub fn comparison_table(walks: &[Walk]) -> String {
     let mut s = String::new();
-    let _ = writeln!(
-        s,
-        "{:<22} {:<8} {:>12} {:>12} {:>10} {:>10} {:>10} {:>10} {:>6}",
-        "gain Kp = diag[..]", "posture", "DRMSI mean", "DRMSI surf.", "head RMS", "ZMP min", "peak τ", "work", "fell"
-    );
-    let _ = writeln!(
-        s,
-        "{:<22} {:<8} {:>12} {:>12} {:>10} {:>10} {:>10} {:>10} {:>6}",
-        "", "", "", "", "[mm]", "[mm]", "[N·m]", "[J]", ""
-    );
-    let gains: Vec<[f64; 3]> = {
-        let mut g: Vec<[f64; 3]> = Vec::new();
-        for w in walks {
-            if !g.contains(&w.gain) {
-                g.push(w.gain);
-            }
-        }
-        g
-    };
-    for g in gains {
+    let _ = write!(s, "{:<22} {:<8}", "gain Kp = diag[..]", "posture");
+    for c in &COLUMNS {
+        let _ = write!(s, " {:>22}", c.head);
+    }
+    let _ = writeln!(s, " {:>6}", "fell");
+    let _ = write!(s, "{:<22} {:<8}", "", "");
+    for c in &COLUMNS {
+        let _ = write!(s, " {:>22}", format!("{} ± noise", c.unit));
+    }
+    let _ = writeln!(s);
+    for g in gain_sets(walks) {
         let pair: Vec<&Walk> = walks.iter().filter(|w| w.gain == g).collect();
-        let vals = |w: &Walk| -> Option<[f64; 7]> {
-            w.result.as_ref().ok().map(|r| {
-                let m = &r.summary;
-                let peak = m.peak_torques.values().cloned().fold(0.0, f64::max);
-                [
-                    m.drmsi.all.mean,
-                    m.drmsi.surface_contact.mean,
-                    1e3 * m.head_error_rms,
-                    1e3 * m.zmp_margin_min,
-                    peak,
-                    m.mechanical_work_absolute,
-                    if m.fell { 1.0 } else { 0.0 },
-                ]
-            })
-        };
-        let all: Vec<Option<[f64; 7]>> = pair.iter().map(|w| vals(w)).collect();
-        // Higher is better for DRMSI and the ZMP margin, lower for the rest.
-        let higher = [true, true, false, true, false, false, false];
-        for (k, w) in pair.iter().enumerate() {
+        for w in &pair {
             let _ = write!(s, "{:<22} {:<8}", walk::gain_label(g), w.posture);
-            match (&all[k], &w.result) {
-                (Some(v), _) => {
-                    for c in 0..7 {
-                        let best = all
-                            .iter()
-                            .flatten()
-                            .all(|o| if higher[c] { v[c] >= o[c] } else { v[c] <= o[c] });
-                        let mark = if best && all.iter().flatten().count() > 1 {
+            let (Ok(r), Some(m)) = (&w.result, &w.metrics) else {
+                let why = w.result.as_ref().err().cloned().unwrap_or_default();
+                let _ = writeln!(s, " not simulated: {why}");
+                continue;
+            };
+            for c in &COLUMNS {
+                let (v, n) = ((c.get)(&m.value), (c.get)(&m.noise));
+                let others: Vec<&Measured> = pair
+                    .iter()
+                    .filter(|o| o.posture != w.posture)
+                    .filter_map(|o| o.metrics.as_ref())
+                    .collect();
+                let mark = match others.first() {
+                    None => " ",
+                    Some(o) => {
+                        let (ov, on) = ((c.get)(&o.value), (c.get)(&o.noise));
+                        if !distinguishable(v, n, ov, on) {
+                            "≈"
+                        } else if (v > ov) == c.higher_is_better {
                             "*"
                         } else {
                             " "
-                        };
-                        if c == 6 {
-                            let _ = write!(s, " {:>5}{mark}", if v[c] > 0.5 { "yes" } else { "no" });
-                        } else {
-                            let width = if c < 2 { 11 } else { 9 };
-                            let _ = write!(s, " {:>width$.3}{mark}", v[c]);
                         }
                     }
-                    let _ = writeln!(s);
-                }
-                (None, Err(e)) => {
-                    let _ = writeln!(s, " not simulated: {e}");
-                }
-                _ => {
-                    let _ = writeln!(s);
-                }
+                };
+                let cell = format!("{:.p$} ± {:.1e}", c.scale * v, c.scale * n, p = c.prec);
+                let _ = write!(s, " {cell:>21}{mark}");
             }
+            let _ = writeln!(s, " {:>6}", if r.summary.fell { "yes" } else { "no" });
         }
     }
-    let _ = writeln!(s, "* = the better of nominal and optimal for that gain set");
+    let _ = writeln!(
+        s,
+        "* = the better of nominal and optimal for that gain set; ≈ = not distinguishable (the difference is within \
+         the two walks' dt-vs-dt/2 noise). Both walks hold the same head target."
+    );
     s
 }
 
-/// Says plainly whether the optimal gait's DRMSI (mean over the walk) is higher than the nominal one's.
+/// Says plainly whether the optimal gait's DRMSI (mean over the walk) is higher than the nominal one's, beyond
+/// the numerical noise.
 pub fn verdict(walks: &[Walk]) -> String {
     let mut lines = Vec::new();
-    let mut gains: Vec<[f64; 3]> = Vec::new();
-    for w in walks {
-        if !gains.contains(&w.gain) {
-            gains.push(w.gain);
-        }
-    }
-    for g in gains {
+    for g in gain_sets(walks) {
         let get = |p: &str| walks.iter().find(|w| w.gain == g && w.posture == p);
         let (Some(n), Some(o)) = (get("nominal"), get("optimal")) else {
             continue;
         };
-        let line = match (&n.result, &o.result) {
-            (Ok(n), Ok(o)) => {
-                let (dn, dop) = (n.summary.drmsi.all.mean, o.summary.drmsi.all.mean);
-                let fell = match (n.summary.fell, o.summary.fell) {
+        let label = walk::gain_label(g);
+        let line = match (&n.result, &o.result, &n.metrics, &o.metrics) {
+            (Ok(nr), Ok(or), Some(nm), Some(om)) => {
+                let (dn, dop) = (nm.value.drmsi_mean, om.value.drmsi_mean);
+                let noise = nm.noise.drmsi_mean + om.noise.drmsi_mean;
+                let fell = match (nr.summary.fell, or.summary.fell) {
                     (false, false) => String::new(),
                     (a, b) => format!(" (fell: nominal {a}, optimal {b})"),
                 };
-                if dop > dn {
+                if !distinguishable(dop, om.noise.drmsi_mean, dn, nm.noise.drmsi_mean) {
                     format!(
-                        "{}: the optimal gait's mean DRMSI {dop:.1} is higher than the nominal's {dn:.1}{fell}.",
-                        walk::gain_label(g)
+                        "{label}: the optimal and nominal gaits' mean DRMSI ({dop:.1} vs {dn:.1}) are not distinguishable: \
+                         the difference is within the numerical noise {noise:.1e}{fell}."
+                    )
+                } else if dop > dn {
+                    format!(
+                        "{label}: the optimal gait's mean DRMSI {dop:.1} is higher than the nominal's {dn:.1} \
+                         (difference {:.1}, numerical noise {noise:.1e}){fell}.",
+                        dop - dn
                     )
                 } else {
                     format!(
-                        "{}: the optimal gait's mean DRMSI {dop:.1} is NOT higher than the nominal's {dn:.1}: the walk does not keep the optimised posture (the gait's IK and controller move away from it){fell}.",
-                        walk::gain_label(g)
+                        "{label}: the optimal gait's mean DRMSI {dop:.1} is NOT higher than the nominal's {dn:.1} \
+                         (numerical noise {noise:.1e}): the walk does not keep the optimised posture{fell}."
                     )
                 }
             }
-            (Err(e), _) | (_, Err(e)) => format!(
-                "{}: no comparison, a walk could not be simulated: {e}",
-                walk::gain_label(g)
-            ),
+            (Err(e), ..) | (_, Err(e), ..) => format!("{label}: no comparison, a walk could not be simulated: {e}"),
+            _ => format!("{label}: no comparison"),
         };
         lines.push(line);
     }
@@ -189,7 +251,8 @@ pub fn walks_json(walks: &[Walk]) -> serde_json::Value {
     json!(walks
         .iter()
         .map(|w| match &w.result {
-            Ok(r) => json!({"posture": w.posture, "gain": w.gain, "csv": format!("walk_{}_{}.csv", w.posture, gain_tag(w.gain)), "summary": r.summary}),
+            Ok(r) => json!({"posture": w.posture, "gain": w.gain, "csv": format!("walk_{}_{}.csv", w.posture, gain_tag(w.gain)),
+                "metrics": w.metrics.map(|m| m.value), "noise_dt_vs_half_dt": w.metrics.map(|m| m.noise), "summary": r.summary}),
             Err(e) => json!({"posture": w.posture, "gain": w.gain, "error": e}),
         })
         .collect::<Vec<_>>())

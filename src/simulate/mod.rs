@@ -16,6 +16,7 @@
 pub mod contact;
 pub mod controller;
 pub mod integrator;
+pub mod metrics;
 pub mod output;
 pub mod walk;
 

@@ -1,0 +1,135 @@
+//! The quantities that comparisons read from a walk, defined once, and their numerical noise.
+//!
+//! A comparison of two walks (two gain sets, two rises, nominal vs optimal) is only meaningful where the
+//! difference exceeds what the integration itself changes: [`measure`] reruns the same walk at dt/2 and takes,
+//! per quantity, |Q(dt) − Q(dt/2)| as its noise. Two values are *distinguishable* when their difference
+//! exceeds the sum of their noises ([`distinguishable`]).
+
+use super::contact::FootState;
+use super::walk::{self, WalkResult};
+use crate::error::Result;
+use crate::gait::plan::{GaitPlan, Phase};
+use crate::problem::Problem;
+use serde::Serialize;
+
+/// Start and end of the paper's Fig. 10 window, s.
+pub const PAPER_WINDOW: [f64; 2] = [2.5, 3.5];
+
+/// What a comparison reads from one walk. "Surface contact" samples are those of single support with the support
+/// foot flat (surface state) and the other foot in the air, the paper's instants (a)-5 … of Fig. 9.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct WalkMetrics {
+    /// Mean DRMSI over every sample with a contact state.
+    pub drmsi_mean: f64,
+    /// Mean DRMSI over the surface-contact samples.
+    pub drmsi_surface_mean: f64,
+    /// Mean DRMSI over the surface-contact samples in the paper's 2.5–3.5 s window ([`PAPER_WINDOW`]).
+    pub drmsi_window_surface_mean: f64,
+    /// Mean vertical head error (target − actual head-tip height, positive when the head sags) over the
+    /// surface-contact samples, m.
+    pub head_sag_surface_mean: f64,
+    /// Mean waist height (base origin, the hip point) above the support foot's ball over the surface-contact
+    /// samples, m.
+    pub waist_height_surface_mean: f64,
+    /// RMS of the head-tip position error over every sample, m.
+    pub head_error_rms: f64,
+    /// Smallest ZMP margin inside the support interval, m.
+    pub zmp_margin_min: f64,
+}
+
+/// A walk's metrics and their noise (each |Q(dt) − Q(dt/2)|, same units).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Measured {
+    pub value: WalkMetrics,
+    pub noise: WalkMetrics,
+}
+
+fn mean(v: impl Iterator<Item = f64>) -> f64 {
+    let (mut n, mut s) = (0usize, 0.0);
+    for x in v.filter(|x| x.is_finite()) {
+        n += 1;
+        s += x;
+    }
+    if n == 0 {
+        f64::NAN
+    } else {
+        s / n as f64
+    }
+}
+
+impl WalkMetrics {
+    /// Reads the metrics from a walk's samples.
+    pub fn of(r: &WalkResult) -> WalkMetrics {
+        let width = r.columns.len();
+        let col = |name: &str| r.column(name);
+        let at = |i: usize, c: Option<usize>| c.map(|c| r.rows[i * width + c]).unwrap_or(f64::NAN);
+        let (t, d, sag, base_z) = (col("t"), col("drmsi"), col("head_err_z"), col("q_base_z"));
+        let ball = |side: usize| {
+            let prefix = if side == 0 { "r_" } else { "l_" };
+            r.columns
+                .iter()
+                .position(|c| c.starts_with(prefix) && c.ends_with("ball_z"))
+        };
+        let balls = [ball(0), ball(1)];
+        let surface: Vec<usize> = (0..r.meta.len())
+            .filter(|&i| {
+                let m = &r.meta[i];
+                let s = m.support.index();
+                m.phase == Phase::Single && m.states[s] == FootState::Surface && m.states[1 - s] == FootState::None
+            })
+            .collect();
+        let in_window = |i: usize| {
+            let ti = at(i, t);
+            ti >= PAPER_WINDOW[0] && ti <= PAPER_WINDOW[1]
+        };
+        WalkMetrics {
+            drmsi_mean: r.summary.drmsi.all.mean,
+            drmsi_surface_mean: mean(surface.iter().map(|&i| at(i, d))),
+            drmsi_window_surface_mean: mean(surface.iter().filter(|&&i| in_window(i)).map(|&i| at(i, d))),
+            head_sag_surface_mean: mean(surface.iter().map(|&i| at(i, sag))),
+            waist_height_surface_mean: mean(
+                surface
+                    .iter()
+                    .map(|&i| at(i, base_z) - at(i, balls[r.meta[i].support.index()])),
+            ),
+            head_error_rms: r.summary.head_error_rms,
+            zmp_margin_min: r.summary.zmp_margin_min,
+        }
+    }
+
+    /// |self − other|, field by field.
+    pub fn abs_diff(&self, o: &WalkMetrics) -> WalkMetrics {
+        let f = |a: f64, b: f64| (a - b).abs();
+        WalkMetrics {
+            drmsi_mean: f(self.drmsi_mean, o.drmsi_mean),
+            drmsi_surface_mean: f(self.drmsi_surface_mean, o.drmsi_surface_mean),
+            drmsi_window_surface_mean: f(self.drmsi_window_surface_mean, o.drmsi_window_surface_mean),
+            head_sag_surface_mean: f(self.head_sag_surface_mean, o.head_sag_surface_mean),
+            waist_height_surface_mean: f(self.waist_height_surface_mean, o.waist_height_surface_mean),
+            head_error_rms: f(self.head_error_rms, o.head_error_rms),
+            zmp_margin_min: f(self.zmp_margin_min, o.zmp_margin_min),
+        }
+    }
+}
+
+/// Runs the walk at the problem's dt and again at dt/2 (same plan, same gain) and returns the dt run with its
+/// metrics and their noise.
+pub fn measure(
+    problem: &Problem,
+    plan: &GaitPlan,
+    gain: [f64; 3],
+    progress: &mut dyn FnMut(f64, f64),
+) -> Result<(WalkResult, Measured)> {
+    let r = walk::run(problem, plan, gain, progress)?;
+    let mut half = problem.clone();
+    half.spec.simulation.dt *= 0.5;
+    let r2 = walk::run(&half, plan, gain, &mut |_, _| {})?;
+    let value = WalkMetrics::of(&r);
+    let noise = value.abs_diff(&WalkMetrics::of(&r2));
+    Ok((r, Measured { value, noise }))
+}
+
+/// Whether two values with their noises differ by more than the noises together (NaN: not distinguishable).
+pub fn distinguishable(a: f64, noise_a: f64, b: f64, noise_b: f64) -> bool {
+    (a - b).abs() > noise_a + noise_b
+}

@@ -37,6 +37,45 @@ pub struct WalkMetrics {
     pub zmp_margin_min: f64,
 }
 
+/// The metrics by name, in table/CSV order, with their unit (the names are the CSV column names).
+pub const FIELDS: [(&str, &str); 7] = [
+    ("drmsi_mean", ""),
+    ("drmsi_surface_mean", ""),
+    ("drmsi_window_surface_mean", ""),
+    ("head_sag_surface_mean_m", "m"),
+    ("waist_height_surface_mean_m", "m"),
+    ("head_error_rms_m", "m"),
+    ("zmp_margin_min_m", "m"),
+];
+
+impl WalkMetrics {
+    /// The values in [`FIELDS`] order.
+    pub fn values(&self) -> [f64; 7] {
+        [
+            self.drmsi_mean,
+            self.drmsi_surface_mean,
+            self.drmsi_window_surface_mean,
+            self.head_sag_surface_mean,
+            self.waist_height_surface_mean,
+            self.head_error_rms,
+            self.zmp_margin_min,
+        ]
+    }
+
+    /// From values in [`FIELDS`] order.
+    pub fn from_values(v: [f64; 7]) -> WalkMetrics {
+        WalkMetrics {
+            drmsi_mean: v[0],
+            drmsi_surface_mean: v[1],
+            drmsi_window_surface_mean: v[2],
+            head_sag_surface_mean: v[3],
+            waist_height_surface_mean: v[4],
+            head_error_rms: v[5],
+            zmp_margin_min: v[6],
+        }
+    }
+}
+
 /// A walk's metrics and their noise (each |Q(dt) − Q(dt/2)|, same units).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Measured {
@@ -99,16 +138,8 @@ impl WalkMetrics {
 
     /// |self − other|, field by field.
     pub fn abs_diff(&self, o: &WalkMetrics) -> WalkMetrics {
-        let f = |a: f64, b: f64| (a - b).abs();
-        WalkMetrics {
-            drmsi_mean: f(self.drmsi_mean, o.drmsi_mean),
-            drmsi_surface_mean: f(self.drmsi_surface_mean, o.drmsi_surface_mean),
-            drmsi_window_surface_mean: f(self.drmsi_window_surface_mean, o.drmsi_window_surface_mean),
-            head_sag_surface_mean: f(self.head_sag_surface_mean, o.head_sag_surface_mean),
-            waist_height_surface_mean: f(self.waist_height_surface_mean, o.waist_height_surface_mean),
-            head_error_rms: f(self.head_error_rms, o.head_error_rms),
-            zmp_margin_min: f(self.zmp_margin_min, o.zmp_margin_min),
-        }
+        let (a, b) = (self.values(), o.values());
+        WalkMetrics::from_values(std::array::from_fn(|k| (a[k] - b[k]).abs()))
     }
 }
 

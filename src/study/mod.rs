@@ -6,12 +6,16 @@ use crate::error::{Error, Result};
 use crate::optimize::optimize;
 use crate::problem::posture::posture_from_q;
 use crate::problem::{PostureSpec, Problem};
+use crate::simulate::metrics::{self, Measured, WalkMetrics, FIELDS};
 use crate::simulate::walk::{self, WalkResult};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
+
+mod paper;
+pub use paper::paper_table;
 
 /// The `study` section.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -94,11 +98,9 @@ pub struct Metrics {
     pub steps_completed: usize,
     pub steps_planned: usize,
     pub fell: bool,
-    pub drmsi_mean: f64,
-    pub drmsi_surface_mean: f64,
-    pub head_error_rms: f64,
-    pub zmp_margin_min: f64,
-    /// DRMSI of the walked posture itself (static, its contact state; the nominal as placed in the file, unprojected).
+    /// The walk's metrics and their dt-vs-dt/2 noise.
+    pub walk: Measured,
+    /// DRMSI of the walked posture itself (static, its contact state): the projected nominal or the optimum.
     pub posture_drmsi: f64,
 }
 
@@ -181,16 +183,13 @@ fn walk_one(
     run: &Run,
 ) -> std::result::Result<(Metrics, WalkResult), String> {
     let plan = walk::prepare(pb, posture).map_err(|e| e.to_string())?;
-    let r = walk::run(pb, &plan, run.gain, &mut |_, _| {}).map_err(|e| e.to_string())?;
+    let (r, walk) = metrics::measure(pb, &plan, run.gain, &mut |_, _| {}).map_err(|e| e.to_string())?;
     let s = &r.summary;
     let m = Metrics {
         steps_completed: s.steps_completed,
         steps_planned: s.steps_planned,
         fell: s.fell,
-        drmsi_mean: s.drmsi.all.mean,
-        drmsi_surface_mean: s.drmsi.surface_contact.mean,
-        head_error_rms: s.head_error_rms,
-        zmp_margin_min: s.zmp_margin_min,
+        walk,
         posture_drmsi: d,
     };
     Ok((m, r))
@@ -256,7 +255,11 @@ pub fn csv(results: &[RunResult]) -> String {
     for f in &field_names {
         let _ = write!(s, ",{f}");
     }
-    s.push_str(",status,steps_completed,steps_planned,fell,drmsi_mean,drmsi_surface_mean,head_error_rms_m,zmp_margin_min_m,posture_drmsi\n");
+    s.push_str(",status,steps_completed,steps_planned,fell");
+    for (name, _) in FIELDS {
+        let _ = write!(s, ",{name},{name}_noise");
+    }
+    s.push_str(",posture_drmsi\n");
     for r in results {
         let run = &r.run;
         let _ = write!(
@@ -274,21 +277,20 @@ pub fn csv(results: &[RunResult]) -> String {
         }
         match &r.outcome {
             Ok((m, _)) => {
-                let _ = writeln!(
-                    s,
-                    ",ok,{},{},{},{:.6},{:.6},{:.9},{:.9},{:.6}",
-                    m.steps_completed,
-                    m.steps_planned,
-                    m.fell,
-                    m.drmsi_mean,
-                    m.drmsi_surface_mean,
-                    m.head_error_rms,
-                    m.zmp_margin_min,
-                    m.posture_drmsi
-                );
+                let _ = write!(s, ",ok,{},{},{}", m.steps_completed, m.steps_planned, m.fell);
+                let (v, n) = (m.walk.value.values(), m.walk.noise.values());
+                for k in 0..FIELDS.len() {
+                    let _ = write!(s, ",{:.9},{:.3e}", v[k], n[k]);
+                }
+                let _ = writeln!(s, ",{:.6}", m.posture_drmsi);
             }
             Err(e) => {
-                let _ = writeln!(s, ",\"failed: {}\",,,,,,,,", e.replace('"', "'"));
+                let _ = writeln!(
+                    s,
+                    ",\"failed: {}\",,,{}",
+                    e.replace('"', "'"),
+                    ",".repeat(2 * FIELDS.len() + 1)
+                );
             }
         }
     }
@@ -304,8 +306,8 @@ pub struct Row {
     pub ok: bool,
     pub steps_completed: usize,
     pub fell: bool,
-    pub drmsi_mean: f64,
-    pub drmsi_surface_mean: f64,
+    /// The walk's metrics and their noise.
+    pub walk: Measured,
 }
 
 /// Reads the rows written by [`csv`].
@@ -321,12 +323,9 @@ pub fn parse_csv(text: &str) -> Vec<Row> {
         col("rise"),
         col("status"),
     );
-    let (isc, ifell, idm, ids) = (
-        col("steps_completed"),
-        col("fell"),
-        col("drmsi_mean"),
-        col("drmsi_surface_mean"),
-    );
+    let (isc, ifell) = (col("steps_completed"), col("fell"));
+    let iv: Vec<Option<usize>> = FIELDS.iter().map(|(n, _)| col(n)).collect();
+    let inoise: Vec<Option<usize>> = FIELDS.iter().map(|(n, _)| col(&format!("{n}_noise"))).collect();
     lines
         .map(|l| {
             let c: Vec<&str> = l.split(',').collect();
@@ -339,97 +338,13 @@ pub fn parse_csv(text: &str) -> Vec<Row> {
                 ok: g(is) == "ok",
                 steps_completed: g(isc).parse().unwrap_or(0),
                 fell: g(ifell) == "true",
-                drmsi_mean: f(idm),
-                drmsi_surface_mean: f(ids),
+                walk: Measured {
+                    value: WalkMetrics::from_values(std::array::from_fn(|k| f(iv[k]))),
+                    noise: WalkMetrics::from_values(std::array::from_fn(|k| f(inoise[k]))),
+                },
             }
         })
         .collect()
-}
-
-/// The README's "What the paper found and what we find" table, from the two studies' CSVs.
-pub fn paper_table(gain_csv: &str, ladder_csv: &str) -> String {
-    let g = parse_csv(gain_csv);
-    let l = parse_csv(ladder_csv);
-    let mut s = String::from("| the paper's claim | our numbers | holds on our model? |\n|---|---|---|\n");
-    // Claim 1: among the three gains, (b) K = diag[20, 290, 1050] gives the largest DRMSI at surface contact.
-    let nominal: Vec<&Row> = g.iter().filter(|r| r.posture == "nominal").collect();
-    let cells: Vec<String> = nominal
-        .iter()
-        .map(|r| {
-            if r.ok {
-                format!(
-                    "k_z = {}: {:.1}{}",
-                    r.gain[2],
-                    r.drmsi_surface_mean,
-                    if r.fell { " (fell)" } else { "" }
-                )
-            } else {
-                format!("k_z = {}: failed", r.gain[2])
-            }
-        })
-        .collect();
-    let best = nominal
-        .iter()
-        .filter(|r| r.ok)
-        .max_by(|a, b| a.drmsi_surface_mean.total_cmp(&b.drmsi_surface_mean));
-    let holds = match best {
-        Some(b) if nominal.iter().all(|r| r.ok) => {
-            if b.gain[2] == 1050.0 {
-                "yes".to_string()
-            } else {
-                format!("no: the largest is k_z = {}", b.gain[2])
-            }
-        }
-        _ => "cannot tell: a run failed".to_string(),
-    };
-    let _ = writeln!(s, "| Fig. 10: with K_p = diag[20, 290, 1050] DRMSI at surface contact is larger than with 1000 or 1100 (even ground, nominal posture) | {} | {holds} |", cells.join("; "));
-    // Claim 2: DRMSI decreases as the ladder rise increases.
-    let lad: Vec<&Row> = l.iter().filter(|r| r.posture == "nominal").collect();
-    let cells: Vec<String> = lad
-        .iter()
-        .map(|r| {
-            if r.ok {
-                format!("δh = {} m: {:.1}", r.rise.unwrap_or(f64::NAN), r.drmsi_mean)
-            } else {
-                format!("δh = {} m: failed", r.rise.unwrap_or(f64::NAN))
-            }
-        })
-        .collect();
-    let ok: Vec<&&Row> = lad.iter().filter(|r| r.ok).collect();
-    let decreasing = ok.windows(2).all(|w| w[1].drmsi_mean < w[0].drmsi_mean);
-    let holds = if ok.len() < lad.len() || ok.len() < 2 {
-        "cannot tell: a run failed".to_string()
-    } else if decreasing {
-        "yes".to_string()
-    } else {
-        "no: DRMSI does not fall monotonically with δh".to_string()
-    };
-    let _ = writeln!(s, "| Fig. 12: the larger the ladder's height difference, the smaller DRMSI (walking up and down, K_p = diag[20, 290, 1050]) | {} | {holds} |", cells.join("; "));
-    // Claim 3: optimal vs nominal posture (beyond the paper: its conclusion that an optimal configuration exists).
-    let pairs: Vec<String> = g
-        .iter()
-        .filter(|r| r.posture == "optimal" && r.ok)
-        .filter_map(|o| {
-            nominal
-                .iter()
-                .find(|n| n.gain == o.gain && n.ok)
-                .map(|n| format!("k_z = {}: {:.1} vs {:.1}", o.gain[2], o.drmsi_mean, n.drmsi_mean))
-        })
-        .collect();
-    if !pairs.is_empty() {
-        let better = g.iter().filter(|r| r.posture == "optimal" && r.ok).all(|o| {
-            nominal
-                .iter()
-                .any(|n| n.gain == o.gain && n.ok && o.drmsi_mean > n.drmsi_mean)
-        });
-        let _ = writeln!(
-            s,
-            "| Conclusion: there is an optimal configuration with more walking flexibility (our optimum vs the nominal, mean DRMSI over the walk, even ground) | {} | {} |",
-            pairs.join("; "),
-            if better { "yes" } else { "no" }
-        );
-    }
-    s
 }
 
 /// README markers around the generated table.

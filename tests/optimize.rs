@@ -400,9 +400,17 @@ fn sweep_writes_one_feasible_row_per_value() {
         .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let text = std::fs::read_to_string(&csv).unwrap();
-    let rows: Vec<Vec<&str>> = text.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    let all: Vec<Vec<&str>> = text.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    let free = optimize(&load("even"), Some(Method::Sqp), None).unwrap();
+    let h = free.optimal.waist_height;
+    // The grid's three values, plus the free optimum's own height when it lies inside the range.
+    let rows: Vec<&Vec<&str>> = all
+        .iter()
+        .filter(|r| (r[0].parse::<f64>().unwrap() - h).abs() > 1e-12)
+        .collect();
     assert_eq!(rows.len(), 3);
-    let free = optimize(&load("even"), Some(Method::Sqp), None).unwrap().optimal.drmsi;
+    assert_eq!(all.len(), 3 + usize::from((0.75..=0.79).contains(&h)));
+    let free = free.optimal.drmsi;
     for (k, r) in rows.iter().enumerate() {
         let v: f64 = r[0].parse().unwrap();
         assert!((v - (0.75 + 0.02 * k as f64)).abs() < 1e-12);
@@ -415,4 +423,65 @@ fn sweep_writes_one_feasible_row_per_value() {
         let viol: f64 = r[5].parse().unwrap();
         assert!(viol < 1e-6);
     }
+}
+
+/// Regression (issue 11): `sweep` started cold and disagreed with solve's sweep figure (best 336679 at 0.78 m
+/// against the optimum 340637.5 at 0.8028 m). Warm-started from the free optimum, the default sweep contains the
+/// optimum's waist height and finds the optimum there within 1e-6 relative.
+#[test]
+fn sweep_finds_the_solve_optimum_at_its_waist_height() {
+    let dir = std::env::temp_dir().join(format!("posture-opt-sweep-warm-{}", std::process::id()));
+    let csv = dir.join("sweep.csv");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_posture-opt"))
+        .args([
+            "sweep",
+            "problems/ladder.json",
+            "--var",
+            "waist_height",
+            "--quiet",
+            "--out",
+        ])
+        .arg(&csv)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let free = optimize(&load("ladder"), Some(Method::Sqp), None).unwrap().optimal;
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let row: Vec<f64> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').take(2).map(|c| c.parse().unwrap()).collect::<Vec<f64>>())
+        .find(|r| (r[0] - free.waist_height).abs() < 1e-12)
+        .expect("the sweep has the optimum's waist height");
+    assert!(
+        (row[1] - free.drmsi).abs() <= 1e-6 * free.drmsi,
+        "sweep {} vs solve {}",
+        row[1],
+        free.drmsi
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Regression (issue 11): an all-infeasible sweep exited 0 with `best waist_height = NaN`; it is exit 3 now.
+#[test]
+fn all_infeasible_sweep_exits_3() {
+    let dir = std::env::temp_dir().join(format!("posture-opt-sweep-infeasible-{}", std::process::id()));
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_posture-opt"))
+        .args([
+            "sweep",
+            "problems/ladder.json",
+            "--var",
+            "waist_height",
+            "--from",
+            "1.2",
+            "--to",
+            "1.3",
+        ])
+        .args(["--steps", "3", "--quiet", "--out"])
+        .arg(dir.join("sweep.csv"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(3), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("infeasible"));
+    assert!(!dir.exists(), "nothing may be written");
 }

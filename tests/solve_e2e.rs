@@ -59,5 +59,88 @@ fn solve_ladder_writes_the_whole_report() {
         }
     }
     assert!(refs >= 3, "the report links its figures and data");
+    one_nominal_and_round_trip(&dir, &summary, &printed);
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Mean of a CSV column.
+fn column_mean(path: &std::path::Path, name: &str) -> f64 {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let k = lines.next().unwrap().split(',').position(|c| c == name).unwrap();
+    let v: Vec<f64> = lines
+        .filter_map(|l| l.split(',').nth(k).and_then(|c| c.parse::<f64>().ok()))
+        .filter(|x| x.is_finite())
+        .collect();
+    v.iter().sum::<f64>() / v.len() as f64
+}
+
+/// Issue 11, one nominal: the nominal of the table, of summary.json, of `analyze` and of the nominal walk is one
+/// posture (the file's, projected onto the constraints); both walks hold the same head target; the posture files
+/// `solve` writes read back into `analyze` with the same DRMSI.
+fn one_nominal_and_round_trip(dir: &std::path::Path, summary: &serde_json::Value, printed: &str) {
+    let nominal = summary["nominal"]["drmsi"].as_f64().unwrap();
+    let analyze = |posture: &str| -> f64 {
+        let out = Command::new(env!("CARGO_BIN_EXE_posture-opt"))
+            .args(["analyze", "problems/ladder.json", "--json", "--posture", posture])
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        v["drmsi"].as_f64().unwrap()
+    };
+    for (posture, want) in [
+        ("nominal".to_string(), nominal),
+        (dir.join("nominal_posture.json").display().to_string(), nominal),
+        (
+            dir.join("optimal_posture.json").display().to_string(),
+            summary["optimal"]["drmsi"].as_f64().unwrap(),
+        ),
+    ] {
+        let got = analyze(&posture);
+        assert!(
+            (got - want).abs() <= 1e-9 * want,
+            "analyze --posture {posture}: {got} vs {want}"
+        );
+    }
+    // The unprojected file posture is a different posture, and labelled so.
+    assert!((analyze("file") - nominal).abs() > 1.0);
+    // The nominal walk starts from the nominal posture: the gait places the feet (together at the start), and
+    // takes the trunk and neck joints, the waist pitch and the head height from the posture.
+    let q0 = summary["nominal"]["q"].as_array().unwrap();
+    let csv = dir.join("walk_nominal_20-290-1050.csv");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let first: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let names = summary["q_order"].as_array().unwrap();
+    for (k, name) in names.iter().enumerate() {
+        let name = name.as_str().unwrap();
+        if !(name.starts_with("trunk") || name == "neck") {
+            continue;
+        }
+        let c = header.iter().position(|h| *h == format!("q_{name}")).unwrap();
+        let v: f64 = first[c].parse().unwrap();
+        assert!(
+            (v - q0[k].as_f64().unwrap()).abs() < 0.02,
+            "{name}: walk starts at {v}, nominal {}",
+            q0[k]
+        );
+    }
+    // Both walks hold the same head target (mean head_ref_z within 1 mm).
+    for g in ["20-290-1000", "20-290-1050", "20-290-1100"] {
+        let n = column_mean(&dir.join(format!("walk_nominal_{g}.csv")), "head_ref_z");
+        let o = column_mean(&dir.join(format!("walk_optimal_{g}.csv")), "head_ref_z");
+        assert!((n - o).abs() < 1e-3, "{g}: mean head_ref_z nominal {n} vs optimal {o}");
+    }
+    // Every compared walk value carries its noise.
+    assert!(
+        printed.contains("± noise") && printed.contains("numerical noise"),
+        "{printed}"
+    );
+    for w in summary["walks"].as_array().unwrap() {
+        let noise = w["noise_dt_vs_half_dt"]["drmsi_mean"].as_f64().unwrap();
+        let value = w["metrics"]["drmsi_mean"].as_f64().unwrap();
+        assert!(noise > 0.0 && noise < 1e-3 * value, "{w}");
+    }
 }

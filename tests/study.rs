@@ -27,7 +27,10 @@ fn gain_study_is_identical_on_one_and_two_threads() {
         assert!(v.drmsi_mean.is_finite() && v.drmsi_mean > 0.0);
         // The dt-vs-dt/2 noise is measured (finite, not zero) and small against the value.
         assert!(n.drmsi_mean > 0.0 && n.drmsi_mean < 1e-2 * v.drmsi_mean, "{r:?}");
-        assert!(n.waist_height_surface_mean.is_finite() && n.waist_height_surface_mean < 1e-3, "{r:?}");
+        assert!(
+            n.waist_height_surface_mean.is_finite() && n.waist_height_surface_mean < 1e-3,
+            "{r:?}"
+        );
     }
 }
 

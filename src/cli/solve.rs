@@ -2,7 +2,7 @@
 
 use super::progress::Progress;
 use crate::ProblemArgs;
-use anyhow::{Context, Result};
+use anyhow::Result;
 use posture_opt::optimize::{optimize, Method, SolverStatus};
 use posture_opt::problem::Problem;
 use std::fmt::Write as _;
@@ -30,13 +30,15 @@ pub struct SweepArgs {
     /// The fixed variable: `waist_height` or a joint name.
     #[arg(long)]
     pub var: String,
+    /// First value (default: the free optimum's value − 0.04 m for the waist height, − 0.2 rad for a joint).
     #[arg(long)]
-    pub from: f64,
+    pub from: Option<f64>,
+    /// Last value (default: the free optimum's value + 0.04 m, or + 0.2 rad).
     #[arg(long)]
-    pub to: f64,
-    /// Number of values (≥ 2), evenly spaced from `--from` to `--to`.
+    pub to: Option<f64>,
+    /// Number of evenly spaced values (≥ 2, default 9); the free optimum's own value is added when inside.
     #[arg(long)]
-    pub steps: usize,
+    pub steps: Option<usize>,
     /// CSV file (default `out/<problem name>/sweep_<var>.csv`).
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -83,43 +85,79 @@ pub fn solve(args: &SolveArgs) -> Result<()> {
 }
 
 pub fn sweep(args: &SweepArgs) -> Result<()> {
+    use posture_opt::scenario::sweep;
     let mut text = String::new();
     let pb = Problem::load_with(&args.problem.problem, &args.problem.set)?;
-    let m = &pb.model;
-    let idx = if args.var == "waist_height" {
-        1
-    } else {
-        m.joint_index(&args.var).filter(|&i| m.actuated[i]).ok_or_else(|| {
-            posture_opt::Error::invalid("--var", &args.var, "expected `waist_height` or an actuated joint name")
-        })?
-    };
-    if args.steps < 2 || !args.from.is_finite() || !args.to.is_finite() {
-        return Err(
-            posture_opt::Error::invalid("--steps", args.steps, "need --steps ≥ 2 and finite --from, --to").into(),
-        );
+    let idx = sweep::variable_index(&pb, &args.var).ok_or_else(|| {
+        posture_opt::Error::invalid(
+            "--var",
+            &args.var,
+            "expected `waist_height` (floating base) or an actuated joint name",
+        )
+    })?;
+    let finite = |v: Option<f64>| v.is_none_or(f64::is_finite);
+    if args.steps.is_some_and(|s| s < 2) || !finite(args.from) || !finite(args.to) {
+        return Err(posture_opt::Error::invalid(
+            "--steps",
+            format!("{:?}", args.steps),
+            "need --steps ≥ 2 and finite --from, --to",
+        )
+        .into());
     }
-    let progress = Progress::start(&format!("sweeping {}", args.var), args.quiet);
-    let mut csv = String::from("value,drmsi,status,head_error,zmp_margin,max_violation,iterations\n");
-    let mut best = (f64::NEG_INFINITY, f64::NAN);
-    for k in 0..args.steps {
-        let v = args.from + (args.to - args.from) * k as f64 / (args.steps - 1) as f64;
-        let o = optimize(&pb, args.method, Some((idx, v))).with_context(|| format!("{} = {v}", args.var))?;
-        let feasible = !matches!(o.report.status, SolverStatus::Infeasible { .. });
-        let d = if feasible { o.optimal.drmsi } else { f64::NAN };
-        if feasible && d > best.0 {
-            best = (d, v);
+    // The free optimum first: every point is warm-started from it, as solve's sweep figure is.
+    let progress = Progress::start(&format!("optimising {}", pb.spec.name), args.quiet);
+    let free = optimize(&pb, args.method, None)?;
+    progress.finish();
+    if let SolverStatus::Infeasible { constraint, violation } = &free.report.status {
+        return Err(posture_opt::Error::Infeasible {
+            file: pb.file.clone(),
+            constraint: constraint.clone(),
+            violation: *violation,
         }
+        .into());
+    }
+    let at = free.optimal.q[idx];
+    let half = if idx == 1 { 0.04 } else { 0.2 };
+    let values = sweep::values_with(
+        args.from.unwrap_or(at - half),
+        args.to.unwrap_or(at + half),
+        args.steps.unwrap_or(9),
+        at,
+    );
+    let progress = Progress::start(&format!("sweeping {}", args.var), args.quiet);
+    let points = sweep::sweep(&pb, &free, idx, &values, args.method, &mut || {})?;
+    progress.finish();
+    let mut csv = String::from("value,drmsi,status,head_error,zmp_margin,max_violation,iterations\n");
+    for p in &points {
         let _ = writeln!(
             csv,
-            "{v},{d},{},{},{},{},{}",
-            o.report.status.name(),
-            o.optimal.head_error,
-            o.optimal.zmp_margin.unwrap_or(f64::NAN),
-            o.optimal.max_violation,
-            o.report.iterations
+            "{},{},{},{},{},{},{}",
+            p.value,
+            p.drmsi,
+            p.status.name(),
+            p.head_error,
+            p.zmp_margin.unwrap_or(f64::NAN),
+            p.max_violation,
+            p.iterations
         );
     }
-    progress.finish();
+    let Some(best) = points
+        .iter()
+        .filter(|p| p.drmsi.is_finite())
+        .max_by(|a, b| a.drmsi.total_cmp(&b.drmsi))
+    else {
+        return Err(posture_opt::Error::Infeasible {
+            file: pb.file.clone(),
+            constraint: format!(
+                "at every {} value from {} to {} (smallest violation shown)",
+                args.var,
+                values[0],
+                values[values.len() - 1]
+            ),
+            violation: points.iter().map(|p| p.max_violation).fold(f64::INFINITY, f64::min),
+        }
+        .into());
+    };
     let out = args.out.clone().unwrap_or_else(|| {
         Path::new("out")
             .join(&pb.spec.name)
@@ -129,10 +167,12 @@ pub fn sweep(args: &SweepArgs) -> Result<()> {
     let _ = write!(text, "{csv}");
     let _ = writeln!(
         text,
-        "best {} = {} (DRMSI {:.3}); wrote {}",
+        "best {} = {} (DRMSI {:.6}; the free optimum: {} = {at}, DRMSI {:.6}); wrote {}",
         args.var,
-        best.1,
-        best.0,
+        best.value,
+        best.drmsi,
+        args.var,
+        free.optimal.drmsi,
         out.display()
     );
     super::emit(&text)

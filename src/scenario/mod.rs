@@ -3,4 +3,5 @@
 
 pub mod files;
 pub mod solve;
+pub mod sweep;
 pub mod walks;

@@ -2,7 +2,7 @@
 //! turn the runs into the report's inputs.
 
 use crate::dynamics::contact::Contact;
-use crate::optimize::{optimize, Optimization, SolverStatus};
+use crate::optimize::Optimization;
 use crate::problem::posture::posture_from_q;
 use crate::problem::Problem;
 use crate::report::{PostureFigure, ReportInputs, SampleTable, SweepCurve, WalkSeries};
@@ -258,38 +258,19 @@ pub fn walks_json(walks: &[Walk]) -> serde_json::Value {
         .collect::<Vec<_>>())
 }
 
-/// Optimal DRMSI over a window of waist heights around the optimum (fewer starts per point, so `solve` stays
-/// quick); infeasible heights are left out. None when nothing is feasible or the model has a fixed base.
+/// Optimal DRMSI over a window of waist heights around the optimum (±0.04 m in 0.01 m steps and the optimum's
+/// own height, [`super::sweep`]); infeasible heights are left out. None when nothing is feasible or the model has
+/// a fixed base.
 pub fn waist_sweep(pb: &Problem, o: &Optimization) -> Option<SweepCurve> {
-    if !pb.model.floating_base {
-        return None;
-    }
-    let mut quick = pb.clone();
-    quick.spec.optimize.solver.starts = quick.spec.optimize.solver.starts.min(3);
-    // Warm start from the free optimum, so that at its own waist height the sweep reproduces it.
-    let joints = (0..pb.model.nv)
-        .filter(|&i| pb.model.actuated[i])
-        .map(|i| (pb.model.joint_name[i].clone(), o.optimal.q[i]))
-        .collect();
-    quick.spec.optimize.solver.seeds.push(crate::optimize::spec::Seed {
-        joints,
-        waist_height: None,
-    });
+    let index = super::sweep::variable_index(pb, "waist_height")?;
     let h = o.optimal.waist_height;
-    let (mut values, mut drmsi) = (Vec::new(), Vec::new());
-    for k in 0..9 {
-        let v = h - 0.04 + 0.01 * k as f64;
-        if let Ok(r) = optimize(&quick, None, Some((1, v))) {
-            if !matches!(r.report.status, SolverStatus::Infeasible { .. }) {
-                values.push(v);
-                drmsi.push(r.optimal.drmsi);
-            }
-        }
-    }
-    (!values.is_empty()).then(|| SweepCurve {
+    let values = super::sweep::values_with(h - 0.04, h + 0.04, 9, h);
+    let points = super::sweep::sweep(pb, o, index, &values, None, &mut || {}).ok()?;
+    let feasible: Vec<_> = points.iter().filter(|p| p.drmsi.is_finite()).collect();
+    (!feasible.is_empty()).then(|| SweepCurve {
         var: "waist height".into(),
-        values,
-        drmsi,
+        values: feasible.iter().map(|p| p.value).collect(),
+        drmsi: feasible.iter().map(|p| p.drmsi).collect(),
         optimum: Some((h, o.optimal.drmsi)),
     })
 }

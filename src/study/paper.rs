@@ -94,7 +94,8 @@ fn cells(rows: &[&Row], label: fn(&Row) -> String, get: fn(&WalkMetrics) -> f64,
 pub fn paper_table(gain_csv: &str, ladder_csv: &str) -> String {
     let g = parse_csv(gain_csv);
     let l = parse_csv(ladder_csv);
-    let mut s = String::from("| the paper's claim | our numbers (value ± dt-vs-dt/2 noise) | verdict |\n|---|---|---|\n");
+    let mut s =
+        String::from("| the paper's claim | our numbers (value ± dt-vs-dt/2 noise) | verdict |\n|---|---|---|\n");
     let failed = "cannot tell: a run failed".to_string();
     // Claim 1: among the three gains, K = diag[20, 290, 1050] gives the largest DRMSI at surface contact.
     let nominal: Vec<&Row> = g.iter().filter(|r| r.posture == "nominal").collect();

@@ -117,6 +117,12 @@ pub fn table(pb: &Problem, o: &Optimization) -> String {
         o.report.iterations, o.evaluations, o.wall_time_s, o.report.kkt_residual, x.max_violation, x.worst_constraint
     );
     let _ = writeln!(s);
+    let _ = writeln!(
+        s,
+        "static postures: nominal = the file's posture projected onto the constraints (head at {:.4} m), optimal = \
+         the optimum",
+        o.problem.head_target()
+    );
     let _ = writeln!(s, "{:<22} {:>14} {:>14} {:>12}", "", "nominal", "optimal", "change");
     let row = |s: &mut String, name: &str, a: f64, b: f64, prec: usize| {
         let _ = writeln!(s, "{name:<22} {a:>14.prec$} {b:>14.prec$} {:>+12.prec$}", b - a);

@@ -10,6 +10,7 @@ pub mod aba;
 pub mod com;
 pub mod contact;
 pub mod crba;
+pub mod derivatives;
 pub mod jacobian;
 pub mod kinematics;
 pub mod ltdl;

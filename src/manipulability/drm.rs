@@ -56,24 +56,29 @@ pub struct DrmWorkspace {
     pub contacts: Vec<Contact>,
     pub data: Data,
     /// Stacked Jacobian rows J (R × n): 2 per link (x, z), the task rows, then the contact rows.
-    jr: DMatrix<f64>,
+    pub(super) jr: DMatrix<f64>,
     /// J M⁻¹ (R × n), solved in place for all rows at once.
-    w: DMatrix<f64>,
+    pub(super) w: DMatrix<f64>,
     /// Jᵀ (n × R).
-    jt: DMatrix<f64>,
+    pub(super) jt: DMatrix<f64>,
     /// Columns: M⁻¹ Jᵀ, then (after the contact correction) M_c⁻¹ Jᵀ; rows `nbase..` of a column are
     /// Bᵀ's column (Sᵀ selects the actuated joints), scaled by the torque limits when normalising.
-    wt: DMatrix<f64>,
+    pub(super) wt: DMatrix<f64>,
     /// Contact Gram matrix J_c M⁻¹ J_cᵀ (Cholesky factor) and scratch.
-    g: DMatrix<f64>,
-    h: DVector<f64>,
+    pub(super) g: DMatrix<f64>,
+    pub(super) h: DVector<f64>,
+    /// G⁻¹ J_c M⁻¹ J_rᵀ for each link/task row r (k × (2·links + task rows)): the contact correction's
+    /// coefficients, kept for the gradient.
+    pub(super) hc: DMatrix<f64>,
+    /// Gradient scratch (see [`super::gradient`]).
+    pub(super) grad: super::gradient::GradScratch,
     /// Orthonormal basis of the task's row space (na × ≤3) and its rank.
-    q: DMatrix<f64>,
-    task_rank: usize,
-    u: DVector<f64>,
-    v: DVector<f64>,
-    nbase: usize,
-    ncontact: usize,
+    pub(super) q: DMatrix<f64>,
+    pub(super) task_rank: usize,
+    pub(super) u: DVector<f64>,
+    pub(super) v: DVector<f64>,
+    pub(super) nbase: usize,
+    pub(super) ncontact: usize,
     /// Structural rank of each link.
     pub structural_rank: Vec<usize>,
     /// Results of the last evaluation, one per chain link (task link last).
@@ -113,6 +118,8 @@ impl DrmWorkspace {
             wt: DMatrix::zeros(model.nv, cols),
             g: DMatrix::zeros(ncontact.max(1), ncontact.max(1)),
             h: DVector::zeros(ncontact.max(1)),
+            hc: DMatrix::zeros(ncontact.max(1), cols - ncontact),
+            grad: super::gradient::GradScratch::new(model.nv, na, cols, ncontact),
             q: DMatrix::zeros(na, 3),
             task_rank: 0,
             u: DVector::zeros(na),
@@ -220,6 +227,7 @@ impl DrmWorkspace {
                 ltdl::dense_cholesky_solve(&self.g, k, self.h.as_mut_slice());
                 for a in 0..k {
                     let ha = self.h[a];
+                    self.hc[(a, col)] = ha;
                     let ya = &tail[a * n..(a + 1) * n];
                     for i in 0..n {
                         wc[i] -= ha * ya[i];
@@ -360,7 +368,7 @@ impl DrmWorkspace {
 
 /// Writes the Jacobian rows of a body-fixed point into rows `rows = [x, z, pitch]` of `jr` (already zeroed);
 /// `None` skips a component.
-fn write_point_rows(
+pub(super) fn write_point_rows(
     model: &Model,
     data: &Data,
     body: usize,
@@ -384,7 +392,7 @@ fn write_point_rows(
 
 /// Dot product with four independent accumulators (breaks the add-latency chain; these vectors are ~20 long).
 #[inline]
-fn dot(a: &[f64], b: &[f64]) -> f64 {
+pub(super) fn dot(a: &[f64], b: &[f64]) -> f64 {
     let n = a.len().min(b.len());
     let (a, b) = (&a[..n], &b[..n]);
     let mut acc = [0.0; 4];
@@ -404,7 +412,7 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 
 /// `y += a x`.
 #[inline]
-fn axpy(a: f64, x: &[f64], y: &mut [f64]) {
+pub(super) fn axpy(a: f64, x: &[f64], y: &mut [f64]) {
     for (yi, xi) in y.iter_mut().zip(x) {
         *yi += a * xi;
     }

@@ -4,6 +4,7 @@
 pub mod chain;
 pub mod drm;
 pub mod ellipse;
+pub mod gradient;
 pub mod settings;
 
 pub use chain::{Chain, IndexLink};

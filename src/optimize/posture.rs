@@ -11,8 +11,8 @@
 //!
 //! The cost handed to the solvers is `−DRMSI / DRMSI_nominal` (minimised, scaled to ≈ −1).
 
-use super::problem::ConstrainedProblem;
-use super::spec::{OptimizeSpec, ZmpMode};
+use super::problem::{central_difference, ConstrainedProblem};
+use super::spec::{GradientKind, OptimizeSpec, ZmpMode};
 use crate::dynamics::contact::{Contact, ContactKind};
 use crate::dynamics::{com, jacobian, kinematics, Data};
 use crate::error::{Error, Result};
@@ -65,6 +65,9 @@ pub struct PostureProblem {
     /// DRMSI scale (nominal DRMSI).
     pub f_scale: f64,
     fd_step: f64,
+    /// Exact DRMSI gradient (`solver.gradient = analytic`) instead of central differences.
+    analytic_gradient: bool,
+    grad_q: RefCell<Vec<f64>>,
     ws: RefCell<DrmWorkspace>,
     data: RefCell<Data>,
     jac: RefCell<DMatrix<f64>>,
@@ -252,6 +255,8 @@ impl PostureProblem {
             clearance: spec.stance.swing_clearance,
             f_scale: 1.0,
             fd_step: spec.solver.fd_step,
+            analytic_gradient: spec.solver.gradient == GradientKind::Analytic,
+            grad_q: RefCell::new(vec![0.0; nv]),
             ws: RefCell::new(ws),
             data: RefCell::new(data),
             jac: RefCell::new(DMatrix::zeros(3, nv)),
@@ -398,6 +403,25 @@ impl ConstrainedProblem for PostureProblem {
     }
     fn fd_step(&self) -> f64 {
         self.fd_step
+    }
+    /// The exact gradient (one evaluation counted), or central differences per `solver.gradient` and where the
+    /// exact one is undefined.
+    fn gradient(&self, x: &[f64], g: &mut [f64]) {
+        if self.analytic_gradient {
+            self.evaluations.set(self.evaluations.get() + 1);
+            let q = self.fill_q(x);
+            let mut gq = self.grad_q.borrow_mut();
+            let ok = self.ws.borrow_mut().value_and_gradient(&self.model, &q, &mut gq).is_ok();
+            if ok {
+                for (k, &i) in self.free.iter().enumerate() {
+                    g[k] = -gq[i] / self.f_scale;
+                }
+                return;
+            }
+            // Release the scratch borrows: the differences below evaluate through them.
+            drop((q, gq));
+        }
+        central_difference(self, x, g, self.fd_step);
     }
     fn n_eq(&self) -> usize {
         self.eqs.len()

@@ -103,6 +103,18 @@ pub enum HessianKind {
     Bfgs,
 }
 
+/// How the SQP differentiates DRMSI (its gradient, and so the finite-difference Hessian built from gradients).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum GradientKind {
+    /// The exact gradient (reverse mode through M_c⁻¹, the task projector and the singular values): one
+    /// gradient costs about three DRMSI evaluations. Default.
+    #[default]
+    Analytic,
+    /// Central differences with step `fd_step` (2·n evaluations per gradient), kept for cross-checking.
+    FiniteDifference,
+}
+
 /// A start point: partial posture overrides of the nominal.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -125,7 +137,8 @@ pub struct SolverSpec {
     pub feasibility_tolerance: f64,
     /// Initial trust-region radius (∞-norm), rad or m. Default 0.1.
     pub trust_radius: f64,
-    /// Central-difference step for the DRMSI gradient. Default 1e-5.
+    /// Central-difference step for the DRMSI gradient when `gradient` is `finite_difference`, and the fallback
+    /// at postures where the exact gradient is undefined (a rank-deficient prior task). Default 1e-5.
     pub fd_step: f64,
     /// Extra start points given explicitly (the nominal is always one). Default none.
     pub seeds: Vec<Seed>,
@@ -139,6 +152,8 @@ pub struct SolverSpec {
     pub start_seed: u64,
     /// SQP Hessian. Default `finite_difference`.
     pub hessian: HessianKind,
+    /// DRMSI gradient: `analytic` (default) or `finite_difference`.
+    pub gradient: GradientKind,
 }
 
 impl Default for SolverSpec {
@@ -155,6 +170,7 @@ impl Default for SolverSpec {
             start_spread: 0.3,
             start_seed: 1,
             hessian: HessianKind::FiniteDifference,
+            gradient: GradientKind::Analytic,
         }
     }
 }

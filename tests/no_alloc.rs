@@ -49,5 +49,11 @@ fn hot_paths_do_not_allocate() {
         let n = allocations(|| drmsi = ws.evaluate(&model, &q).unwrap());
         assert_eq!(n, 0, "DRMSI evaluation allocated {n} times");
         assert!(drmsi > 0.0);
+        let mut grad = vec![0.0; model.nv];
+        let mut value = 0.0;
+        let n = allocations(|| value = ws.value_and_gradient(&model, &q, &mut grad).unwrap());
+        assert_eq!(n, 0, "DRMSI value and gradient allocated {n} times");
+        assert_eq!(value, drmsi);
+        assert!(grad.iter().any(|g| g.abs() > 1.0), "gradient {grad:?}");
     }
 }

@@ -1,17 +1,29 @@
-//! `posture-opt study`: the grid of the file's `study` section, in parallel, one CSV row per run.
+//! `posture-opt study`: the grid of the file's `study` section, in parallel, one CSV row per run; `--shard I/N`
+//! runs one slice of it and `study merge` joins the slices into the same files.
 
 use crate::ProblemArgs;
 use anyhow::Result;
 use posture_opt::problem::Problem;
 use posture_opt::report::{ReportInputs, SampleTable, WalkSeries};
 use posture_opt::simulate::walk;
-use posture_opt::study;
+use posture_opt::study::shard::{self, RunRecord, Shard, ShardFile};
+use posture_opt::study::{self, Run};
 use std::path::{Path, PathBuf};
 
 #[derive(clap::Args, Debug)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
 pub struct StudyArgs {
+    #[command(subcommand)]
+    pub command: Option<StudyCommand>,
+    /// The problem (absent only with `merge`).
     #[command(flatten)]
-    pub problem: ProblemArgs,
+    pub problem: Option<ProblemArgs>,
+    /// Run only shard I of N (1-based) of the grid, a contiguous block of run indices, and write
+    /// `shard.json` for `study merge` (default folder `out/<problem name>/study/shard-I-of-N/`). Without it,
+    /// a Slurm array task's `SLURM_ARRAY_TASK_ID − SLURM_ARRAY_TASK_MIN` (0-based) and `SLURM_ARRAY_TASK_COUNT`
+    /// are used when set.
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<String>,
     /// Worker threads (default: all cores). The CSV does not depend on it.
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
@@ -25,10 +37,43 @@ pub struct StudyArgs {
     pub quiet: bool,
 }
 
+#[derive(clap::Subcommand, Debug)]
+pub enum StudyCommand {
+    /// Join the `shard.json` of every shard folder into the study.csv, per-run files and figures of a single
+    /// run (byte-identical). Run it from the directory the shards were started in (it reloads the problem file).
+    Merge(MergeArgs),
+}
+
+#[derive(clap::Args, Debug)]
+pub struct MergeArgs {
+    /// Shard folders, in any order.
+    #[arg(required = true)]
+    pub dirs: Vec<PathBuf>,
+    /// Output folder (default `out/<problem name>/study/`).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Only the CSV.
+    #[arg(long)]
+    pub csv_only: bool,
+}
+
 pub fn run(args: &StudyArgs) -> Result<()> {
+    let problem = match (&args.command, &args.problem) {
+        (Some(StudyCommand::Merge(m)), _) => return merge(m),
+        (None, Some(p)) => p,
+        (None, None) => anyhow::bail!("study: name a problem file, or `study merge DIR...`"),
+    };
     let t0 = std::time::Instant::now();
-    let pb = Problem::load_with(&args.problem.problem, &args.problem.set)?;
-    let runs = study::expand(&pb.spec.study, &pb.spec.simulation.gains);
+    let pb = Problem::load_with(&problem.problem, &problem.set)?;
+    let all_runs = study::expand(&pb.spec.study, &pb.spec.simulation.gains);
+    let shard = match &args.shard {
+        Some(s) => Some(Shard::parse(s, "--shard")?),
+        None => Shard::from_env(|k| std::env::var(k).ok())?,
+    };
+    let runs = match shard {
+        Some(s) => shard::select(&all_runs, s),
+        None => &all_runs[..],
+    };
     let bar = if args.quiet {
         indicatif::ProgressBar::hidden()
     } else {
@@ -38,50 +83,110 @@ pub fn run(args: &StudyArgs) -> Result<()> {
         b
     };
     let tick = || bar.inc(1);
-    let results = study::run_all(&args.problem.problem, &args.problem.set, &runs, args.threads, &tick)?;
+    let results = study::run_all(&problem.problem, &problem.set, runs, args.threads, &tick)?;
     bar.finish_and_clear();
-    let out = args
+    let records: Vec<RunRecord> = results.iter().map(RunRecord::of).collect();
+    let study_dir = Path::new("out").join(&pb.spec.name).join("study");
+    let threads = if args.threads == 0 {
+        rayon::current_num_threads()
+    } else {
+        args.threads
+    };
+    if let Some(s) = shard {
+        let out = args
+            .out
+            .clone()
+            .unwrap_or_else(|| study_dir.join(format!("shard-{}-of-{}", s.index, s.count)));
+        let file = ShardFile {
+            problem: problem.problem.display().to_string(),
+            set: problem.set.clone(),
+            problem_hash: shard::problem_hash(&pb.json),
+            shard: s,
+            total_runs: all_runs.len(),
+            records,
+        };
+        super::write_atomic(&out.join("shard.json"), serde_json::to_string(&file)?.as_bytes())?;
+        return super::emit(&format!(
+            "shard {}/{}: runs {:?} of {} on {threads} threads in {:.2} s; wrote {}\n",
+            s.index,
+            s.count,
+            s.range(all_runs.len()),
+            all_runs.len(),
+            t0.elapsed().as_secs_f64(),
+            out.join("shard.json").display()
+        ));
+    }
+    let out = args.out.clone().unwrap_or(study_dir);
+    let mut text = write_outputs(&pb, &all_runs, &records, &out, args.csv_only)?;
+    text.push_str(&format!(
+        "{} runs on {threads} threads in {:.2} s; wrote {}\n",
+        runs.len(),
+        t0.elapsed().as_secs_f64(),
+        out.display()
+    ));
+    super::emit(&text)
+}
+
+fn merge(m: &MergeArgs) -> Result<()> {
+    let mut shards = Vec::new();
+    for d in &m.dirs {
+        shards.push((d.join("shard.json").display().to_string(), shard::read_shard(d)?));
+    }
+    let (head, records) = shard::merge(shards)?;
+    let pb = Problem::load_with(Path::new(&head.problem), &head.set)?;
+    if shard::problem_hash(&pb.json) != head.problem_hash {
+        anyhow::bail!(
+            "{}: the problem changed since the shards ran (hash {} ≠ the shards' {}); rerun them",
+            head.problem,
+            shard::problem_hash(&pb.json),
+            head.problem_hash
+        );
+    }
+    let all_runs = study::expand(&pb.spec.study, &pb.spec.simulation.gains);
+    let out = m
         .out
         .clone()
         .unwrap_or_else(|| Path::new("out").join(&pb.spec.name).join("study"));
-    let csv = study::csv(&results);
+    let mut text = write_outputs(&pb, &all_runs, &records, &out, m.csv_only)?;
+    text.push_str(&format!(
+        "merged {} shards, {} runs; wrote {}\n",
+        head.shard.count,
+        records.len(),
+        out.display()
+    ));
+    super::emit(&text)
+}
+
+/// Writes study.csv and (unless `csv_only`) the per-run files and the report from the records of every run of
+/// `runs` (index order). Returns the CSV.
+fn write_outputs(pb: &Problem, runs: &[Run], records: &[RunRecord], out: &Path, csv_only: bool) -> Result<String> {
+    let csv = shard::csv_of(records);
     super::write_atomic(&out.join("study.csv"), csv.as_bytes())?;
-    let mut text = csv.clone();
-    if !args.csv_only {
+    if !csv_only {
         let mut walks = Vec::new();
         let mut rises = Vec::new();
         let mut data_files = vec!["study.csv".to_string()];
-        for r in &results {
-            let name = format!("run_{:03}.json", r.run.index);
-            let body = match &r.outcome {
-                Ok((m, w)) => {
-                    serde_json::json!({"run": r.run, "overrides": r.run.overrides(), "metrics": m, "summary": w.summary})
-                }
-                Err(e) => serde_json::json!({"run": r.run, "overrides": r.run.overrides(), "error": e}),
-            };
-            super::write_atomic(&out.join(&name), serde_json::to_string_pretty(&body)?.as_bytes())?;
+        for r in records {
+            let run = &runs[r.index];
+            let name = format!("run_{:03}.json", r.index);
+            super::write_atomic(&out.join(&name), r.run_json.as_bytes())?;
             data_files.push(name);
-            if let Ok((_, w)) = &r.outcome {
-                let feet: Vec<[u8; 2]> = w.meta.iter().map(|m| [m.states[0] as u8, m.states[1] as u8]).collect();
-                let cts: Vec<Vec<_>> = w
-                    .meta
-                    .iter()
-                    .map(|m| m.contacts.iter().flatten().copied().collect())
-                    .collect();
+            if let Some(w) = &r.walk {
+                let rows = w.rows();
                 let table = SampleTable {
                     columns: &w.columns,
-                    rows: &w.rows,
-                    feet: &feet,
-                    contacts: &cts,
+                    rows: &rows,
+                    feet: &w.feet,
+                    contacts: &w.contacts,
                     snapshot_dt: 0.0,
                 };
-                let rise = r.run.rise.unwrap_or(pb.spec.terrain.rise);
-                let label = match r.run.rise {
-                    Some(h) => format!("{}, δh = {h} m, {}", r.run.posture, walk::gain_label(r.run.gain)),
-                    None => format!("{}, {}", r.run.posture, walk::gain_label(r.run.gain)),
+                let rise = run.rise.unwrap_or(pb.spec.terrain.rise);
+                let label = match run.rise {
+                    Some(h) => format!("{}, δh = {h} m, {}", run.posture, walk::gain_label(run.gain)),
+                    None => format!("{}, {}", run.posture, walk::gain_label(run.gain)),
                 };
-                if let Ok(s) = WalkSeries::from_table(&label, &r.run.posture, r.run.gain, rise, &pb.model, &table) {
-                    if r.run.rise.is_some() && pb.spec.study.rises.len() > 1 {
+                if let Ok(s) = WalkSeries::from_table(&label, &run.posture, run.gain, rise, &pb.model, &table) {
+                    if run.rise.is_some() && pb.spec.study.rises.len() > 1 {
                         rises.push(s);
                     } else {
                         walks.push(s);
@@ -90,7 +195,7 @@ pub fn run(args: &StudyArgs) -> Result<()> {
             }
         }
         let inputs = ReportInputs {
-            problem: &pb,
+            problem: pb,
             postures: Vec::new(),
             history: Vec::new(),
             walks,
@@ -100,18 +205,7 @@ pub fn run(args: &StudyArgs) -> Result<()> {
             problem_json: pb.json.clone(),
             data_files,
         };
-        posture_opt::report::write_report(&out, &inputs)?;
+        posture_opt::report::write_report(out, &inputs)?;
     }
-    text.push_str(&format!(
-        "{} runs on {} threads in {:.2} s; wrote {}\n",
-        runs.len(),
-        if args.threads == 0 {
-            rayon::current_num_threads()
-        } else {
-            args.threads
-        },
-        t0.elapsed().as_secs_f64(),
-        out.display()
-    ));
-    super::emit(&text)
+    Ok(csv)
 }

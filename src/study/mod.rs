@@ -2,6 +2,8 @@
 //! in parallel (rayon), deterministic regardless of the thread count: every run is independent and results are
 //! ordered by run index.
 
+pub mod shard;
+
 use crate::error::{Error, Result};
 use crate::optimize::optimize;
 use crate::problem::posture::posture_from_q;

@@ -1,4 +1,5 @@
-//! One full DRMSI evaluation (CRBA, contact projection, all Λ_j, SVDs) of the default humanoid.
+//! One full DRMSI evaluation (CRBA, contact projection, all Λ_j, SVDs) of the default humanoid, and the value with
+//! its exact gradient (`<state>_value_and_gradient`; target ≤ 5× the evaluation).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use posture_opt::dynamics::contact::{Contact, ContactKind, Side};
@@ -44,6 +45,10 @@ fn bench(c: &mut Criterion) {
         ws.geometry = false;
         c.bench_function(label, |b| {
             b.iter(|| black_box(ws.evaluate(&model, black_box(&q)).unwrap()))
+        });
+        let mut grad = vec![0.0; model.nv];
+        c.bench_function(&format!("{label}_value_and_gradient"), |b| {
+            b.iter(|| black_box(ws.value_and_gradient(&model, black_box(&q), &mut grad).unwrap()))
         });
         ws.geometry = true;
         c.bench_function(&format!("{label}_with_dme_geometry"), |b| {

@@ -48,6 +48,9 @@ pub struct GradScratch {
     hp: DMatrix<f64>,
     /// Adjoint of each Jacobian row (n × all rows).
     jbar: DMatrix<f64>,
+    /// F and M_c⁻¹Jᵀ transposed (link/task rows × n): a dof's entries over all rows contiguous.
+    fr: DMatrix<f64>,
+    mr: DMatrix<f64>,
     /// Inertia adjoint (n × n), filled on ancestor pairs only.
     hm: DMatrix<f64>,
     /// Per-link vectors (n_actuated × 6): Λ rows u, v; QR directions q₁, q₂; Λ̄ rows.
@@ -68,6 +71,8 @@ impl GradScratch {
             mw: DMatrix::zeros(n, c0),
             hp: DMatrix::zeros(ncontact.max(1), c0),
             jbar: DMatrix::zeros(n, cols),
+            fr: DMatrix::zeros(c0, n),
+            mr: DMatrix::zeros(c0, n),
             hm: DMatrix::zeros(n, n),
             rows: DMatrix::zeros(na, 6),
             motions: vec![Motion::ZERO; n],
@@ -244,13 +249,12 @@ impl DrmWorkspace {
             }
         }
         // H = −Σ_r F_r (M_c⁻¹J_rᵀ)ᵀ on ancestor pairs.
+        gs.f.transpose_to(&mut gs.fr);
+        gs.mw.transpose_to(&mut gs.mr);
+        let (fr, mr) = (gs.fr.as_slice(), gs.mr.as_slice());
         for i in 0..n {
             let mut pair = |a: usize, b: usize| {
-                let mut acc = 0.0;
-                for r in 0..c0 {
-                    acc += fs[r * n + a] * mw[r * n + b];
-                }
-                gs.hm[(a, b)] = -acc;
+                gs.hm[(a, b)] = -dot(&fr[a * c0..(a + 1) * c0], &mr[b * c0..(b + 1) * c0]);
             };
             pair(i, i);
             for &j in model.ancestors_of(i) {

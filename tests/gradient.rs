@@ -142,4 +142,3 @@ fn inertia_and_jacobian_derivative_recursions_match_differences() {
         }
     }
 }
-

@@ -36,9 +36,18 @@ fn slurm_array_variables_give_the_shard() {
         }
     };
     // --array=0-2 (0-based ids) and --array=1-3 give the same shards.
-    assert_eq!(Shard::from_env(env("0", "3", Some("0"))).unwrap(), Some(Shard { index: 1, count: 3 }));
-    assert_eq!(Shard::from_env(env("2", "3", None)).unwrap(), Some(Shard { index: 3, count: 3 }));
-    assert_eq!(Shard::from_env(env("1", "3", Some("1"))).unwrap(), Some(Shard { index: 1, count: 3 }));
+    assert_eq!(
+        Shard::from_env(env("0", "3", Some("0"))).unwrap(),
+        Some(Shard { index: 1, count: 3 })
+    );
+    assert_eq!(
+        Shard::from_env(env("2", "3", None)).unwrap(),
+        Some(Shard { index: 3, count: 3 })
+    );
+    assert_eq!(
+        Shard::from_env(env("1", "3", Some("1"))).unwrap(),
+        Some(Shard { index: 1, count: 3 })
+    );
     assert!(Shard::from_env(env("3", "3", Some("0"))).is_err());
     assert!(Shard::from_env(env("x", "3", None)).is_err());
     assert_eq!(Shard::from_env(|_| None).unwrap(), None);
@@ -50,7 +59,11 @@ fn run(args: &[&str]) {
         .env_remove("SLURM_ARRAY_TASK_ID")
         .output()
         .unwrap();
-    assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
 }
 
 #[test]
@@ -60,7 +73,15 @@ fn gain_study_merged_from_three_shards_equals_the_single_run() {
     run(&["study", "problems/gain-study.json", "--quiet", "--out", &d("single")]);
     for i in 1..=3 {
         let shard = format!("{i}/3");
-        run(&["study", "problems/gain-study.json", "--quiet", "--shard", &shard, "--out", &d(&format!("s{i}"))]);
+        run(&[
+            "study",
+            "problems/gain-study.json",
+            "--quiet",
+            "--shard",
+            &shard,
+            "--out",
+            &d(&format!("s{i}")),
+        ]);
     }
     run(&["study", "merge", &d("s2"), &d("s3"), &d("s1"), "--out", &d("merged")]);
     let mut names: Vec<String> = std::fs::read_dir(dir.join("single"))

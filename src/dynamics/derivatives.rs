@@ -30,7 +30,13 @@ use nalgebra::DMatrix;
 /// `out[i] = Σ_{k,l} H_kl ∂M_kl/∂q_i` for every dof i (overwrites `out`, length n). Needs `data.s` and
 /// `data.composite` of [`super::crba::crba`] at the posture. Only the entries of `h` on ancestor pairs (k ≼ l
 /// or l ≼ k) are read: the others multiply structural zeros of M. `m_acc` is scratch of length n.
-pub fn inertia_derivative_contract(model: &Model, data: &Data, h: &DMatrix<f64>, m_acc: &mut [Motion], out: &mut [f64]) {
+pub fn inertia_derivative_contract(
+    model: &Model,
+    data: &Data,
+    h: &DMatrix<f64>,
+    m_acc: &mut [Motion],
+    out: &mut [f64],
+) {
     let n = model.nv;
     out[..n].fill(0.0);
     let s = &data.s;

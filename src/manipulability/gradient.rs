@@ -110,7 +110,9 @@ impl DrmWorkspace {
                 cm[(r, j)] = dot(bcol(t0 + r), qcol(j));
             }
         }
-        let cinv = cm.try_inverse().ok_or("the prior task's Jacobian is rank-deficient at this posture")?;
+        let cinv = cm
+            .try_inverse()
+            .ok_or("the prior task's Jacobian is rank-deficient at this posture")?;
         // Y A⁺ for the two rows y₀, y₁: (yₐ · q_j) C⁻¹.
         let times_pinv = |y0: &[f64], y1: &[f64]| {
             let mut out = [[0.0; 3]; 2];

@@ -411,7 +411,11 @@ impl ConstrainedProblem for PostureProblem {
             self.evaluations.set(self.evaluations.get() + 1);
             let q = self.fill_q(x);
             let mut gq = self.grad_q.borrow_mut();
-            let ok = self.ws.borrow_mut().value_and_gradient(&self.model, &q, &mut gq).is_ok();
+            let ok = self
+                .ws
+                .borrow_mut()
+                .value_and_gradient(&self.model, &q, &mut gq)
+                .is_ok();
             if ok {
                 for (k, &i) in self.free.iter().enumerate() {
                     g[k] = -gq[i] / self.f_scale;

@@ -27,7 +27,10 @@ impl Shard {
     pub fn parse(text: &str, what: &str) -> Result<Shard> {
         let bad = || Error::invalid(what, "shard", format!("expected I/N with 1 ≤ I ≤ N (got {text:?})"));
         let (i, n) = text.split_once('/').ok_or_else(bad)?;
-        let (index, count) = (i.trim().parse().map_err(|_| bad())?, n.trim().parse().map_err(|_| bad())?);
+        let (index, count) = (
+            i.trim().parse().map_err(|_| bad())?,
+            n.trim().parse().map_err(|_| bad())?,
+        );
         if index == 0 || index > count {
             return Err(bad());
         }
@@ -56,7 +59,10 @@ impl Shard {
             return Err(Error::invalid(
                 "SLURM_ARRAY_TASK_ID",
                 "value",
-                format!("{id} is outside the array {min}..{} (SLURM_ARRAY_TASK_MIN, _COUNT)", min + count),
+                format!(
+                    "{id} is outside the array {min}..{} (SLURM_ARRAY_TASK_MIN, _COUNT)",
+                    min + count
+                ),
             ));
         }
         Ok(Some(Shard {
@@ -124,7 +130,11 @@ impl RunRecord {
             columns: w.columns.clone(),
             rows_bits: w.rows.iter().map(|v| v.to_bits()).collect(),
             feet: w.meta.iter().map(|m| [m.states[0] as u8, m.states[1] as u8]).collect(),
-            contacts: w.meta.iter().map(|m| m.contacts.iter().flatten().copied().collect()).collect(),
+            contacts: w
+                .meta
+                .iter()
+                .map(|m| m.contacts.iter().flatten().copied().collect())
+                .collect(),
         });
         RunRecord {
             index: r.run.index,
@@ -201,24 +211,52 @@ pub fn merge(shards: Vec<(String, ShardFile)>) -> Result<(ShardFile, Vec<RunReco
             if ok {
                 Ok(())
             } else {
-                Err(Error::invalid(&name, field, format!("differs from the first shard's ({what})")))
+                Err(Error::invalid(
+                    &name,
+                    field,
+                    format!("differs from the first shard's ({what})"),
+                ))
             }
         };
         same("problem", s.problem == first.problem, first.problem.clone())?;
         same("set", s.set == first.set, format!("{:?}", first.set))?;
-        same("problem_hash", s.problem_hash == first.problem_hash, first.problem_hash.clone())?;
-        same("shard.count", s.shard.count == first.shard.count, first.shard.count.to_string())?;
-        same("total_runs", s.total_runs == first.total_runs, first.total_runs.to_string())?;
+        same(
+            "problem_hash",
+            s.problem_hash == first.problem_hash,
+            first.problem_hash.clone(),
+        )?;
+        same(
+            "shard.count",
+            s.shard.count == first.shard.count,
+            first.shard.count.to_string(),
+        )?;
+        same(
+            "total_runs",
+            s.total_runs == first.total_runs,
+            first.total_runs.to_string(),
+        )?;
         if s.shard.index == 0 || s.shard.index > s.shard.count {
-            return Err(Error::invalid(&name, "shard.index", format!("must be in 1..={}", s.shard.count)));
+            return Err(Error::invalid(
+                &name,
+                "shard.index",
+                format!("must be in 1..={}", s.shard.count),
+            ));
         }
         if let Some(other) = seen[s.shard.index - 1].replace(name.clone()) {
-            return Err(Error::invalid(&name, "shard.index", format!("shard {} also in {other}", s.shard.index)));
+            return Err(Error::invalid(
+                &name,
+                "shard.index",
+                format!("shard {} also in {other}", s.shard.index),
+            ));
         }
         let range = s.shard.range(s.total_runs);
         let indices: Vec<usize> = s.records.iter().map(|r| r.index).collect();
         if !indices.iter().copied().eq(range.clone()) {
-            return Err(Error::invalid(&name, "records", format!("expected runs {range:?}, found {indices:?}")));
+            return Err(Error::invalid(
+                &name,
+                "records",
+                format!("expected runs {range:?}, found {indices:?}"),
+            ));
         }
         for r in s.records {
             let k = r.index;
@@ -230,7 +268,11 @@ pub fn merge(shards: Vec<(String, ShardFile)>) -> Result<(ShardFile, Vec<RunReco
         .map(|i| format!("{i}/{}", first.shard.count))
         .collect();
     if !missing.is_empty() {
-        return Err(Error::invalid("study merge", "DIR", format!("missing shards {}", missing.join(", "))));
+        return Err(Error::invalid(
+            "study merge",
+            "DIR",
+            format!("missing shards {}", missing.join(", ")),
+        ));
     }
     let records = slots.into_iter().flatten().collect();
     Ok((first, records))

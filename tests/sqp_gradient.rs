@@ -1,0 +1,30 @@
+//! The SQP with the exact DRMSI gradient reaches the optimum of the finite-difference path, with far fewer
+//! DRMSI evaluations (a gradient counts as one).
+
+use posture_opt::optimize::spec::GradientKind;
+use posture_opt::optimize::{optimize, Method};
+use posture_opt::problem::Problem;
+
+#[test]
+fn ladder_optimum_is_the_same_with_exact_and_finite_difference_gradients() {
+    let pb = Problem::load(std::path::Path::new("problems/ladder.json")).unwrap();
+    assert_eq!(pb.spec.optimize.solver.gradient, GradientKind::Analytic, "the default");
+    let mut fd = pb.clone();
+    fd.spec.optimize.solver.gradient = GradientKind::FiniteDifference;
+    let a = optimize(&pb, Some(Method::Sqp), None).unwrap();
+    let f = optimize(&fd, Some(Method::Sqp), None).unwrap();
+    let (da, df) = (a.optimal.drmsi, f.optimal.drmsi);
+    println!(
+        "optimal DRMSI: analytic {da:.6} ({} evaluations), finite differences {df:.6} ({} evaluations)",
+        a.evaluations, f.evaluations
+    );
+    assert!(((da - df) / df).abs() <= 1e-6, "{da} vs {df}");
+    assert!((da - 340_637.53).abs() < 0.01, "{da}");
+    assert!(
+        a.evaluations * 10 < f.evaluations,
+        "{} vs {}",
+        a.evaluations,
+        f.evaluations
+    );
+    assert!(a.report.kkt_residual <= 1e-5, "KKT residual {}", a.report.kkt_residual);
+}

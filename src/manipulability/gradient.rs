@@ -24,7 +24,7 @@
 //! 4. **Tree recursions.** ∂W/∂q_i = Σ_rows ⟨J̄, ∂J/∂q_i⟩ + ⟨H, ∂M/∂q_i⟩ by
 //!    [`crate::dynamics::derivatives`].
 //!
-//! Cost: one more multi-right-hand-side solve with M's sparse factor and the two recursions, ≈ 2–3 evaluations.
+//! Cost: one more multi-right-hand-side solve with M's sparse factor and the two recursions, ≈ 3–4 evaluations.
 
 use super::drm::{axpy, dot, DrmWorkspace};
 use super::settings::{unit_ball_volume, TaskComponent, VolumeConstant};

@@ -1,6 +1,8 @@
 //! SQP with a trust region: each step a clarabel QP in the ∞-norm trust region with the constraints linearised
 //! and the inequalities made elastic (an exact ℓ1 penalty, so every QP is feasible); equality constraints are
-//! restored after each step by projection; damped-BFGS Hessian of the Lagrangian; ℓ1 merit ratio test.
+//! restored after each step by projection; damped-BFGS Hessian of the Lagrangian; ℓ1 merit ratio test. Gradients
+//! come from the problem ([`ConstrainedProblem::gradient`]), so the posture problem's exact DRMSI gradient feeds
+//! the QP, the BFGS updates and the finite-difference Hessian alike.
 
 use super::problem::{violation, ConstrainedProblem};
 use super::project::project;
@@ -185,8 +187,9 @@ pub fn solve(p: &dyn ConstrainedProblem, x0: &[f64], s: &SolverSettings) -> Solv
     }
 }
 
-/// Hessian of the Lagrangian f + λᵀc + μᵀg by forward differences of its gradient (the objective's gradient
-/// itself by central differences), symmetrised, then made positive definite by raising its eigenvalues to
+/// Hessian of the Lagrangian f + λᵀc + μᵀg by forward differences of its gradient (the objective's gradient from
+/// [`ConstrainedProblem::gradient`]: exact for the posture problem by default, central differences otherwise),
+/// symmetrised, then made positive definite by raising its eigenvalues to
 /// at least 1e-6 of the largest magnitude (so every QP is convex).
 pub fn lagrangian_hessian(p: &dyn ConstrainedProblem, x: &[f64], lam: &[f64], mu: &[f64]) -> DMatrix<f64> {
     let n = p.dim();

@@ -1,0 +1,151 @@
+//! `Problem.simulate`: one walking run (`posture-opt simulate --gain KX,KY,KZ`), its samples as numpy columns.
+
+use crate::convert::{array1, json_to_py};
+use crate::errors::IntoPy;
+use crate::problem::PostureArg;
+use posture_opt::gait::plan::GaitPlan;
+use posture_opt::problem::posture::posture_from_q;
+use posture_opt::problem::Problem;
+use posture_opt::simulate::{output, walk};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::path::PathBuf;
+use std::sync::Arc;
+
+/// Result of `Problem.simulate`.
+///
+/// `timeseries` is a dict of columns (`pd.DataFrame(sim.timeseries)`): "t" (s), "q_<joint>" (m, rad),
+/// "qd_<joint>" (m/s, rad/s), "tau_<joint>" (N·m), contact points' "<point>_x/_z" (m) and "_fx/_fz" (N),
+/// "zmp_x", "com_x", "head_x", … (m), "drmsi" (NaN without contact) as float64 arrays, then "state_right",
+/// "state_left", "contacts", "phase" (lists of str) and "step" (int list).
+#[pyclass(module = "posture_opt", frozen)]
+pub struct Simulation {
+    /// "nominal", "optimal" or "custom".
+    #[pyo3(get)]
+    posture: String,
+    /// K_p = diag(k_x, k_y, k_z), N/m.
+    #[pyo3(get)]
+    gain: (f64, f64, f64),
+    pb: Arc<Problem>,
+    plan: Arc<GaitPlan>,
+    run: Arc<walk::WalkResult>,
+}
+
+#[pymethods]
+impl Simulation {
+    #[getter]
+    fn timeseries<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let r = &self.run;
+        let w = r.columns.len();
+        let n = r.samples();
+        let d = PyDict::new(py);
+        let mut col = Vec::with_capacity(n);
+        for (c, name) in r.columns.iter().enumerate() {
+            col.clear();
+            col.extend((0..n).map(|i| r.rows[i * w + c]));
+            d.set_item(name, array1(py, &col))?;
+        }
+        let names = |f: &dyn Fn(&walk::SampleMeta) -> String| -> Vec<String> { r.meta.iter().map(f).collect() };
+        d.set_item("state_right", names(&|m| m.states[0].name().to_string()))?;
+        d.set_item("state_left", names(&|m| m.states[1].name().to_string()))?;
+        d.set_item(
+            "contacts",
+            names(&|m| {
+                let c: Vec<String> = m
+                    .contacts
+                    .iter()
+                    .flatten()
+                    .map(|c| format!("{}:{}", c.side.name(), c.kind.name()))
+                    .collect();
+                c.join("+")
+            }),
+        )?;
+        d.set_item("phase", names(&|m| m.phase.name().to_string()))?;
+        d.set_item("step", r.meta.iter().map(|m| m.step).collect::<Vec<_>>())?;
+        Ok(d)
+    }
+
+    /// Contact changes, slips, completed steps and falls: dicts with "t" (s), "kind", "foot", "from", "to",
+    /// "value" (step index, or the fall's offending value) and "reason".
+    #[getter]
+    fn events<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        json_to_py(py, &serde_json::to_value(&self.run.events).unwrap_or_default())
+    }
+
+    /// The run's summary (steps completed, fall, DRMSI statistics, head error RMS m, ZMP margin m, peak torques
+    /// N·m, work J, invariants), as in `summary.json`.
+    #[getter]
+    fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        json_to_py(py, &serde_json::to_value(&self.run.summary).unwrap_or_default())
+    }
+
+    /// Writes the CLI's files for this run into `out`: `timeseries_<label>.csv`, `events_<label>.csv` and
+    /// `summary.json`. Returns the paths written.
+    fn write(&self, out: PathBuf) -> PyResult<Vec<PathBuf>> {
+        let runs = std::slice::from_ref(&*self.run);
+        let summary = output::summary_json(&self.pb, &self.posture, &self.plan, runs);
+        let (ts, ev) = output::file_names(&self.run);
+        let files = [
+            (out.join(ts), output::timeseries_csv(&self.run)),
+            (out.join(ev), output::events_csv(&self.run.events)),
+            (
+                out.join("summary.json"),
+                serde_json::to_string_pretty(&summary).unwrap_or_default(),
+            ),
+        ];
+        let io = |p: &std::path::Path, e: std::io::Error| {
+            crate::errors::to_py(posture_opt::Error::Io {
+                file: p.display().to_string(),
+                err: e,
+            })
+        };
+        std::fs::create_dir_all(&out).map_err(|e| io(&out, e))?;
+        for (p, body) in &files {
+            std::fs::write(p, body).map_err(|e| io(p, e))?;
+        }
+        Ok(files.into_iter().map(|(p, _)| p).collect())
+    }
+
+    fn __repr__(&self) -> String {
+        let s = &self.run.summary;
+        format!(
+            "Simulation(posture={:?}, gain={:?}, samples={}, steps {}/{}, fell={})",
+            self.posture,
+            self.gain,
+            self.run.samples(),
+            s.steps_completed,
+            s.steps_planned,
+            s.fell
+        )
+    }
+}
+
+pub fn simulate(py: Python<'_>, pb: &Arc<Problem>, arg: PostureArg, gain: [f64; 3]) -> PyResult<Simulation> {
+    let (label, posture) = match arg {
+        PostureArg::Nominal => ("nominal", pb.spec.posture.clone()),
+        PostureArg::Optimal => {
+            let o = crate::solution::optimize_bg(py, pb, None)?;
+            ("optimal", posture_from_q(&pb.model, &o.optimal.q, &pb.spec.posture.contacts))
+        }
+        PostureArg::Spec(s) => ("custom", s),
+        PostureArg::Q(_) => {
+            return Err(crate::errors::invalid(
+                "posture",
+                "a walk starts from a posture dict or file, \"nominal\" or \"optimal\", not a q array",
+            ))
+        }
+    };
+    let pb2 = Arc::clone(pb);
+    let (plan, run) = crate::background::run(py, move |_| {
+        let plan = walk::prepare(&pb2, &posture).py_err()?;
+        let run = walk::run(&pb2, &plan, gain, &mut |_, _| {}).py_err()?;
+        Ok((plan, run))
+    })?;
+    Ok(Simulation {
+        posture: label.to_string(),
+        gain: (gain[0], gain[1], gain[2]),
+        pb: Arc::clone(pb),
+        plan: Arc::new(plan),
+        run: Arc::new(run),
+    })
+}

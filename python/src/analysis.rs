@@ -126,7 +126,11 @@ impl Analysis {
     }
     /// Volumes by link name.
     fn volume_by_link(&self) -> std::collections::BTreeMap<String, f64> {
-        self.links.iter().cloned().zip(self.res.iter().map(|l| l.volume)).collect()
+        self.links
+            .iter()
+            .cloned()
+            .zip(self.res.iter().map(|l| l.volume))
+            .collect()
     }
     fn __repr__(&self) -> String {
         format!("Analysis(drmsi={:.6}, links={})", self.drmsi, self.links.len())
@@ -147,7 +151,9 @@ pub fn analyze(py: Python<'_>, p: &PyProblem, arg: PostureArg) -> PyResult<Analy
         }
     };
     p.with_workspace(&contacts, |ws| {
-        let drmsi = ws.evaluate(model, &q).map_err(|e| PyRuntimeError::new_err(format!("numerical failure: {e}")))?;
+        let drmsi = ws
+            .evaluate(model, &q)
+            .map_err(|e| PyRuntimeError::new_err(format!("numerical failure: {e}")))?;
         let nl = ws.links.len();
         Ok(Analysis {
             drmsi,

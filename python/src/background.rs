@@ -1,8 +1,8 @@
 //! Long calls (solve, simulate, study, report) run on a worker thread while the calling thread waits without
 //! the GIL, waking every 50 ms to let Python handle signals: Ctrl-C raises `KeyboardInterrupt` at once. The
-//! library has no cancellation hook inside one optimisation or one walk, so an interrupted worker runs to the
-//! end of its current unit in the background and its result is dropped; `cancelled` tells the closure to stop
-//! at the next unit boundary (between walks, between study runs).
+//! library has no cancellation hook inside one optimisation, walk or study grid, so an interrupted worker runs
+//! to the end of its current unit in the background and its result is dropped; [`Cancel::check`] stops it at
+//! the next unit boundary, in particular before anything is written to disk.
 
 use pyo3::prelude::*;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -15,8 +15,12 @@ use std::time::Duration;
 pub struct Cancel(Arc<AtomicBool>);
 
 impl Cancel {
-    pub fn is_set(&self) -> bool {
-        self.0.load(Ordering::Relaxed)
+    /// `Err(KeyboardInterrupt)` once the caller has given up (the error is never seen: the caller returned).
+    pub fn check(&self) -> PyResult<()> {
+        if self.0.load(Ordering::Relaxed) {
+            return Err(pyo3::exceptions::PyKeyboardInterrupt::new_err("interrupted"));
+        }
+        Ok(())
     }
 }
 

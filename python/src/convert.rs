@@ -53,7 +53,10 @@ pub fn py_to_json(v: &Bound<'_, PyAny>, path: &str) -> PyResult<Value> {
         let mut o = serde_json::Map::new();
         for (k, x) in d.iter() {
             let Ok(key) = k.extract::<String>() else {
-                return Err(invalid(path, format!("dictionary keys must be strings (got {})", k.repr()?)));
+                return Err(invalid(
+                    path,
+                    format!("dictionary keys must be strings (got {})", k.repr()?),
+                ));
             };
             let sub = format!("{path}[{key:?}]");
             o.insert(key, py_to_json(&x, &sub)?);
@@ -61,7 +64,11 @@ pub fn py_to_json(v: &Bound<'_, PyAny>, path: &str) -> PyResult<Value> {
         return Ok(Value::Object(o));
     }
     if v.is_instance_of::<PyList>() || v.is_instance_of::<PyTuple>() || v.hasattr("tolist")? {
-        let seq = if v.hasattr("tolist")? { v.call_method0("tolist")? } else { v.clone() };
+        let seq = if v.hasattr("tolist")? {
+            v.call_method0("tolist")?
+        } else {
+            v.clone()
+        };
         if !(seq.is_instance_of::<PyList>() || seq.is_instance_of::<PyTuple>()) {
             return py_to_json(&seq, path);
         }
@@ -72,9 +79,12 @@ pub fn py_to_json(v: &Bound<'_, PyAny>, path: &str) -> PyResult<Value> {
         return Ok(Value::Array(a));
     }
     if let Ok(f) = v.extract::<f64>() {
-        return serde_json::Number::from_f64(f)
-            .map(Value::Number)
-            .ok_or_else(|| invalid(path, format!("NaN and infinity are not allowed, a finite number is required (got {f})")));
+        return serde_json::Number::from_f64(f).map(Value::Number).ok_or_else(|| {
+            invalid(
+                path,
+                format!("NaN and infinity are not allowed, a finite number is required (got {f})"),
+            )
+        });
     }
     Err(PyTypeError::new_err(format!(
         "{path}: cannot be written as JSON (type {}); use None, bool, int, float, str, list or dict",
@@ -90,20 +100,33 @@ pub fn vector(v: &Bound<'_, PyAny>, n: usize, what: &str) -> PyResult<Vec<f64>> 
             Err(_) => a.as_array().to_vec(),
         }
     } else {
-        v.extract::<Vec<f64>>()
-            .map_err(|_| invalid(what, format!("expected a sequence of {n} floats (got {})", type_name(v))))?
+        v.extract::<Vec<f64>>().map_err(|_| {
+            invalid(
+                what,
+                format!("expected a sequence of {n} floats (got {})", type_name(v)),
+            )
+        })?
     };
     if x.len() != n {
-        return Err(invalid(what, format!("expected {n} values in q order, got {}", x.len())));
+        return Err(invalid(
+            what,
+            format!("expected {n} values in q order, got {}", x.len()),
+        ));
     }
     if let Some(i) = x.iter().position(|x| !x.is_finite()) {
-        return Err(invalid(what, format!("element {i} is {}, a finite number is required", x[i])));
+        return Err(invalid(
+            what,
+            format!("element {i} is {}, a finite number is required", x[i]),
+        ));
     }
     Ok(x)
 }
 
 fn type_name(v: &Bound<'_, PyAny>) -> String {
-    v.get_type().name().map(|n| n.to_string()).unwrap_or_else(|_| "?".into())
+    v.get_type()
+        .name()
+        .map(|n| n.to_string())
+        .unwrap_or_else(|_| "?".into())
 }
 
 pub fn array1<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyArray1<f64>> {

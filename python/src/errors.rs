@@ -11,7 +11,8 @@ pyo3::create_exception!(
 );
 
 /// `Parse`/`Invalid` → `ValueError` (the CLI's message), `Io` → `FileNotFoundError`/`OSError`,
-/// `Numerical` → `RuntimeError`.
+/// `Infeasible` →
+/// `InfeasibleError`, `Numerical` → `RuntimeError`.
 pub fn to_py(e: posture_opt::Error) -> PyErr {
     let msg = e.to_string();
     match e {
@@ -20,6 +21,7 @@ pub fn to_py(e: posture_opt::Error) -> PyErr {
             PyFileNotFoundError::new_err(msg)
         }
         posture_opt::Error::Io { .. } => PyOSError::new_err(msg),
+        posture_opt::Error::Infeasible { .. } => InfeasibleError::new_err(msg),
         posture_opt::Error::Numerical(_) => PyRuntimeError::new_err(msg),
     }
 }

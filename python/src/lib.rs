@@ -11,6 +11,7 @@ mod background;
 mod convert;
 mod errors;
 mod model;
+mod pipeline;
 mod problem;
 mod simulation;
 mod solution;
@@ -27,5 +28,7 @@ fn posture_opt_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<analysis::Analysis>()?;
     m.add_class::<solution::Solution>()?;
     m.add_class::<simulation::Simulation>()?;
+    m.add_function(wrap_pyfunction!(pipeline::report, m)?)?;
+    m.add_function(wrap_pyfunction!(pipeline::study, m)?)?;
     Ok(())
 }

@@ -40,7 +40,11 @@ impl PyModel {
         let points: Vec<&str> = m.points.iter().map(|p| p.name.as_str()).collect();
         Err(invalid(
             "name",
-            format!("unknown frame {name:?}; expected a point ({}) or a body ({})", points.join(", "), m.body_list()),
+            format!(
+                "unknown frame {name:?}; expected a point ({}) or a body ({})",
+                points.join(", "),
+                m.body_list()
+            ),
         ))
     }
 
@@ -194,12 +198,7 @@ impl PyModel {
 
     /// World Jacobian of a named point or body origin, 3 × nv: rows ẋ (m/s), ż (m/s), pitch rate (rad/s) per
     /// unit q̇ — Pinocchio's LOCAL_WORLD_ALIGNED rows 0, 2 and 4.
-    fn jacobian<'py>(
-        &self,
-        py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-        name: &str,
-    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    fn jacobian<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, name: &str) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let (b, local) = self.frame(name)?;
         let q = self.q(q, "q")?;
         let mut d = self.data();

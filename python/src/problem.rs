@@ -99,7 +99,7 @@ impl PyProblem {
 }
 
 /// `{"terrain.rise": 0.02}` → `["terrain.rise=0.02"]` (the CLI's `--set PATH=VALUE`, VALUE as JSON).
-fn overrides_of(overrides: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<String>> {
+pub fn overrides_of(overrides: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<String>> {
     let mut out = Vec::new();
     if let Some(d) = overrides {
         for (k, v) in d.iter() {

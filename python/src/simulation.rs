@@ -125,7 +125,10 @@ pub fn simulate(py: Python<'_>, pb: &Arc<Problem>, arg: PostureArg, gain: [f64; 
         PostureArg::Nominal => ("nominal", pb.spec.posture.clone()),
         PostureArg::Optimal => {
             let o = crate::solution::optimize_bg(py, pb, None)?;
-            ("optimal", posture_from_q(&pb.model, &o.optimal.q, &pb.spec.posture.contacts))
+            (
+                "optimal",
+                posture_from_q(&pb.model, &o.optimal.q, &pb.spec.posture.contacts),
+            )
         }
         PostureArg::Spec(s) => ("custom", s),
         PostureArg::Q(_) => {
@@ -136,8 +139,9 @@ pub fn simulate(py: Python<'_>, pb: &Arc<Problem>, arg: PostureArg, gain: [f64; 
         }
     };
     let pb2 = Arc::clone(pb);
-    let (plan, run) = crate::background::run(py, move |_| {
+    let (plan, run) = crate::background::run(py, move |cancel| {
         let plan = walk::prepare(&pb2, &posture).py_err()?;
+        cancel.check()?;
         let run = walk::run(&pb2, &plan, gain, &mut |_, _| {}).py_err()?;
         Ok((plan, run))
     })?;

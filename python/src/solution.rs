@@ -1,7 +1,7 @@
 //! `Problem.solve`: the posture optimisation (`posture-opt solve` without the walks and the report).
 
 use crate::convert::array1;
-use crate::errors::{invalid, InfeasibleError, IntoPy};
+use crate::errors::{invalid, IntoPy};
 use numpy::PyArray1;
 use posture_opt::optimize::{optimize, Method, Optimization, PointReport, SolverStatus};
 use posture_opt::problem::Problem;
@@ -101,7 +101,8 @@ impl Solution {
     #[getter]
     fn history<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
-        let col = |f: fn(&posture_opt::optimize::IterRecord) -> f64| -> Vec<f64> { self.history.iter().map(f).collect() };
+        let col =
+            |f: fn(&posture_opt::optimize::IterRecord) -> f64| -> Vec<f64> { self.history.iter().map(f).collect() };
         d.set_item("iteration", array1(py, &col(|r| r.iteration as f64)))?;
         d.set_item("objective", array1(py, &col(|r| r.objective)))?;
         d.set_item("violation", array1(py, &col(|r| r.violation)))?;
@@ -122,7 +123,10 @@ pub fn parse_method(method: Option<&str>) -> PyResult<Option<Method>> {
         None => Ok(None),
         Some("sqp") => Ok(Some(Method::Sqp)),
         Some("nelder_mead" | "nelder-mead") => Ok(Some(Method::NelderMead)),
-        Some(m) => Err(invalid("method", format!("unknown method {m:?}; expected \"sqp\" or \"nelder_mead\""))),
+        Some(m) => Err(invalid(
+            "method",
+            format!("unknown method {m:?}; expected \"sqp\" or \"nelder_mead\""),
+        )),
     }
 }
 
@@ -130,10 +134,13 @@ pub fn parse_method(method: Option<&str>) -> PyResult<Option<Method>> {
 /// message) and numerical failure (RuntimeError).
 pub fn check_status(pb: &Problem, o: &Optimization) -> PyResult<()> {
     match &o.report.status {
-        SolverStatus::Infeasible { constraint, violation } => Err(InfeasibleError::new_err(format!(
-            "{}: the posture problem is infeasible: {constraint} (violated by {violation:.3e})",
-            pb.file
-        ))),
+        SolverStatus::Infeasible { constraint, violation } => {
+            Err(crate::errors::to_py(posture_opt::Error::Infeasible {
+                file: pb.file.clone(),
+                constraint: constraint.clone(),
+                violation: *violation,
+            }))
+        }
         SolverStatus::NumericalFailure(m) => Err(PyRuntimeError::new_err(format!("numerical failure: {m}"))),
         _ => Ok(()),
     }

@@ -135,7 +135,7 @@ pub fn array1<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyArray1<f64>> {
 
 /// A row-major `rows × cols` matrix as a 2-D array.
 pub fn array2<'py>(py: Python<'py>, data: &[f64], rows: usize, cols: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    Ok(PyArray1::from_slice(py, data).reshape([rows, cols])?)
+    PyArray1::from_slice(py, data).reshape([rows, cols])
 }
 
 /// A nalgebra matrix as a 2-D array.

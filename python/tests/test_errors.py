@@ -1,0 +1,90 @@
+"""Errors raise the documented exceptions with the CLI's one-line message."""
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import posture_opt as po
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+@pytest.fixture(autouse=True)
+def in_root(monkeypatch):
+    monkeypatch.chdir(ROOT)
+
+
+def cli_message(run_cli, *args):
+    code, _, err = run_cli(*args)
+    lines = [l for l in err.splitlines() if l.startswith("error: ")]
+    assert lines, err
+    return code, lines[0][len("error: "):]
+
+
+def test_invalid_override_value_error_same_message(run_cli):
+    code, msg = cli_message(run_cli, "analyze", "problems/ladder.json", "--set", "posture.joints.r_knee=3.5")
+    assert code == 2
+    with pytest.raises(ValueError) as e:
+        po.Problem.load("problems/ladder.json", overrides={"posture.joints.r_knee": 3.5})
+    assert str(e.value) == msg
+    assert "posture.joints.r_knee" in msg and "\n" not in msg
+
+
+def test_unknown_field_value_error_same_message(run_cli, tmp_path):
+    d = json.loads((ROOT / "problems/standing.json").read_text())
+    d["posture"]["joints"]["r_kneee"] = 0.1
+    f = tmp_path / "bad.json"
+    f.write_text(json.dumps(d))
+    code, msg = cli_message(run_cli, "analyze", f)
+    with pytest.raises(ValueError) as e:
+        po.Problem.load(f)
+    assert code == 2 and str(e.value) == msg and "r_kneee" in msg
+    with pytest.raises(ValueError, match=r"^\(dict\): posture.joints.r_kneee: unknown joint"):
+        po.Problem.from_dict(d)
+
+
+def test_infeasible_error_same_message(run_cli):
+    code, msg = cli_message(run_cli, "solve", "problems/ladder.json", "--quiet", "--set", "optimize.zmp.margin=0.5",
+                            "--out", "/nonexistent-never-written")
+    assert code == 3
+    pb = po.Problem.load("problems/ladder.json", overrides={"optimize.zmp.margin": 0.5})
+    with pytest.raises(po.InfeasibleError) as e:
+        pb.solve()
+    assert str(e.value) == msg and "infeasible" in msg
+    with pytest.raises(po.InfeasibleError):
+        pb.simulate("optimal")
+
+
+def test_missing_file():
+    with pytest.raises(FileNotFoundError, match="problems/nope.json"):
+        po.Problem.load("problems/nope.json")
+    with pytest.raises(FileNotFoundError):
+        po.Model.load("nope-model.json")
+
+
+def test_bad_arguments_value_error():
+    m = po.Model.load("default")
+    with pytest.raises(ValueError, match="q: expected 21 values in q order, got 3"):
+        m.mass_matrix([0.0, 0.0, 0.0])
+    with pytest.raises(ValueError, match="v: element 4 is NaN, a finite number is required"):
+        q = m.neutral()
+        v = np.zeros(21)
+        v[4] = np.nan
+        m.bias(q, v)
+    with pytest.raises(ValueError, match='unknown frame "nose"; expected a point'):
+        m.frame_position(m.neutral(), "nose")
+    pb = po.Problem.load("problems/ladder.json")
+    with pytest.raises(ValueError, match='method: unknown method "newton"'):
+        pb.solve(method="newton")
+    with pytest.raises(ValueError, match="NaN and infinity are not allowed"):
+        po.Problem.load("problems/ladder.json", overrides={"terrain.rise": float("nan")})
+    with pytest.raises(ValueError, match="not a q array"):
+        pb.simulate(np.zeros(21))
+
+
+def test_numerical_failure_runtime_error():
+    # Finite but absurd coordinates (1e300 m and rad) overflow the kinematics, so M(q) is not positive definite.
+    with pytest.raises(RuntimeError, match="^numerical failure: the joint-space inertia matrix is not positive"):
+        po.Problem.load("problems/ladder.json").analyze(np.full(21, 1e300))

@@ -52,5 +52,16 @@ fn bench(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, bench);
+/// What `posture_opt.Problem.analyze()` computes on a preloaded problem (workspace cached, nominal posture, with
+/// the DME geometry): the Rust side of the Python binding's overhead measurement.
+fn bench_problem(c: &mut Criterion) {
+    let pb = posture_opt::problem::Problem::load(std::path::Path::new("problems/ladder.json")).unwrap();
+    let mut ws = DrmWorkspace::new(&pb.model, &pb.spec.index, &pb.spec.posture.contacts, &pb.file).unwrap();
+    let q = pb.spec.posture.to_q(&pb.model);
+    c.bench_function("drmsi_ladder_nominal_with_dme_geometry", |b| {
+        b.iter(|| black_box(ws.evaluate(&pb.model, black_box(&q)).unwrap()))
+    });
+}
+
+criterion_group!(benches, bench, bench_problem);
 criterion_main!(benches);

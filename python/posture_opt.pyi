@@ -10,6 +10,7 @@ numerical failure. Long calls (solve, simulate, report, study) release the GIL; 
 """
 
 import os
+from pathlib import Path
 from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
@@ -163,7 +164,7 @@ class Simulation:
     def events(self) -> List[Dict[str, Any]]: ...
     @property
     def summary(self) -> Dict[str, Any]: ...
-    def write(self, out: PathLike) -> List[str]:
+    def write(self, out: PathLike) -> List[Path]:
         """The CLI's files: timeseries_<label>.csv, events_<label>.csv, summary.json."""
 
 class Problem:

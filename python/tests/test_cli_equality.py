@@ -152,14 +152,20 @@ def test_simulate_equals_cli(run_cli, tmp_path):
         assert Path(f).read_bytes() == (tmp_path / "cli" / Path(f).name).read_bytes()
 
 
-def test_study_equals_cli(run_cli, tmp_path):
-    # A two-run grid (one gain, nominal posture, short walks) keeps this quick.
-    set_ = ["study.gains=[[20,290,1050]]", "study.postures=[\"nominal\"]", "simulation.duration=1.0"]
-    args = [a for s in set_ for a in ("--set", s)]
-    code, _, err = run_cli("study", "problems/gain-study.json", *args, "--quiet", "--csv-only", "--out",
-                           tmp_path / "cli")
+@pytest.mark.parametrize("csv_only", [True, False])
+def test_study_equals_cli(run_cli, tmp_path, csv_only):
+    # A small grid (two gains, nominal posture, 1 s walks) keeps this quick.
+    set_ = ["study.gains=[[20,290,1000],[20,290,1050]]", "study.postures=[\"nominal\"]", "simulation.duration=1.0"]
+    args = [a for s in set_ for a in ("--set", s)] + (["--csv-only"] if csv_only else [])
+    code, _, err = run_cli("study", "problems/gain-study.json", *args, "--quiet", "--out", tmp_path / "cli")
     assert code == 0, err
     ov = {s.split("=", 1)[0]: json.loads(s.split("=", 1)[1]) for s in set_}
-    r = po.study("problems/gain-study.json", out=tmp_path / "py", overrides=ov, csv_only=True)
+    r = po.study("problems/gain-study.json", out=tmp_path / "py", overrides=ov, csv_only=csv_only)
     assert (tmp_path / "py/study.csv").read_text() == (tmp_path / "cli/study.csv").read_text() == r["csv"]
-    assert len(r["runs"]) == len(r["csv"].splitlines()) - 1 >= 1
+    assert len(r["runs"]) == len(r["csv"].splitlines()) - 1 == 2
+    names = lambda d: sorted(p.name for p in d.iterdir())
+    assert names(tmp_path / "py") == names(tmp_path / "cli")
+    if csv_only:
+        assert names(tmp_path / "py") == ["study.csv"]
+    else:
+        assert {"study.csv", "run_000.json", "run_001.json", "report.html"} <= set(names(tmp_path / "py"))

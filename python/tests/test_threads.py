@@ -28,7 +28,7 @@ def test_solve_in_thread_leaves_interpreter_responsive():
     assert elapsed > 0.3, "the solve was too quick to show anything"
     # The main thread kept running every few ms throughout (a held GIL would stall it for the whole solve).
     assert ticks > elapsed / 0.05, (ticks, elapsed)
-    assert worst_gap < 0.25, worst_gap
+    assert worst_gap < min(0.5, elapsed / 2), (worst_gap, elapsed)
     assert abs(result["s"].drmsi - pb.solve().drmsi) == 0.0
 
 

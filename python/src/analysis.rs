@@ -7,6 +7,7 @@ use posture_opt::dynamics::contact::Contact;
 use posture_opt::manipulability::drm::LinkDrm;
 use posture_opt::manipulability::ellipse::Ellipse;
 use posture_opt::manipulability::TaskComponent;
+use posture_opt::problem::posture::posture_from_q;
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -142,12 +143,18 @@ pub fn analyze(py: Python<'_>, p: &PyProblem, arg: PostureArg) -> PyResult<Analy
     let pb = &p.pb;
     let model = &pb.model;
     let (q, contacts): (Vec<f64>, Vec<Contact>) = match arg {
-        PostureArg::Nominal => (pb.spec.posture.to_q(model), pb.spec.posture.contacts.clone()),
+        PostureArg::Nominal => {
+            let s = p.nominal()?;
+            (s.to_q(model), s.contacts)
+        }
+        PostureArg::FileSection => (pb.spec.posture.to_q(model), pb.spec.posture.contacts.clone()),
         PostureArg::Spec(s) => (s.to_q(model), s.contacts),
         PostureArg::Q(q) => (q, pb.spec.posture.contacts.clone()),
         PostureArg::Optimal => {
-            let s = crate::solution::solve(py, pb, None)?;
-            (s.optimal_q_vec(), pb.spec.posture.contacts.clone())
+            // The CLI's route: the optimum as a posture (joints and base written out), then its q.
+            let o = crate::solution::optimize_bg(py, pb, None)?;
+            let s = posture_from_q(model, &o.optimal.q, &pb.spec.posture.contacts);
+            (s.to_q(model), s.contacts)
         }
     };
     p.with_workspace(&contacts, |ws| {

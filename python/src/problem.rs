@@ -17,12 +17,17 @@ pub struct PyProblem {
     pub pb: Arc<Problem>,
     /// DRM workspaces built so far, one per contact state (building one costs a generic-posture evaluation).
     workspaces: Mutex<Vec<DrmWorkspace>>,
+    /// The nominal posture (the file's projected onto the constraints), computed on first use.
+    nominal: Mutex<Option<PostureSpec>>,
 }
 
 /// Which posture a call is about.
 pub enum PostureArg {
-    /// The file's `posture` section.
+    /// The problem's nominal: the file's `posture` projected onto the constraints (feet on the terrain, head at
+    /// its target), as every CLI command uses it.
     Nominal,
+    /// The file's `posture` section as written (not projected).
+    FileSection,
     /// The optimiser's optimum (runs `solve` first).
     Optimal,
     /// A posture spec (dict or file), validated.
@@ -36,7 +41,17 @@ impl PyProblem {
         PyProblem {
             pb: Arc::new(pb),
             workspaces: Mutex::new(Vec::new()),
+            nominal: Mutex::new(None),
         }
+    }
+
+    /// The nominal posture (cached): `optimize::nominal`, InfeasibleError when the projection fails.
+    pub fn nominal(&self) -> PyResult<PostureSpec> {
+        let mut n = self.nominal.lock().unwrap_or_else(|p| p.into_inner());
+        if n.is_none() {
+            *n = Some(posture_opt::optimize::nominal(&self.pb).py_err()?.0);
+        }
+        Ok(n.clone().unwrap_or_default())
     }
 
     /// Runs `f` on the cached workspace for `contacts`, building it on first use.
@@ -57,7 +72,7 @@ impl PyProblem {
         f(&mut cache[k])
     }
 
-    /// `None` / `"nominal"` / `"optimal"` / a posture dict / a posture file path / a q array.
+    /// `None` / `"nominal"` / `"file"` / `"optimal"` / a posture dict / a posture file path / a q array.
     pub fn posture_arg(&self, posture: Option<&Bound<'_, PyAny>>, allow_q: bool) -> PyResult<PostureArg> {
         let Some(p) = posture.filter(|p| !p.is_none()) else {
             return Ok(PostureArg::Nominal);
@@ -67,6 +82,7 @@ impl PyProblem {
             let s: String = p.extract()?;
             return match s.as_str() {
                 "nominal" => Ok(PostureArg::Nominal),
+                "file" => Ok(PostureArg::FileSection),
                 "optimal" => Ok(PostureArg::Optimal),
                 path => {
                     let spec = PostureSpec::load(std::path::Path::new(path)).py_err()?;
@@ -93,7 +109,7 @@ impl PyProblem {
         }
         Err(invalid(
             "posture",
-            "expected \"nominal\", \"optimal\", a posture dict or a posture file path",
+            "expected \"nominal\", \"file\", \"optimal\", a posture dict or a posture file path",
         ))
     }
 }
@@ -157,9 +173,16 @@ impl PyProblem {
         PyModel::new(Arc::new(self.pb.model.clone()))
     }
 
-    /// The nominal posture's q (file's `posture` section), q order.
+    /// The nominal posture's q, q order (m, rad): the file's posture projected onto the constraints (feet on
+    /// the terrain, head at its target). Raises InfeasibleError when the projection cannot reach them.
     #[getter]
-    fn nominal_q<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
+    fn nominal_q<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
+        Ok(crate::convert::array1(py, &self.nominal()?.to_q(&self.pb.model)))
+    }
+
+    /// The file's `posture` section as written (not projected), q order.
+    #[getter]
+    fn file_q<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
         crate::convert::array1(py, &self.pb.spec.posture.to_q(&self.pb.model))
     }
 
@@ -168,8 +191,9 @@ impl PyProblem {
         json_to_py(py, &self.pb.json)
     }
 
-    /// DRMEs, ranks and DRMSI of a posture (`posture-opt analyze`): `None`/"nominal", "optimal", a posture
-    /// dict, a posture file path, or q (numpy, q order) with the nominal contacts.
+    /// DRMEs, ranks and DRMSI of a posture (`posture-opt analyze --posture …`): `None`/"nominal" (the file's
+    /// posture projected onto the constraints), "file" (as written), "optimal", a posture dict, a posture file
+    /// path, or q (numpy, q order) with the nominal contacts.
     #[pyo3(signature = (posture = None))]
     fn analyze(&self, py: Python<'_>, posture: Option<&Bound<'_, PyAny>>) -> PyResult<Analysis> {
         let arg = self.posture_arg(posture, true)?;
@@ -184,9 +208,9 @@ impl PyProblem {
         crate::solution::solve(py, &self.pb, method)
     }
 
-    /// Simulates one walk (`posture-opt simulate --gain KX,KY,KZ`) of `posture` ("nominal", "optimal", a
-    /// posture dict or file) with the visual-lifting gain K_p = diag(gain) in N/m. Releases the GIL; Ctrl-C
-    /// raises KeyboardInterrupt.
+    /// Simulates one walk (`posture-opt simulate --posture … --gain KX,KY,KZ`) of `posture` (None/"optimal",
+    /// "nominal", "file", a posture dict or file) with the visual-lifting gain K_p = diag(gain) in N/m. Releases
+    /// the GIL; Ctrl-C raises KeyboardInterrupt.
     #[pyo3(signature = (posture = None, gain = (20.0, 290.0, 1050.0)))]
     fn simulate(
         &self,
@@ -198,7 +222,7 @@ impl PyProblem {
             None => PostureArg::Optimal,
             Some(p) => self.posture_arg(Some(p), false)?,
         };
-        crate::simulation::simulate(py, &self.pb, arg, [gain.0, gain.1, gain.2])
+        crate::simulation::simulate(py, self, arg, [gain.0, gain.1, gain.2])
     }
 
     fn __repr__(&self) -> String {

@@ -2,7 +2,7 @@
 
 use crate::convert::{array1, json_to_py};
 use crate::errors::IntoPy;
-use crate::problem::PostureArg;
+use crate::problem::{PostureArg, PyProblem};
 use posture_opt::gait::plan::GaitPlan;
 use posture_opt::problem::posture::posture_from_q;
 use posture_opt::problem::Problem;
@@ -20,7 +20,7 @@ use std::sync::Arc;
 /// "state_left", "contacts", "phase" (lists of str) and "step" (int list).
 #[pyclass(module = "posture_opt", frozen)]
 pub struct Simulation {
-    /// "nominal", "optimal" or "custom".
+    /// "nominal", "file", "optimal" or "custom" (a dict or file).
     #[pyo3(get)]
     posture: String,
     /// K_p = diag(k_x, k_y, k_z), N/m.
@@ -120,9 +120,11 @@ impl Simulation {
     }
 }
 
-pub fn simulate(py: Python<'_>, pb: &Arc<Problem>, arg: PostureArg, gain: [f64; 3]) -> PyResult<Simulation> {
+pub fn simulate(py: Python<'_>, p: &PyProblem, arg: PostureArg, gain: [f64; 3]) -> PyResult<Simulation> {
+    let pb = &p.pb;
     let (label, posture) = match arg {
-        PostureArg::Nominal => ("nominal", pb.spec.posture.clone()),
+        PostureArg::Nominal => ("nominal", p.nominal()?),
+        PostureArg::FileSection => ("file", pb.spec.posture.clone()),
         PostureArg::Optimal => {
             let o = crate::solution::optimize_bg(py, pb, None)?;
             (

@@ -45,12 +45,6 @@ pub struct Solution {
     history: Vec<posture_opt::optimize::IterRecord>,
 }
 
-impl Solution {
-    pub fn optimal_q_vec(&self) -> Vec<f64> {
-        self.optimal.q.clone()
-    }
-}
-
 fn point<'py>(py: Python<'py>, names: &[String], r: &PointReport) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("q", array1(py, &r.q))?;

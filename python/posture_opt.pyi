@@ -184,14 +184,20 @@ class Problem:
     @property
     def model(self) -> Model: ...
     @property
-    def nominal_q(self) -> npt.NDArray[np.float64]: ...
+    def nominal_q(self) -> npt.NDArray[np.float64]:
+        """The nominal: the file's posture projected onto the constraints (feet on the terrain, head at its
+        target). InfeasibleError when it cannot be."""
+    @property
+    def file_q(self) -> npt.NDArray[np.float64]:
+        """The file's posture as written (not projected)."""
     def to_dict(self) -> Dict[str, Any]: ...
     def analyze(self, posture: Union[None, Posture, Vector] = None) -> Analysis:
-        """None/"nominal", "optimal", a posture dict or file, or q (nominal contacts)."""
+        """None/"nominal" (projected), "file" (as written), "optimal", a posture dict or file, or q (with the
+        nominal contacts)."""
     def solve(self, method: Optional[str] = None) -> Solution:
         """method: "sqp", "nelder_mead" or None (the file's)."""
     def simulate(self, posture: Posture = "optimal", gain: Tuple[float, float, float] = (20.0, 290.0, 1050.0)) -> Simulation:
-        """K_p = diag(gain), N/m."""
+        """posture: "optimal", "nominal", "file", a posture dict or file; K_p = diag(gain), N/m."""
 
 def report(path: PathLike, out: Optional[PathLike] = None, overrides: Optional[Dict[str, Any]] = None,
            method: Optional[str] = None) -> Dict[str, Any]:

@@ -48,6 +48,18 @@ def test_analyze_equals_cli(name, cli_json):
     assert a.task_frame == ref["prior_task"]["frame"] and a.task_rank == ref["prior_task"]["rank"]
 
 
+@pytest.mark.parametrize("posture", ["file", "optimal"])
+def test_analyze_posture_choices_equal_cli(posture, cli_json):
+    ref = cli_json("analyze", "problems/ladder.json", "--json", "--posture", posture)
+    pb = po.Problem.load("problems/ladder.json")
+    a = pb.analyze(posture)
+    assert abs(a.drmsi - ref["drmsi"]) <= 1e-12 * ref["drmsi"], (a.drmsi, ref["drmsi"])
+    assert np.array_equal(a.q, ref["q"])
+    # "file" is the section as written, the default nominal is it projected onto the constraints.
+    if posture == "file":
+        assert np.array_equal(pb.file_q, ref["q"]) and not np.array_equal(pb.nominal_q, pb.file_q)
+
+
 def test_joint_names_in_q_order(cli_json):
     ref = cli_json("analyze", "problems/ladder.json", "--json")
     pb = po.Problem.load("problems/ladder.json")

@@ -80,7 +80,7 @@ def test_bad_arguments_value_error():
         pb.solve(method="newton")
     with pytest.raises(ValueError, match="NaN and infinity are not allowed"):
         po.Problem.load("problems/ladder.json", overrides={"terrain.rise": float("nan")})
-    with pytest.raises(ValueError, match='^posture: expected "nominal", "optimal", a posture dict or a posture file path$'):
+    with pytest.raises(ValueError, match='^posture: expected "nominal", "file", "optimal", a posture dict or a posture file path$'):
         pb.simulate(np.zeros(21))
 
 

@@ -33,15 +33,25 @@ def test_solve_in_thread_leaves_interpreter_responsive():
 
 
 def test_ctrl_c_interrupts_solve():
-    pb = po.Problem.load(LADDER)
+    # 24 starts instead of 8: a solve of several seconds, so the interrupt lands well inside it even on a loaded
+    # machine.
+    pb = po.Problem.load(LADDER, overrides={"optimize.solver.starts": 24})
+    sent = []
+
+    def ctrl_c():
+        sent.append(time.perf_counter())
+        _thread.interrupt_main()  # what Ctrl-C does: SIGINT's flag for the main thread
+
+    timer = threading.Timer(0.3, ctrl_c)
     t0 = time.perf_counter()
-    pb.solve()
-    full = time.perf_counter() - t0
-    timer = threading.Timer(0.1, _thread.interrupt_main)  # what Ctrl-C does: SIGINT's flag for the main thread
     timer.start()
-    t0 = time.perf_counter()
-    with pytest.raises(KeyboardInterrupt):
+    try:
         pb.solve()
-    interrupted = time.perf_counter() - t0
+        raised = None
+    except KeyboardInterrupt:
+        raised = time.perf_counter()
     timer.join()
-    assert interrupted < 0.1 + 0.2 and interrupted < full, (interrupted, full)
+    assert sent, "the timer never fired"
+    assert raised is not None, f"the solve ran to its end ({time.perf_counter() - t0:.2f} s) without the interrupt"
+    # Signals are checked every 50 ms while the worker runs.
+    assert raised - sent[0] < 0.5, (raised - sent[0])

@@ -117,10 +117,7 @@ impl WalkMetrics {
                 m.phase == Phase::Single && m.states[s] == FootState::Surface && m.states[1 - s] == FootState::None
             })
             .collect();
-        let in_window = |i: usize| {
-            let ti = at(i, t);
-            ti >= PAPER_WINDOW[0] && ti <= PAPER_WINDOW[1]
-        };
+        let in_window = |i: usize| (PAPER_WINDOW[0]..=PAPER_WINDOW[1]).contains(&at(i, t));
         WalkMetrics {
             drmsi_mean: r.summary.drmsi.all.mean,
             drmsi_surface_mean: mean(surface.iter().map(|&i| at(i, d))),

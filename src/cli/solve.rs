@@ -25,6 +25,9 @@ pub struct SolveArgs {
     /// No progress indicator.
     #[arg(long)]
     pub quiet: bool,
+    /// Embed the figures in report.html as data URIs (by default it links the files beside it).
+    #[arg(long)]
+    pub embed_images: bool,
 }
 
 #[derive(clap::Args, Debug)]
@@ -113,7 +116,8 @@ pub fn solve(args: &SolveArgs) -> Result<()> {
         &out.join("summary.json"),
         serde_json::to_string_pretty(&summary)?.as_bytes(),
     )?;
-    let inputs = super::walks::report_inputs(&pb, &o, &walks, sweep, &text, data_files);
+    let mut inputs = super::walks::report_inputs(&pb, &o, &walks, sweep, posture_table(&pb, &o), data_files);
+    inputs.embed_images = args.embed_images;
     let files = posture_opt::report::write_report(&out, &inputs)?;
     let _ = writeln!(
         text,
@@ -127,46 +131,61 @@ pub fn solve(args: &SolveArgs) -> Result<()> {
 
 /// The comparison table printed by `solve`.
 pub fn table(pb: &Problem, o: &Optimization) -> String {
+    posture_table(pb, o).text()
+}
+
+/// Nominal vs optimal static posture, as cells (printed by `solve`, an HTML table in the report).
+pub fn posture_table(pb: &Problem, o: &Optimization) -> posture_opt::report::Table {
     let (n, x) = (&o.nominal, &o.optimal);
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        "problem {} ({}), solver {}, status {}",
-        pb.spec.name,
-        pb.file,
-        o.report.solver,
-        o.report.status.name()
-    );
-    let _ = writeln!(
-        s,
-        "iterations {}, DRMSI evaluations {}, wall time {:.3} s, KKT residual {:.2e}, max violation {:.2e} ({})",
-        o.report.iterations, o.evaluations, o.wall_time_s, o.report.kkt_residual, x.max_violation, x.worst_constraint
-    );
-    let _ = writeln!(s);
-    let _ = writeln!(s, "{:<22} {:>14} {:>14} {:>12}", "", "nominal", "optimal", "change");
-    let row = |s: &mut String, name: &str, a: f64, b: f64, prec: usize| {
-        let _ = writeln!(s, "{name:<22} {a:>14.prec$} {b:>14.prec$} {:>+12.prec$}", b - a);
+    let intro = vec![
+        format!(
+            "problem {} ({}), solver {}, status {}",
+            pb.spec.name,
+            pb.file,
+            o.report.solver,
+            o.report.status.name()
+        ),
+        format!(
+            "iterations {}, DRMSI evaluations {}, wall time {:.3} s, KKT residual {:.2e}, max violation {:.2e} ({})",
+            o.report.iterations, o.evaluations, o.wall_time_s, o.report.kkt_residual, x.max_violation, x.worst_constraint
+        ),
+    ];
+    let mut rows = Vec::new();
+    let mut row = |name: &str, a: f64, b: f64, prec: usize| {
+        rows.push(vec![
+            name.to_string(),
+            format!("{a:.prec$}"),
+            format!("{b:.prec$}"),
+            format!("{:+.prec$}", b - a),
+        ]);
     };
-    row(&mut s, "DRMSI", n.drmsi, x.drmsi, 3);
+    row("DRMSI (static posture)", n.drmsi, x.drmsi, 3);
     if pb.model.floating_base {
-        row(&mut s, "waist height [m]", n.waist_height, x.waist_height, 4);
+        row("waist height [m]", n.waist_height, x.waist_height, 4);
     }
-    row(&mut s, "head height [m]", n.head[1], x.head[1], 4);
-    row(&mut s, "head error [m]", n.head_error, x.head_error, 9);
+    row("head height [m]", n.head[1], x.head[1], 4);
+    row("head error [m]", n.head_error, x.head_error, 9);
     if let (Some(a), Some(b)) = (n.zmp_margin, x.zmp_margin) {
-        row(&mut s, "ZMP margin [m]", a, b, 4);
+        row("ZMP margin [m]", a, b, 4);
     }
-    row(&mut s, "CoM x [m]", n.com[0], x.com[0], 4);
+    row("CoM x [m]", n.com[0], x.com[0], 4);
     let m = &pb.model;
     for i in 0..m.nv {
         let unit = if m.actuated[i] || i == 2 { "rad" } else { "m" };
-        row(&mut s, &format!("{} [{unit}]", m.joint_name[i]), n.q[i], x.q[i], 4);
+        row(&format!("{} [{unit}]", m.joint_name[i]), n.q[i], x.q[i], 4);
     }
-    let _ = writeln!(s);
-    for (label, d, st) in &o.starts {
-        let _ = writeln!(s, "start {label:<10} → DRMSI {d:.3} ({})", st.name());
+    let notes = o
+        .starts
+        .iter()
+        .map(|(label, d, st)| format!("start {label:<10} → DRMSI {d:.3} ({})", st.name()))
+        .collect();
+    posture_opt::report::Table {
+        title: "Nominal vs optimal static posture".into(),
+        intro,
+        header: ["", "nominal", "optimal", "change"].map(String::from).to_vec(),
+        rows,
+        notes,
     }
-    s
 }
 
 /// `summary.json`: enough to recheck every claim from the exported URDF.

@@ -80,7 +80,8 @@ pub fn run(args: &StudyArgs) -> Result<()> {
                     Some(h) => format!("{}, δh = {h} m, {}", r.run.posture, walk::gain_label(r.run.gain)),
                     None => format!("{}, {}", r.run.posture, walk::gain_label(r.run.gain)),
                 };
-                if let Ok(s) = WalkSeries::from_table(&label, &r.run.posture, r.run.gain, rise, &pb.model, &table) {
+                if let Ok(mut s) = WalkSeries::from_table(&label, &r.run.posture, r.run.gain, rise, &pb.model, &table) {
+                    s.drmsi_mean = Some(w.summary.drmsi.all.mean);
                     if r.run.rise.is_some() && pb.spec.study.rises.len() > 1 {
                         rises.push(s);
                     } else {
@@ -93,10 +94,16 @@ pub fn run(args: &StudyArgs) -> Result<()> {
             problem: &pb,
             postures: Vec::new(),
             history: Vec::new(),
+            iterations: 0,
             walks,
             rises,
             sweep: None,
-            tables: vec![("Study".into(), csv.clone())],
+            tables: vec![posture_opt::report::Table::from_csv(
+                "Study: one row per run (DRMSI columns are means over the walk's samples)",
+                &csv,
+            )],
+            notes: Vec::new(),
+            embed_images: false,
             problem_json: pb.json.clone(),
             data_files,
         };

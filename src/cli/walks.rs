@@ -5,10 +5,9 @@ use posture_opt::dynamics::contact::Contact;
 use posture_opt::optimize::{optimize, Optimization, SolverStatus};
 use posture_opt::problem::posture::posture_from_q;
 use posture_opt::problem::Problem;
-use posture_opt::report::{PostureFigure, ReportInputs, SampleTable, SweepCurve, WalkSeries};
+use posture_opt::report::{PostureFigure, ReportInputs, SampleTable, SweepCurve, Table, WalkSeries};
 use posture_opt::simulate::walk::{self, WalkResult};
 use serde_json::json;
-use std::fmt::Write as _;
 
 /// One walk: which posture, which gain, and the run (or why it could not run).
 pub struct Walk {
@@ -62,19 +61,27 @@ pub fn csv(r: &WalkResult) -> String {
     s
 }
 
-/// The final comparison table: per gain set, nominal vs optimal, the better value marked with `*`.
+/// The final comparison table as text (what `solve` prints).
 pub fn comparison_table(walks: &[Walk]) -> String {
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        "{:<22} {:<8} {:>12} {:>12} {:>10} {:>10} {:>10} {:>10} {:>6}",
-        "gain Kp = diag[..]", "posture", "DRMSI mean", "DRMSI surf.", "head RMS", "ZMP min", "peak τ", "work", "fell"
-    );
-    let _ = writeln!(
-        s,
-        "{:<22} {:<8} {:>12} {:>12} {:>10} {:>10} {:>10} {:>10} {:>6}",
-        "", "", "", "", "[mm]", "[mm]", "[N·m]", "[J]", ""
-    );
+    comparison_cells(walks).text()
+}
+
+/// The final comparison table: per gain set, nominal vs optimal, the better value marked with `*`. DRMSI
+/// columns are means over the walk's samples (all, and those in surface contact).
+pub fn comparison_cells(walks: &[Walk]) -> Table {
+    let header = [
+        "gain Kp = diag[..]",
+        "posture",
+        "DRMSI mean, all samples",
+        "DRMSI mean, surface contact",
+        "head RMS [mm]",
+        "ZMP min margin [mm]",
+        "peak τ [N·m]",
+        "work [J]",
+        "fell",
+    ]
+    .map(String::from)
+    .to_vec();
     let gains: Vec<[f64; 3]> = {
         let mut g: Vec<[f64; 3]> = Vec::new();
         for w in walks {
@@ -84,6 +91,7 @@ pub fn comparison_table(walks: &[Walk]) -> String {
         }
         g
     };
+    let mut rows = Vec::new();
     for g in gains {
         let pair: Vec<&Walk> = walks.iter().filter(|w| w.gain == g).collect();
         let vals = |w: &Walk| -> Option<[f64; 7]> {
@@ -105,7 +113,7 @@ pub fn comparison_table(walks: &[Walk]) -> String {
         // Higher is better for DRMSI and the ZMP margin, lower for the rest.
         let higher = [true, true, false, true, false, false, false];
         for (k, w) in pair.iter().enumerate() {
-            let _ = write!(s, "{:<22} {:<8}", walk::gain_label(g), w.posture);
+            let mut row = vec![walk::gain_label(g), w.posture.to_string()];
             match (&all[k], &w.result) {
                 (Some(v), _) => {
                     for c in 0..7 {
@@ -113,31 +121,27 @@ pub fn comparison_table(walks: &[Walk]) -> String {
                             .iter()
                             .flatten()
                             .all(|o| if higher[c] { v[c] >= o[c] } else { v[c] <= o[c] });
-                        let mark = if best && all.iter().flatten().count() > 1 {
-                            "*"
-                        } else {
-                            " "
-                        };
+                        let mark = if best && all.iter().flatten().count() > 1 { "*" } else { "" };
                         if c == 6 {
-                            let _ = write!(s, " {:>5}{mark}", if v[c] > 0.5 { "yes" } else { "no" });
+                            row.push(format!("{}{mark}", if v[c] > 0.5 { "yes" } else { "no" }));
                         } else {
-                            let width = if c < 2 { 11 } else { 9 };
-                            let _ = write!(s, " {:>width$.3}{mark}", v[c]);
+                            row.push(format!("{:.3}{mark}", v[c]));
                         }
                     }
-                    let _ = writeln!(s);
                 }
-                (None, Err(e)) => {
-                    let _ = writeln!(s, " not simulated: {e}");
-                }
-                _ => {
-                    let _ = writeln!(s);
-                }
+                (None, Err(e)) => row.push(format!("not simulated: {e}")),
+                _ => {}
             }
+            rows.push(row);
         }
     }
-    let _ = writeln!(s, "* = the better of nominal and optimal for that gain set");
-    s
+    Table {
+        title: "Walks: nominal vs optimal posture per gain set".into(),
+        header,
+        rows,
+        notes: vec!["* = the better of nominal and optimal for that gain set".into()],
+        ..Default::default()
+    }
 }
 
 /// Says plainly whether the optimal gait's DRMSI (mean over the walk) is higher than the nominal one's.
@@ -243,7 +247,7 @@ pub fn report_inputs<'a>(
     o: &Optimization,
     walks: &[Walk],
     sweep: Option<SweepCurve>,
-    table_text: &str,
+    posture_table: Table,
     data_files: Vec<String>,
 ) -> ReportInputs<'a> {
     let contacts: Vec<Contact> = pb.spec.posture.contacts.clone();
@@ -275,24 +279,26 @@ pub fn report_inputs<'a>(
             rows: &r.rows,
             feet: &feet,
             contacts: &cts,
-            snapshot_dt: 0.1,
+            // One snapshot per GIF frame.
+            snapshot_dt: 1.0 / posture_opt::report::gif::FPS,
         };
         let label = format!("{}, {}", w.posture, walk::gain_label(w.gain));
-        if let Ok(s) = WalkSeries::from_table(&label, w.posture, w.gain, pb.spec.terrain.rise, &pb.model, &table) {
+        if let Ok(mut s) = WalkSeries::from_table(&label, w.posture, w.gain, pb.spec.terrain.rise, &pb.model, &table) {
+            s.drmsi_mean = Some(r.summary.drmsi.all.mean);
             series.push(s);
         }
     }
-    let mut tables = vec![("Nominal vs optimal posture".to_string(), table_text.to_string())];
-    tables.push(("Walks".to_string(), comparison_table(walks)));
-    tables.push(("Verdict".to_string(), verdict(walks)));
     ReportInputs {
         problem: pb,
         postures,
         history: o.report.history.clone(),
+        iterations: o.report.iterations,
         walks: series,
         rises: Vec::new(),
         sweep,
-        tables,
+        tables: vec![posture_table, comparison_cells(walks)],
+        notes: verdict(walks).lines().map(String::from).collect(),
+        embed_images: false,
         problem_json: pb.json.clone(),
         data_files,
     }

@@ -1,18 +1,13 @@
 //! Shared drawing pieces: font registration, error mapping, the world→pixel map of a chart panel, the robot's
 //! stick figure, terrain and DRME ellipses.
 
-use crate::dynamics::contact::Contact;
-use crate::dynamics::kinematics::forward_kinematics;
-use crate::dynamics::Data;
 use crate::error::{Error, Result};
-use crate::manipulability::drm::DrmWorkspace;
-use crate::manipulability::ellipse::Ellipse;
-use crate::model::{Model, NONE};
-use crate::problem::Problem;
 use crate::terrain::TerrainSpec;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
+
+pub use super::stick::*;
 
 /// Figure size of the PNG figures, px.
 pub const FIG: (u32, u32) = (1200, 700);
@@ -27,6 +22,8 @@ pub const ELLIPSE: RGBColor = RGBColor(214, 39, 40);
 pub const BODY_RIGHT: RGBColor = RGBColor(20, 20, 20);
 /// Left-side limbs.
 pub const BODY_LEFT: RGBColor = RGBColor(130, 130, 150);
+/// Segments of frozen joints' bodies (drawn behind).
+pub const FROZEN: RGBColor = RGBColor(200, 200, 210);
 /// Terrain fill and edge.
 pub const GROUND: RGBColor = RGBColor(205, 180, 140);
 pub const GROUND_EDGE: RGBColor = RGBColor(120, 90, 50);
@@ -53,6 +50,39 @@ pub fn ensure_fonts() -> Result<()> {
         })
         .clone()
         .map_err(Error::Numerical)
+}
+
+/// A drawing area on any backend.
+pub type Area<DB> = DrawingArea<DB, Shift>;
+
+/// One figure's drawing code, run once on the PNG backend and once on the SVG backend by [`png_and_svg`].
+pub trait Drawing {
+    /// What the drawing reports back (pixel maps for tests and captions).
+    type Layout;
+    fn draw<DB: DrawingBackend>(&self, root: &Area<DB>, file: &Path) -> Result<Self::Layout>;
+}
+
+/// The SVG twin of a PNG figure: same name, `.svg`.
+pub fn svg_path(png: &Path) -> std::path::PathBuf {
+    png.with_extension("svg")
+}
+
+/// Draws `d` into `png` and into its SVG twin ([`svg_path`]) at `size` px; returns the PNG's layout.
+pub fn png_and_svg<D: Drawing>(png: &Path, size: (u32, u32), d: &D) -> Result<D::Layout> {
+    ensure_fonts()?;
+    let layout = {
+        let root = BitMapBackend::new(png, size).into_drawing_area();
+        root.fill(&WHITE).map_err(derr(png))?;
+        let l = d.draw(&root, png)?;
+        root.present().map_err(derr(png))?;
+        l
+    };
+    let svg = svg_path(png);
+    let root = SVGBackend::new(&svg, size).into_drawing_area();
+    root.fill(&WHITE).map_err(derr(&svg))?;
+    d.draw(&root, &svg)?;
+    root.present().map_err(derr(&svg))?;
+    Ok(layout)
 }
 
 /// Maps a plotters drawing error to [`Error::Io`] naming the file.
@@ -83,7 +113,7 @@ pub struct PanelMap {
 
 impl PanelMap {
     /// The map of a chart: its plotting area's pixels and its data ranges.
-    pub fn of<X, Y>(chart: &ChartContext<'_, BitMapBackend<'_>, Cartesian2d<X, Y>>) -> Self
+    pub fn of<DB: DrawingBackend, X, Y>(chart: &ChartContext<'_, DB, Cartesian2d<X, Y>>) -> Self
     where
         X: plotters::coord::ranged1d::Ranged<ValueType = f64>,
         Y: plotters::coord::ranged1d::Ranged<ValueType = f64>,
@@ -118,142 +148,12 @@ pub fn equal_axes(bbox: [f64; 4], w: i32, h: i32) -> ((f64, f64), (f64, f64)) {
 }
 
 /// Pixel size of the plotting area a chart built on `area` with `margin` and label areas would get.
-pub fn plot_size(area: &DrawingArea<BitMapBackend<'_>, Shift>, margin: u32, x_label: u32, y_label: u32) -> (i32, i32) {
+pub fn plot_size<DB: DrawingBackend>(area: &Area<DB>, margin: u32, x_label: u32, y_label: u32) -> (i32, i32) {
     let (w, h) = area.dim_in_pixel();
     (
         w as i32 - 2 * margin as i32 - y_label as i32,
         h as i32 - 2 * margin as i32 - x_label as i32,
     )
-}
-
-/// The robot's drawable geometry at one configuration.
-#[derive(Clone, Debug, Default)]
-pub struct Figure {
-    /// Segments (from, to, left side?).
-    pub segments: Vec<([f64; 2], [f64; 2], bool)>,
-    /// Joint positions.
-    pub joints: Vec<[f64; 2]>,
-    /// DRMEs at the index-link tips (world m, after the drawing scale), and each link's σ₁ (unscaled).
-    pub ellipses: Vec<Ellipse>,
-    pub sigma_max: f64,
-    /// Index-link tips, world m.
-    pub tips: Vec<[f64; 2]>,
-    /// DRMSI evaluated for the drawing (NaN if the evaluation failed).
-    pub drmsi: f64,
-}
-
-impl Figure {
-    /// Bounding box [xmin, xmax, zmin, zmax] of segments and ellipses.
-    pub fn bbox(&self) -> [f64; 4] {
-        let mut b = [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY];
-        let mut add = |p: [f64; 2]| {
-            b[0] = b[0].min(p[0]);
-            b[1] = b[1].max(p[0]);
-            b[2] = b[2].min(p[1]);
-            b[3] = b[3].max(p[1]);
-        };
-        for (a, c, _) in &self.segments {
-            add(*a);
-            add(*c);
-        }
-        for e in &self.ellipses {
-            for p in e.outline(24) {
-                add(p);
-            }
-        }
-        b
-    }
-}
-
-fn is_left(model: &Model, b: usize) -> bool {
-    model.body_name[b].starts_with("l_") || model.body_name[b].starts_with("left")
-}
-
-/// Stick figure at `q`: for every real body a segment from its origin (joint) to its tip, from its parent's origin
-/// to its origin when the joint is not at the parent's tip, and through its other named points (heel, …).
-pub fn stick(model: &Model, q: &[f64]) -> Figure {
-    let mut data = Data::new(model);
-    forward_kinematics(model, &mut data, q);
-    let mut f = Figure::default();
-    let close = |a: [f64; 2], b: [f64; 2]| (a[0] - b[0]).hypot(a[1] - b[1]) < 1e-9;
-    for i in 0..model.nv {
-        if !model.real_body[i] {
-            continue;
-        }
-        let left = is_left(model, i);
-        let o = data.origin[i];
-        let tip = data.body_point(i, model.tip[i]);
-        if !close(o, tip) {
-            f.segments.push((o, tip, left));
-        }
-        let p = model.parent[i];
-        if p != NONE && model.real_body[p] {
-            let ptip = model.tip[p];
-            let jo = model.joint_origin[i];
-            if (ptip[0] - jo[0]).hypot(ptip[1] - jo[1]) > 1e-9 && !close(data.origin[p], o) {
-                f.segments.push((data.origin[p], o, left));
-            }
-        }
-        for pt in model.points.iter().filter(|pt| pt.body == i) {
-            let w = data.body_point(i, pt.local);
-            if !close(w, tip) && !close(w, o) {
-                f.segments.push((o, w, left));
-                f.segments.push((w, tip, left));
-            }
-        }
-        f.joints.push(o);
-    }
-    f
-}
-
-/// Stick figure plus the DRMEs of the problem's index links for `contacts`, each ellipse's σ scaled by
-/// `scale` (m per unit σ; pass `None` to leave ellipses unscaled, σ in `sigma_max`).
-pub fn posture_figure(problem: &Problem, q: &[f64], contacts: &[Contact], scale: Option<f64>) -> Figure {
-    let model = &problem.model;
-    let mut f = stick(model, q);
-    f.drmsi = f64::NAN;
-    // A contact state the index cannot use (no support foot, …) draws the figure without ellipses.
-    if contacts.is_empty() || model.feet.is_none() {
-        return f;
-    }
-    if let Ok(mut ws) = DrmWorkspace::new(model, &problem.spec.index, contacts, &problem.file) {
-        ws.geometry = true;
-        if let Ok(d) = ws.evaluate(model, q) {
-            f.drmsi = d;
-            for l in &ws.links {
-                f.sigma_max = f.sigma_max.max(l.sigma[0]);
-                f.tips.push(l.tip);
-                f.ellipses.push(Ellipse::drme(l, scale.unwrap_or(1.0)));
-            }
-        }
-    }
-    f
-}
-
-/// Rescales a figure's ellipses (built with scale 1) by `scale`.
-pub fn rescale(f: &mut Figure, scale: f64) {
-    for e in &mut f.ellipses {
-        e.semi_axes = [e.semi_axes[0] * scale, e.semi_axes[1] * scale];
-    }
-}
-
-/// Drawing scale (m per unit σ) so that the largest semi-axis over `sigma_max` values is `target` m.
-pub fn ellipse_scale(sigma_max: impl IntoIterator<Item = f64>, target: f64) -> f64 {
-    let m = sigma_max.into_iter().filter(|s| s.is_finite()).fold(0.0, f64::max);
-    if m > 0.0 {
-        target / m
-    } else {
-        1.0
-    }
-}
-
-/// Unit of σ for the legend.
-pub fn sigma_unit(problem: &Problem) -> &'static str {
-    if problem.spec.index.normalize_torques {
-        "m/s² per unit torque"
-    } else {
-        "m/s² per N·m"
-    }
 }
 
 /// Points (x, z) in metres.
@@ -275,23 +175,20 @@ pub fn terrain_polygon(t: &TerrainSpec, x0: f64, x1: f64, z_floor: f64) -> (Poly
     (surf, poly)
 }
 
-/// The x–z charts of the report (f64 axes on a bitmap).
-pub type Chart<'a, 'b> = ChartContext<
-    'a,
-    BitMapBackend<'b>,
-    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
->;
+/// The f64 × f64 charts of the report, on any backend (PNG or SVG).
+pub type Chart<'a, DB> =
+    ChartContext<'a, DB, Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>>;
 
 /// A chart on `area` whose data ranges contain `bbox` (xmin, xmax, zmin, zmax) at equal scale in x and z
 /// ([`equal_axes`] on the plotting area the margin and label areas leave).
-pub fn equal_axes_chart<'a, 'b>(
-    area: &'a DrawingArea<BitMapBackend<'b>, Shift>,
+pub fn equal_axes_chart<'a, DB: DrawingBackend>(
+    area: &'a Area<DB>,
     bbox: [f64; 4],
     margin: u32,
     x_label: u32,
     y_label: u32,
     path: &Path,
-) -> Result<Chart<'a, 'b>> {
+) -> Result<Chart<'a, DB>> {
     let (pw, ph) = plot_size(area, margin, x_label, y_label);
     let (x, y) = equal_axes(bbox, pw, ph);
     ChartBuilder::on(area)
@@ -303,7 +200,7 @@ pub fn equal_axes_chart<'a, 'b>(
 }
 
 /// Draws terrain over the chart's x range, filled down to its lower z bound.
-pub fn draw_terrain<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>, t: &TerrainSpec, path: &Path) -> Result<()> {
+pub fn draw_terrain<'a, DB: DrawingBackend + 'a>(chart: &mut Chart<'a, DB>, t: &TerrainSpec, path: &Path) -> Result<()> {
     let (x, y) = (chart.x_range(), chart.y_range());
     let (surf, poly) = terrain_polygon(t, x.start, x.end, y.start);
     chart
@@ -314,89 +211,6 @@ pub fn draw_terrain<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>, t: &TerrainSpec, path
         .map_err(derr(path))?
         .label("terrain")
         .legend(|(x, y)| Rectangle::new([(x, y - 6), (x + 20, y + 6)], GROUND.mix(0.6).filled()));
-    Ok(())
-}
-
-/// Draws the stick figure and its ellipses; `legend` adds legend entries (first panel only).
-pub fn draw_figure<'a, 'b: 'a>(
-    chart: &mut Chart<'a, 'b>,
-    f: &Figure,
-    legend: Option<&str>,
-    width: u32,
-    path: &Path,
-) -> Result<()> {
-    for left in [true, false] {
-        let color = if left { BODY_LEFT } else { BODY_RIGHT };
-        let segs: Vec<_> = f.segments.iter().filter(|s| s.2 == left).collect();
-        let ann = chart
-            .draw_series(
-                segs.iter()
-                    .map(|(a, b, _)| PathElement::new(vec![(a[0], a[1]), (b[0], b[1])], color.stroke_width(width))),
-            )
-            .map_err(derr(path))?;
-        if legend.is_some() {
-            ann.label(if left { "left limbs" } else { "trunk, head, right limbs" })
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(4)));
-        }
-    }
-    chart
-        .draw_series(
-            f.joints
-                .iter()
-                .map(|j| Circle::new((j[0], j[1]), width + 1, BODY_RIGHT.filled())),
-        )
-        .map_err(derr(path))?;
-    let ann = chart
-        .draw_series(f.ellipses.iter().map(|e| {
-            let pts: Vec<(f64, f64)> = e.outline(72).into_iter().map(|p| (p[0], p[1])).collect();
-            PathElement::new(pts, ELLIPSE.stroke_width(width.max(2)))
-        }))
-        .map_err(derr(path))?;
-    if let Some(l) = legend {
-        ann.label(l.to_string())
-            .legend(|(x, y)| EmptyElement::at((x + 10, y)) + Circle::new((0, 0), 6, ELLIPSE.stroke_width(2)));
-    }
-    chart
-        .draw_series(
-            f.tips
-                .iter()
-                .map(|p| Circle::new((p[0], p[1]), width + 2, ELLIPSE.filled())),
-        )
-        .map_err(derr(path))?;
-    Ok(())
-}
-
-/// A legend strip for stick-figure drawings: terrain, left limbs, trunk and right limbs, tip marker + DRME.
-pub fn legend_row(area: &DrawingArea<BitMapBackend<'_>, Shift>, drme: &str, path: &Path) -> Result<()> {
-    let (_, h) = area.dim_in_pixel();
-    let y = h as i32 / 2;
-    let f = font(TICK);
-    let mut x = 20;
-    let text = |x: &mut i32, s: &str| -> Result<()> {
-        area.draw(&Text::new(s.to_string(), (*x, y - 9), f.clone()))
-            .map_err(derr(path))?;
-        let (w, _) = area.estimate_text_size(s, &f).map_err(derr(path))?;
-        *x += w as i32 + 28;
-        Ok(())
-    };
-    area.draw(&Rectangle::new([(x, y - 7), (x + 24, y + 7)], GROUND.mix(0.6).filled()))
-        .map_err(derr(path))?;
-    x += 30;
-    text(&mut x, "terrain")?;
-    area.draw(&PathElement::new(vec![(x, y), (x + 24, y)], BODY_LEFT.stroke_width(4)))
-        .map_err(derr(path))?;
-    x += 30;
-    text(&mut x, "left limbs")?;
-    area.draw(&PathElement::new(vec![(x, y), (x + 24, y)], BODY_RIGHT.stroke_width(4)))
-        .map_err(derr(path))?;
-    x += 30;
-    text(&mut x, "trunk, head, right limbs")?;
-    area.draw(&Circle::new((x + 12, y), 10, ELLIPSE.stroke_width(2)))
-        .map_err(derr(path))?;
-    area.draw(&Circle::new((x + 12, y), 4, ELLIPSE.filled()))
-        .map_err(derr(path))?;
-    x += 30;
-    text(&mut x, drme)?;
     Ok(())
 }
 

@@ -1,8 +1,9 @@
-//! `walk.gif`: animated stick figure of the optimal walk with terrain, DRMEs and a DRMSI counter.
+//! `walk.gif`: the nominal and the optimal walk of the first gain set side by side, in real time at
+//! [`FPS`] frames per second, with terrain, DRMEs, the time and each walk's DRMSI at that instant.
 
 use super::draw::{self, derr, Figure};
 use super::snapshots::interp;
-use super::{Output, ReportInputs};
+use super::{Output, ReportInputs, WalkSeries};
 use crate::error::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -11,27 +12,32 @@ use std::path::Path;
 pub struct WalkGif;
 
 /// GIF size, px.
-pub const GIF_SIZE: (u32, u32) = (800, 500);
-/// Most frames (snapshots are subsampled beyond).
-pub const MAX_FRAMES: usize = 80;
+pub const GIF_SIZE: (u32, u32) = (960, 420);
+/// Frame rate (GIF delays are whole hundredths of a second: 6 cs → 16.7 fps).
+pub const FPS: f64 = 1000.0 / 60.0;
+/// Frame delay, ms.
+pub const DELAY_MS: u32 = 60;
+/// Most frames (longer walks are played faster than real time, the title says so).
+pub const MAX_FRAMES: usize = 200;
 
 impl Output for WalkGif {
     fn file_name(&self) -> &'static str {
         "walk.gif"
     }
     fn caption(&self) -> &'static str {
-        "Animation of the optimal walk: stick figure, terrain, DRMEs and the DRMSI at each frame."
+        "Animation, nominal (left) and optimal (right) walk of the first gain set side by side at about 17 frames \
+         per second: stick figure, terrain, DRMEs, the time and each walk's DRMSI at that sample."
     }
     fn applies(&self, inputs: &ReportInputs) -> bool {
-        inputs.animated_walk(true).is_some()
+        inputs.animated_walk(false).is_some()
     }
     fn render(&self, path: &Path, inputs: &ReportInputs) -> Result<()> {
         draw::ensure_fonts()?;
         let Some(plan) = Plan::new(inputs) else { return Ok(()) };
-        let root = BitMapBackend::gif(path, GIF_SIZE, plan.delay)
+        let root = BitMapBackend::gif(path, GIF_SIZE, DELAY_MS)
             .map_err(derr(path))?
             .into_drawing_area();
-        for k in 0..plan.figs.len() {
+        for k in 0..plan.times.len() {
             plan.frame(&root, k, path)?;
             root.present().map_err(derr(path))?;
         }
@@ -44,92 +50,154 @@ pub fn frame_png(path: &Path, inputs: &ReportInputs, k: usize) -> Result<usize> 
     draw::ensure_fonts()?;
     let Some(plan) = Plan::new(inputs) else { return Ok(0) };
     let root = BitMapBackend::new(path, GIF_SIZE).into_drawing_area();
-    plan.frame(&root, k.min(plan.figs.len().saturating_sub(1)), path)?;
+    plan.frame(&root, k.min(plan.times.len().saturating_sub(1)), path)?;
     root.present().map_err(derr(path))?;
-    Ok(plan.figs.len())
+    Ok(plan.times.len())
 }
 
-/// Everything the frames share: the walk, its figures, one world window and one ellipse scale.
+/// The walks animated: the first gain set's nominal and optimal walks with snapshots (either may be missing).
+pub fn animated<'r>(inputs: &'r ReportInputs) -> Vec<&'r WalkSeries> {
+    let Some(first) = inputs.animated_walk(false) else {
+        return Vec::new();
+    };
+    let pick = |p: &str| {
+        inputs
+            .walks
+            .iter()
+            .find(|w| w.gain == first.gain && w.posture == p && !w.snapshots.is_empty())
+    };
+    let both: Vec<&WalkSeries> = [pick("nominal"), pick("optimal")].into_iter().flatten().collect();
+    if both.is_empty() {
+        vec![first]
+    } else {
+        both
+    }
+}
+
+/// Everything the frames share: the walks, their figures per frame, one world window and one ellipse scale.
 struct Plan<'a> {
     inputs: &'a ReportInputs<'a>,
-    walk: &'a super::WalkSeries,
+    walks: Vec<&'a WalkSeries>,
+    /// Frame times, s.
     times: Vec<f64>,
-    figs: Vec<Figure>,
+    /// figs[walk][frame], with the time of the snapshot drawn.
+    figs: Vec<Vec<(f64, Figure)>>,
     bb: [f64; 4],
     scale: f64,
-    delay: u32,
+    /// Playback speed relative to real time (1 unless the walk needs more than MAX_FRAMES frames).
+    speed: f64,
 }
 
 impl<'a> Plan<'a> {
     fn new(inputs: &'a ReportInputs<'a>) -> Option<Plan<'a>> {
-        let w = inputs.animated_walk(true)?;
+        let walks = animated(inputs);
         let pb = inputs.problem;
-        let stride = w.snapshots.len().div_ceil(MAX_FRAMES).max(1);
-        let snaps: Vec<_> = w.snapshots.iter().step_by(stride).collect();
-        let mut figs: Vec<Figure> = snaps
+        let (t0, t1) = walks
             .iter()
-            .map(|(_, q, c)| draw::posture_figure(pb, q, c, None))
+            .flat_map(|w| w.snapshots.iter().map(|s| s.0))
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), t| (a.min(t), b.max(t)));
+        if !t0.is_finite() {
+            return None;
+        }
+        let real = ((t1 - t0) * FPS).floor() as usize + 1;
+        let n = real.min(MAX_FRAMES);
+        let speed = if n < real { (real - 1) as f64 / (n - 1).max(1) as f64 } else { 1.0 };
+        let times: Vec<f64> = (0..n).map(|k| t0 + k as f64 * speed / FPS).collect();
+        // Each frame shows the latest snapshot at or before its time.
+        let mut figs: Vec<Vec<(f64, Figure)>> = walks
+            .iter()
+            .map(|w| {
+                times
+                    .iter()
+                    .map(|&t| {
+                        let i = w.snapshots.partition_point(|s| s.0 <= t + 1e-9).max(1) - 1;
+                        let (ts, q, c) = &w.snapshots[i];
+                        (*ts, draw::posture_figure(pb, q, c, None))
+                    })
+                    .collect()
+            })
             .collect();
-        let scale = draw::ellipse_scale(figs.iter().map(|f| f.sigma_max), super::postures::ELLIPSE_SIZE);
+        let all = || figs.iter().flatten().map(|f| &f.1);
+        let height = all().map(draw::body_height).fold(0.0, f64::max).max(0.1);
+        let semi = 0.5 * super::postures::BODY_FRACTION * height;
+        let scale = draw::ellipse_scale(all().map(|f| f.sigma_max), semi);
         let mut bb = [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY];
-        for f in &mut figs {
-            draw::rescale(f, scale);
-            let b = f.bbox();
+        for (_, f) in figs.iter_mut().flatten() {
+            let mut body = f.clone();
+            body.ellipses.clear();
+            let b = body.bbox();
             if b.iter().all(|v| v.is_finite()) {
                 bb = [bb[0].min(b[0]), bb[1].max(b[1]), bb[2].min(b[2]), bb[3].max(b[3])];
             }
+            draw::rescale(f, scale);
         }
         if !bb.iter().all(|v| v.is_finite()) {
             bb = [-0.5, 0.5, 0.0, 1.6];
         }
-        let bb = [bb[0] - 0.1, bb[1] + 0.1, bb[2].min(0.0) - 0.05, bb[3] + 0.12];
-        let times: Vec<f64> = snaps.iter().map(|s| s.0).collect();
-        // Frame delay from the snapshot spacing, ms (real time).
-        let dt = if times.len() > 1 {
-            (times[times.len() - 1] - times[0]) / (times.len() - 1) as f64
-        } else {
-            0.1
-        };
-        let delay = ((dt * 1000.0).round() as u32).clamp(40, 1000);
+        let bb = [bb[0] - semi, bb[1] + semi, bb[2].min(0.0) - 0.05, bb[3] + semi];
         Some(Plan {
             inputs,
-            walk: w,
+            walks,
             times,
             figs,
             bb,
             scale,
-            delay,
+            speed,
         })
     }
 
     fn frame(&self, root: &DrawingArea<BitMapBackend<'_>, Shift>, k: usize, path: &Path) -> Result<()> {
         let pb = self.inputs.problem;
-        let (f, t) = (&self.figs[k], self.times[k]);
-        let (margin, xl, yl) = (10u32, 45u32, 60u32);
+        let t = self.times[k];
         root.fill(&WHITE).map_err(derr(path))?;
-        let d = interp(self.walk, t).filter(|d| d.is_finite()).unwrap_or(f.drmsi);
-        let title = format!("{}   t = {t:.2} s   DRMSI = {}", self.walk.posture, draw::full(d));
-        let area = root.titled(&title, draw::bold(draw::LABEL)).map_err(derr(path))?;
-        let mut chart = draw::equal_axes_chart(&area, self.bb, margin, xl, yl, path)?;
-        chart
-            .configure_mesh()
-            .x_desc("x (m)")
-            .y_desc("z (m)")
-            .axis_desc_style(draw::font(draw::TICK))
-            .label_style(draw::font(draw::TICK - 2))
-            .light_line_style(WHITE.mix(0.0))
-            .bold_line_style(BLACK.mix(0.08))
-            .draw()
+        let speed = if self.speed > 1.0 {
+            format!(" (played {:.1}× real time)", self.speed)
+        } else {
+            String::new()
+        };
+        let root = root
+            .titled(&format!("t = {t:.2} s{speed}"), draw::bold(draw::LABEL))
             .map_err(derr(path))?;
-        draw::draw_terrain(&mut chart, &pb.spec.terrain, path)?;
-        draw::draw_figure(&mut chart, f, None, 2, path)?;
-        let note = format!(
-            "red: DRME, σ = 1 {} drawn as {:.2} mm",
+        let (w, h) = root.dim_in_pixel();
+        let (panels, note) = root.split_vertically(h - 22);
+        let n = self.walks.len() as u32;
+        let cols: Vec<u32> = (1..n).map(|c| w * c / n).collect();
+        let mut px_per_m = f64::NAN;
+        for ((walk, figs), area) in self
+            .walks
+            .iter()
+            .zip(&self.figs)
+            .zip(panels.split_by_breakpoints(cols, Vec::<u32>::new()).iter())
+        {
+            let (ts, f) = &figs[k];
+            let d = interp(walk, *ts).filter(|d| d.is_finite()).unwrap_or(f.drmsi);
+            let title = format!("{}: DRMSI {}", walk.posture, draw::full(d));
+            let area = area.titled(&title, draw::font(draw::TICK)).map_err(derr(path))?;
+            let mut chart = draw::equal_axes_chart(&area, self.bb, 6, 36, 46, path)?;
+            let map = super::PanelMap::of(&chart);
+            px_per_m = (map.px.1 - map.px.0) as f64 / (map.x.1 - map.x.0);
+            let mut f = f.clone();
+            draw::magnify_small(&mut f, px_per_m);
+            chart
+                .configure_mesh()
+                .label_style(draw::font(draw::TICK - 4))
+                .x_labels(5)
+                .y_labels(5)
+                .light_line_style(WHITE.mix(0.0))
+                .bold_line_style(BLACK.mix(0.08))
+                .draw()
+                .map_err(derr(path))?;
+            draw::draw_terrain(&mut chart, &pb.spec.terrain, path)?;
+            draw::draw_figure(&mut chart, &f, None, 2, path)?;
+        }
+        let bar = draw::scale_bar(self.scale * px_per_m);
+        let text = format!(
+            "x, z in m; red: DRME, a semi-axis of σ = {} {} is drawn {:.0} px; ×10ᵏ: drawn 10ᵏ× larger",
+            draw::short(bar),
             draw::sigma_unit(pb),
-            self.scale * 1e3
+            bar * self.scale * px_per_m
         );
-        let (px, py) = chart.backend_coord(&(chart.x_range().start, chart.y_range().end));
-        root.draw(&Text::new(note, (px + 8, py + 6), draw::font(draw::TICK - 3)))
+        note.draw(&Text::new(text, (10, 2), draw::font(draw::TICK - 4)))
             .map_err(derr(path))?;
         Ok(())
     }

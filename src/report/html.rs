@@ -1,7 +1,9 @@
-//! `report.html`: every figure, the summary tables, the problem file echoed and links to the data files. Self
-//! contained: inline CSS, relative links only, no scripts, no network resources; opens from disk.
+//! `report.html`: every figure, the summary tables, the problem file echoed and links to the data files. The
+//! report is the folder holding `report.html` (inline CSS, relative links to the figures and data files beside
+//! it, no scripts, no network resources); with `embed_images` the figures are data URIs instead, and the page
+//! alone carries every figure (the data files stay links).
 
-use super::ReportInputs;
+use super::{ReportInputs, Table};
 use std::fmt::Write;
 use std::path::Path;
 
@@ -34,15 +36,76 @@ fn href(name: &str) -> String {
     o
 }
 
+/// Base64 (standard alphabet, padded) for data URIs.
+fn base64(b: &[u8]) -> String {
+    const A: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let mut o = String::with_capacity(b.len().div_ceil(3) * 4);
+    for c in b.chunks(3) {
+        let n = (c[0] as u32) << 16 | (*c.get(1).unwrap_or(&0) as u32) << 8 | *c.get(2).unwrap_or(&0) as u32;
+        for k in 0..4 {
+            if k <= c.len() {
+                o.push(A[(n >> (18 - 6 * k) & 63) as usize] as char);
+            } else {
+                o.push('=');
+            }
+        }
+    }
+    o
+}
+
+/// A summary table as HTML: caption, header row, body, notes below; wrapped so that a wide table scrolls
+/// inside its box instead of widening the page.
+fn table_html(t: &Table) -> String {
+    let mut h = String::new();
+    for l in &t.intro {
+        let _ = writeln!(h, "<p class=\"intro\">{}</p>", escape(l));
+    }
+    let _ = write!(h, "<div class=\"scroll\"><table><caption>{}</caption>", escape(&t.title));
+    if !t.header.is_empty() {
+        h.push_str("<thead><tr>");
+        for c in &t.header {
+            let _ = write!(h, "<th scope=\"col\">{}</th>", escape(c));
+        }
+        h.push_str("</tr></thead>");
+    }
+    h.push_str("<tbody>\n");
+    for r in &t.rows {
+        h.push_str("<tr>");
+        for (k, c) in r.iter().enumerate() {
+            let tag = if k == 0 { "th scope=\"row\"" } else { "td" };
+            let _ = write!(h, "<{tag}>{}</{}>", escape(c), &tag[..2]);
+        }
+        h.push_str("</tr>\n");
+    }
+    h.push_str("</tbody></table></div>\n");
+    for l in &t.notes {
+        let _ = writeln!(h, "<p class=\"note\">{}</p>", escape(l));
+    }
+    h
+}
+
+/// Descriptive alt text of a figure: its caption up to the first sentence end.
+fn alt_text(caption: &str) -> String {
+    let first = caption.split(". ").next().unwrap_or(caption);
+    first.trim_end_matches('.').to_string()
+}
+
 const STYLE: &str = "body{font-family:sans-serif;max-width:1260px;margin:1em auto;padding:0 1em;color:#222}\
-figure{margin:1.5em 0}figure img{max-width:100%;border:1px solid #ddd}figcaption{color:#444;margin-top:.3em}\
+figure{margin:1.5em 0}figure img{max-width:100%;height:auto;border:1px solid #ddd}\
+figcaption{color:#444;margin-top:.3em}\
 pre{background:#f6f6f6;border:1px solid #ddd;padding:.6em;overflow-x:auto;font-size:13px}\
+.scroll{overflow-x:auto;max-width:100%}table{border-collapse:collapse;font-size:14px;margin:.4em 0}\
+caption{text-align:left;font-weight:bold;padding:.3em 0}th,td{border:1px solid #ccc;padding:.2em .5em}\
+td{text-align:right;font-variant-numeric:tabular-nums}thead th{background:#f0f0f0}tbody th{text-align:left;\
+font-weight:normal;white-space:nowrap}p.intro,p.note{margin:.2em 0;font-size:14px;overflow-wrap:anywhere}\
+code{overflow-wrap:anywhere}\
 h1{font-size:1.6em}h2{font-size:1.25em;border-bottom:1px solid #ccc;padding-bottom:.2em;margin-top:1.6em}\
 nav a{margin-right:1em}";
 
 /// Builds the page. `figures` are (file name, caption) of the files rendered alongside; `dir` is the report folder
 /// (data files are linked only if they exist there).
-pub fn page(inputs: &ReportInputs, figures: &[(String, String)], dir: &Path) -> String {
+/// `stage` holds the rendered figures (read for data URIs when `inputs.embed_images`).
+pub fn page(inputs: &ReportInputs, figures: &[(String, String)], dir: &Path, stage: &Path) -> String {
     let pb = inputs.problem;
     let mut h = String::new();
     let name = escape(&pb.spec.name);
@@ -67,19 +130,34 @@ pub fn page(inputs: &ReportInputs, figures: &[(String, String)], dir: &Path) -> 
     if inputs.tables.is_empty() {
         h.push_str("<p>No tables.</p>\n");
     }
-    for (title, table) in &inputs.tables {
-        let _ = writeln!(h, "<h3>{}</h3>\n<pre>{}</pre>", escape(title), escape(table));
+    for t in &inputs.tables {
+        h.push_str(&table_html(t));
+    }
+    for n in &inputs.notes {
+        let _ = writeln!(h, "<p>{}</p>", escape(n));
     }
     h.push_str("<h2 id=\"figures\">Figures</h2>\n");
     for (file, caption) in figures
         .iter()
         .filter(|(f, _)| f.ends_with(".png") || f.ends_with(".gif"))
     {
+        let src = match (inputs.embed_images, std::fs::read(stage.join(file))) {
+            (true, Ok(bytes)) => {
+                let mime = if file.ends_with(".gif") { "image/gif" } else { "image/png" };
+                format!("data:{mime};base64,{}", base64(&bytes))
+            }
+            _ => href(file),
+        };
+        let svg = super::draw::svg_path(Path::new(file)).display().to_string();
+        let svg_link = if file.ends_with(".png") && stage.join(&svg).is_file() {
+            format!(" (<a href=\"{}\">SVG</a>)", href(&svg))
+        } else {
+            String::new()
+        };
         let _ = writeln!(
             h,
-            "<figure><img src=\"{}\" alt=\"{}\"><figcaption><b>{}</b>: {}</figcaption></figure>",
-            href(file),
-            escape(file),
+            "<figure><img src=\"{src}\" alt=\"{}\"><figcaption><b>{}</b>{svg_link}: {}</figcaption></figure>",
+            escape(&alt_text(caption)),
             escape(file),
             escape(caption)
         );
@@ -101,6 +179,14 @@ pub fn page(inputs: &ReportInputs, figures: &[(String, String)], dir: &Path) -> 
     h.push_str("</ul>\n<h2 id=\"problem\">Problem file as run</h2>\n");
     let json = serde_json::to_string_pretty(&inputs.problem_json).unwrap_or_else(|e| format!("(not printable: {e})"));
     let _ = writeln!(h, "<pre>{}</pre>", escape(&json));
-    h.push_str("<p><small>Written by posture-opt; self-contained, no network resources.</small></p>\n</body></html>\n");
+    let what = if inputs.embed_images {
+        "the figures are embedded in this page; the data files are links to files in its folder"
+    } else {
+        "this page is one file of a folder: the figures and data files are the files beside it, keep them together"
+    };
+    let _ = writeln!(
+        h,
+        "<p><small>Written by posture-opt; {what}; no scripts, no network resources.</small></p>\n</body></html>"
+    );
     h
 }

@@ -7,15 +7,20 @@
 //! half-written report. Units: SI throughout (s, m, rad); DRMSI in the index's own unit (see
 //! [`crate::manipulability::settings::IndexSettings`]).
 
+mod contact_snapshots;
 mod convergence;
 pub mod draw;
 pub mod gif;
 mod html;
 pub mod postures;
+pub mod series_panel;
+mod table;
 mod snapshots;
+mod stick;
 mod sweep;
 pub mod time_series;
 mod walk_detail;
+mod walk_series;
 
 use crate::dynamics::contact::Contact;
 use crate::error::{Error, Result};
@@ -24,6 +29,8 @@ use crate::problem::Problem;
 use std::path::{Path, PathBuf};
 
 pub use draw::PanelMap;
+pub use table::Table;
+pub use walk_series::{SampleTable, WalkSeries};
 
 /// A posture to draw with its DRMEs (the paper's Fig. 7). The figure recomputes the DRMEs with a
 /// [`crate::manipulability::drm::DrmWorkspace`] built from the problem's `index` settings and `contacts`.
@@ -37,138 +44,6 @@ pub struct PostureFigure {
     pub contacts: Vec<Contact>,
     /// DRMSI reported by the caller (shown in the panel title; the figure's own evaluation is drawn).
     pub drmsi: f64,
-}
-
-/// Time series of one simulated walk. All vectors indexed like `t`.
-#[derive(Clone, Debug, Default)]
-pub struct WalkSeries {
-    /// Legend label, e.g. "optimal, Kp = diag[20, 290, 1050]".
-    pub label: String,
-    /// "nominal" or "optimal".
-    pub posture: String,
-    /// Visual-lifting gain diagonal K_p.
-    pub gain: [f64; 3],
-    /// Ladder rise of this run, m (Fig. 12).
-    pub rise: f64,
-    /// Sample times, s.
-    pub t: Vec<f64>,
-    /// DRMSI at each sample.
-    pub drmsi: Vec<f64>,
-    /// Support foot in surface contact at that sample.
-    pub surface_contact: Vec<bool>,
-    /// Head-tip height, m.
-    pub head_z: Vec<f64>,
-    /// Head height error (actual − target), m.
-    pub head_error: Vec<f64>,
-    /// ZMP x, m.
-    pub zmp_x: Vec<f64>,
-    /// Support polygon [min, max] along x, m.
-    pub support_min: Vec<f64>,
-    pub support_max: Vec<f64>,
-    /// Contact state per foot: 0 none, 1 heel, 2 toe, 3 surface, 4 slip.
-    pub contact_right: Vec<u8>,
-    pub contact_left: Vec<u8>,
-    /// (t s, q, contacts) for snapshot figures and the GIF.
-    pub snapshots: Vec<(f64, Vec<f64>, Vec<Contact>)>,
-}
-
-/// A walk's sample table as the simulator keeps it (`WalkResult::columns` / `rows`), plus what is not numeric.
-#[derive(Clone, Copy, Debug)]
-pub struct SampleTable<'a> {
-    /// Column names: `t`, `q_<joint>` for every joint in model order, `zmp_x`, `support_min_x`, `support_max_x`,
-    /// `head_z`, `head_err_z`, `drmsi` (others are ignored; all but `t` and `drmsi` optional).
-    pub columns: &'a [String],
-    /// Row-major samples, `columns.len()` values each.
-    pub rows: &'a [f64],
-    /// Foot states per sample, `[right, left]` (index = `Side::index()`), coded 0 none, 1 heel, 2 toe, 3 surface, 4 slip (may be empty).
-    pub feet: &'a [[u8; 2]],
-    /// DRM contact state per sample, support foot first (may be empty: then no snapshots and no surface marks).
-    pub contacts: &'a [Vec<Contact>],
-    /// Snapshot spacing, s (snapshots need the `q_` columns and `contacts`); 0 for none.
-    pub snapshot_dt: f64,
-}
-
-impl WalkSeries {
-    /// Builds a series from a sample table. Errors name the missing column or the inconsistent length.
-    pub fn from_table(
-        label: &str,
-        posture: &str,
-        gain: [f64; 3],
-        rise: f64,
-        model: &crate::model::Model,
-        table: &SampleTable,
-    ) -> Result<WalkSeries> {
-        let file = "walk sample table";
-        let nc = table.columns.len();
-        if nc == 0 || table.rows.len() % nc != 0 {
-            return Err(Error::invalid(
-                file,
-                "rows",
-                format!("{} values do not fill rows of {nc} columns", table.rows.len()),
-            ));
-        }
-        let n = table.rows.len() / nc;
-        for (name, len) in [("feet", table.feet.len()), ("contacts", table.contacts.len())] {
-            if len != 0 && len != n {
-                return Err(Error::invalid(file, name, format!("{len} entries for {n} samples")));
-            }
-        }
-        let col = |name: &str| table.columns.iter().position(|c| c == name);
-        let series = |name: &str| -> Vec<f64> {
-            col(name)
-                .map(|k| (0..n).map(|i| table.rows[i * nc + k]).collect())
-                .unwrap_or_default()
-        };
-        let required = |name: &str| -> Result<Vec<f64>> {
-            col(name)
-                .map(|k| (0..n).map(|i| table.rows[i * nc + k]).collect())
-                .ok_or_else(|| Error::invalid(file, "columns", format!("no `{name}` column")))
-        };
-        let t = required("t")?;
-        let drmsi = required("drmsi")?;
-        let qcols: Option<Vec<usize>> = model.joint_name.iter().map(|j| col(&format!("q_{j}"))).collect();
-        let mut snapshots = Vec::new();
-        if let (Some(qc), true) = (&qcols, table.snapshot_dt > 0.0 && !table.contacts.is_empty()) {
-            let mut next = f64::NEG_INFINITY;
-            for i in 0..n {
-                // Samples without a contact state (e.g. before the first contact detection) are skipped.
-                if t[i] + 1e-9 >= next && !table.contacts[i].is_empty() {
-                    let q = qc.iter().map(|&k| table.rows[i * nc + k]).collect();
-                    snapshots.push((t[i], q, table.contacts[i].clone()));
-                    next = t[i] + table.snapshot_dt;
-                }
-            }
-        }
-        // Support foot (first DRM contact) in surface contact, and that foot's own state surface when states are
-        // given. The sample where the support passes to the other foot counts as not in contact, so that every
-        // new support foot's surface contact starts a run (its first sample is an instant marked in Fig. 10).
-        let support = |i: usize| table.contacts.get(i).and_then(|c| c.first().copied());
-        let surface_contact = (0..table.contacts.len())
-            .map(|i| {
-                let Some(c) = support(i) else { return false };
-                let own = table.feet.get(i).is_none_or(|f| f[c.side.index()] == 3);
-                let switched = i > 0 && support(i - 1).is_some_and(|p| p.side != c.side);
-                c.kind == crate::dynamics::contact::ContactKind::Surface && own && !switched
-            })
-            .collect();
-        Ok(WalkSeries {
-            label: label.to_string(),
-            posture: posture.to_string(),
-            gain,
-            rise,
-            drmsi,
-            surface_contact,
-            head_z: series("head_z"),
-            head_error: series("head_err_z"),
-            zmp_x: series("zmp_x"),
-            support_min: series("support_min_x"),
-            support_max: series("support_max_x"),
-            contact_right: table.feet.iter().map(|f| f[0]).collect(),
-            contact_left: table.feet.iter().map(|f| f[1]).collect(),
-            snapshots,
-            t,
-        })
-    }
 }
 
 /// A one-variable sweep of the optimum DRMSI (or of the DRMSI) against a fixed variable.
@@ -187,14 +62,20 @@ pub struct ReportInputs<'a> {
     pub problem: &'a Problem,
     /// Postures to compare, typically [nominal, optimal].
     pub postures: Vec<PostureFigure>,
-    /// Optimiser history (objective = −DRMSI / DRMSI_nominal).
+    /// Optimiser history (objective = −DRMSI / DRMSI_nominal; accepted steps only).
     pub history: Vec<IterRecord>,
+    /// Iterations the optimiser ran (the history may end earlier: rejected steps leave no record).
+    pub iterations: usize,
     pub walks: Vec<WalkSeries>,
     /// Walks over several ladder rises (Fig. 12); may be empty.
     pub rises: Vec<WalkSeries>,
     pub sweep: Option<SweepCurve>,
-    /// (title, preformatted text table).
-    pub tables: Vec<(String, String)>,
+    /// Summary tables, each written once as an HTML table.
+    pub tables: Vec<Table>,
+    /// Paragraphs of plain text after the tables (e.g. the verdict), one per line.
+    pub notes: Vec<String>,
+    /// Embed the images as data URIs, so that `report.html` alone is the whole report.
+    pub embed_images: bool,
     /// The problem file as run (with overrides), echoed in the HTML.
     pub problem_json: serde_json::Value,
     /// Relative names of CSV/JSON files already in the output folder, linked from the HTML.
@@ -245,6 +126,7 @@ pub fn outputs() -> Vec<Box<dyn Output>> {
         Box::new(time_series::DrmsiRises),
         Box::new(walk_detail::WalkDetail),
         Box::new(snapshots::Snapshots),
+        Box::new(contact_snapshots::ContactSnapshots),
         Box::new(sweep::Sweep),
         Box::new(convergence::Convergence),
         Box::new(gif::WalkGif),
@@ -294,7 +176,7 @@ fn validate(inputs: &ReportInputs) -> Result<()> {
             ));
         }
         let nq = inputs.problem.model.nv;
-        if w.snapshots.iter().any(|(_, q, _)| q.len() != nq) {
+        if w.snapshots.iter().chain(&w.contact_snapshots).any(|(_, q, _)| q.len() != nq) {
             return Err(Error::invalid(
                 "report inputs",
                 format!("walk {k} snapshots"),
@@ -359,10 +241,19 @@ fn render_all(stage: &Path, inputs: &ReportInputs) -> Result<Vec<String>> {
             done.push((o.file_name().to_string(), o.caption().to_string()));
         }
     }
-    let page = html::page(inputs, &done, stage.parent().unwrap_or(Path::new(".")));
+    let page = html::page(inputs, &done, stage.parent().unwrap_or(Path::new(".")), stage);
     let p = stage.join("report.html");
     std::fs::write(&p, page).map_err(|e| io_err(&p, e))?;
-    let mut names: Vec<String> = done.into_iter().map(|(n, _)| n).collect();
+    let mut names: Vec<String> = Vec::new();
+    for (n, _) in done {
+        // Figures drawn by `draw::png_and_svg` have an SVG twin.
+        let svg = draw::svg_path(Path::new(&n)).display().to_string();
+        let has_svg = n.ends_with(".png") && stage.join(&svg).is_file();
+        names.push(n);
+        if has_svg {
+            names.push(svg);
+        }
+    }
     names.push("report.html".into());
     Ok(names)
 }

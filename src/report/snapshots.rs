@@ -1,7 +1,7 @@
 //! `snapshots.png`: a strip of walking snapshots with their DRMEs (the paper's Fig. 8): one panel per snapshot,
 //! each centred on the robot, all with the same equal-axes scale and the same ellipse scale.
 
-use super::draw::{self, derr, Figure};
+use super::draw::{self, derr, Area, Drawing, Figure, PanelMap};
 use super::{Output, ReportInputs, WalkSeries};
 use crate::error::Result;
 use plotters::prelude::*;
@@ -23,7 +23,16 @@ impl Output for Snapshots {
         inputs.animated_walk(false).is_some()
     }
     fn render(&self, path: &Path, inputs: &ReportInputs) -> Result<()> {
-        draw::ensure_fonts()?;
+        draw::png_and_svg(path, draw::FIG, &Plot(inputs))
+    }
+}
+
+struct Plot<'r, 'a>(&'r ReportInputs<'a>);
+
+impl Drawing for Plot<'_, '_> {
+    type Layout = ();
+    fn draw<DB: DrawingBackend>(&self, root: &Area<DB>, path: &Path) -> Result<()> {
+        let inputs = self.0;
         let Some(w) = inputs.animated_walk(false) else {
             return Ok(());
         };
@@ -47,7 +56,7 @@ impl Output for Snapshots {
         }
         let Some(Strip {
             picks,
-            figs,
+            mut figs,
             scale,
             wx,
             z: (z0, z1),
@@ -55,17 +64,15 @@ impl Output for Snapshots {
         else {
             return Ok(());
         };
-        let root = BitMapBackend::new(path, draw::FIG).into_drawing_area();
-        root.fill(&WHITE).map_err(derr(path))?;
         let root = root
             .titled(&format!("Walking snapshots: {}", w.label), draw::bold(draw::TITLE - 2))
             .map_err(derr(path))?;
         let (ww, hh) = root.dim_in_pixel();
         let (root, legend_row) = root.split_vertically(hh - 44);
         let cols: Vec<u32> = (1..n).map(|k| (ww as usize * k / n) as u32).collect();
-        let unit = draw::sigma_unit(pb);
+        let mut px_per_m = f64::NAN;
         for (k, area) in root.split_by_breakpoints(cols, Vec::<u32>::new()).iter().enumerate() {
-            let f = &figs[k];
+            let f = &mut figs[k];
             let t = w.snapshots[picks[k]].0;
             let d = interp(w, t).filter(|d| d.is_finite()).unwrap_or(f.drmsi);
             let area = area
@@ -78,6 +85,9 @@ impl Output for Snapshots {
             let cx = if b[0].is_finite() { 0.5 * (b[0] + b[1]) } else { 0.0 };
             let mut chart =
                 draw::equal_axes_chart(&area, [cx - 0.5 * wx, cx + 0.5 * wx, z0, z1], margin, xl, yl, path)?;
+            let map = PanelMap::of(&chart);
+            px_per_m = (map.px.1 - map.px.0) as f64 / (map.x.1 - map.x.0);
+            draw::magnify_small(f, px_per_m);
             let lab = |v: &f64| format!("{v:.1}");
             chart
                 .configure_mesh()
@@ -95,9 +105,7 @@ impl Output for Snapshots {
             draw::draw_terrain(&mut chart, &pb.spec.terrain, path)?;
             draw::draw_figure(&mut chart, f, None, 2, path)?;
         }
-        let legend = format!("DRME: σ = 1 {unit} drawn as {:.2} mm", scale * 1e3);
-        draw::legend_row(&legend_row, &legend, path)?;
-        legend_row.present().map_err(derr(path))
+        draw::legend_row(&legend_row, scale * px_per_m, draw::sigma_unit(pb), path)
     }
 }
 
@@ -119,7 +127,7 @@ impl Strip {
             .iter()
             .map(|&i| draw::posture_figure(pb, &w.snapshots[i].1, &w.snapshots[i].2, None))
             .collect();
-        let scale = draw::ellipse_scale(figs.iter().map(|f| f.sigma_max), 0.8 * super::postures::ELLIPSE_SIZE);
+        let scale = draw::ellipse_scale(figs.iter().map(|f| f.sigma_max), 0.4 * super::postures::BODY_FRACTION * figs.first().map(draw::body_height).unwrap_or(1.0));
         for f in &mut figs {
             draw::rescale(f, scale);
         }

@@ -1,6 +1,6 @@
 //! `sweep.png`: DRMSI against one fixed variable, the free optimum marked.
 
-use super::draw::{self, derr};
+use super::draw::{self, derr, Area, Drawing};
 use super::{Output, ReportInputs};
 use crate::error::Result;
 use plotters::prelude::*;
@@ -13,7 +13,7 @@ impl Output for Sweep {
         "sweep.png"
     }
     fn caption(&self) -> &'static str {
-        "Sweep: optimum DRMSI with one variable fixed at each value; the star marks the free optimum."
+        "Sweep: optimum DRMSI with one variable fixed at each value; the red triangle marks the free optimum (the static DRMSI of the optimal posture)."
     }
     fn applies(&self, inputs: &ReportInputs) -> bool {
         inputs.sweep.as_ref().is_some_and(|s| {
@@ -24,7 +24,16 @@ impl Output for Sweep {
         })
     }
     fn render(&self, path: &Path, inputs: &ReportInputs) -> Result<()> {
-        draw::ensure_fonts()?;
+        draw::png_and_svg(path, draw::FIG, &Plot(inputs))
+    }
+}
+
+struct Plot<'r, 'a>(&'r ReportInputs<'a>);
+
+impl Drawing for Plot<'_, '_> {
+    type Layout = ();
+    fn draw<DB: DrawingBackend>(&self, root: &Area<DB>, path: &Path) -> Result<()> {
+        let inputs = self.0;
         let Some(s) = &inputs.sweep else { return Ok(()) };
         let pts: Vec<(f64, f64)> = s
             .values
@@ -56,9 +65,7 @@ impl Output for Sweep {
         } else {
             "m"
         };
-        let root = BitMapBackend::new(path, draw::FIG).into_drawing_area();
-        root.fill(&WHITE).map_err(derr(path))?;
-        let mut chart = ChartBuilder::on(&root)
+        let mut chart = ChartBuilder::on(root)
             .caption(format!("DRMSI sweep over {}", s.var), draw::bold(draw::TITLE))
             .margin(15)
             .x_label_area_size(55)
@@ -110,6 +117,6 @@ impl Output for Sweep {
             .border_style(BLACK.mix(0.4))
             .draw()
             .map_err(derr(path))?;
-        root.present().map_err(derr(path))
+        Ok(())
     }
 }

@@ -1,8 +1,8 @@
 //! `walk_detail.png`: for the first gain set's nominal and optimal walks, three stacked panels on one time axis:
-//! head height (left axis, m) and its error (right axis, mm); ZMP x with the support-polygon band (m); a gait
-//! diagram of each foot's contact state.
+//! head height (left axis, m) and its error (right axis, mm); the ZMP's margin inside the support polygon (mm,
+//! the distance to the nearer polygon edge, negative outside); a gait diagram of each foot's contact state.
 
-use super::draw::{self, derr};
+use super::draw::{self, derr, Area, Drawing};
 use super::{Output, ReportInputs, WalkSeries};
 use crate::error::Result;
 use plotters::prelude::*;
@@ -25,14 +25,32 @@ impl Output for WalkDetail {
         "walk_detail.png"
     }
     fn caption(&self) -> &'static str {
-        "Walk detail for the first gain set: head height and its error, ZMP inside the support-polygon band, and the \
-         gait diagram of each foot's contact state."
+        "Walk detail for the first gain set, nominal (dashed) and optimal (solid): head height and its error; the \
+         ZMP margin, i.e. the distance from the ZMP to the nearer edge of the support polygon in mm (positive \
+         inside, 0 = on the edge; values beyond the axis are clipped to it); and each foot's contact state."
     }
     fn applies(&self, inputs: &ReportInputs) -> bool {
         inputs.walks.iter().any(|w| !w.t.is_empty())
     }
     fn render(&self, path: &Path, inputs: &ReportInputs) -> Result<()> {
-        draw::ensure_fonts()?;
+        draw::png_and_svg(path, draw::FIG, &Plot(inputs))
+    }
+}
+
+/// ZMP margin inside the support polygon at each sample, mm: distance to the nearer edge, negative outside.
+pub fn zmp_margin_mm(w: &WalkSeries) -> Vec<f64> {
+    let n = w.zmp_x.len().min(w.support_min.len()).min(w.support_max.len());
+    (0..n)
+        .map(|i| 1e3 * (w.zmp_x[i] - w.support_min[i]).min(w.support_max[i] - w.zmp_x[i]))
+        .collect()
+}
+
+struct Plot<'r, 'a>(&'r ReportInputs<'a>);
+
+impl Drawing for Plot<'_, '_> {
+    type Layout = ();
+    fn draw<DB: DrawingBackend>(&self, base: &Area<DB>, path: &Path) -> Result<()> {
+        let inputs = self.0;
         let Some(first) = inputs.walks.iter().find(|w| !w.t.is_empty()) else {
             return Ok(());
         };
@@ -65,8 +83,6 @@ impl Output for WalkDetail {
         let (t0, t1) = range(&mut walks.iter().flat_map(|w| w.t.iter().copied()));
         let pad = |(a, b): (f64, f64), top: f64| (a - 0.08 * (b - a), b + top * (b - a));
 
-        let base = BitMapBackend::new(path, draw::FIG).into_drawing_area();
-        base.fill(&WHITE).map_err(derr(path))?;
         let title = format!(
             "Walk detail, Kp = diag[{}, {}, {}]",
             draw::short(first.gain[0]),
@@ -140,18 +156,17 @@ impl Output for WalkDetail {
             .draw()
             .map_err(derr(path))?;
 
-        // ZMP and the support polygon.
-        let zr = pad(
-            range(&mut walks.iter().flat_map(|w| {
-                w.zmp_x
-                    .iter()
-                    .chain(&w.support_min)
-                    .chain(&w.support_max)
-                    .copied()
-                    .collect::<Vec<_>>()
-            })),
-            1.0,
-        );
+        // ZMP margin inside the support polygon, mm; the axis fitted to the bulk of the data (0.5–99.5 %).
+        let margins: Vec<Vec<f64>> = walks.iter().map(|w| zmp_margin_mm(w)).collect();
+        let mut all: Vec<f64> = margins.iter().flatten().copied().filter(|v| v.is_finite()).collect();
+        all.sort_by(f64::total_cmp);
+        let q = |f: f64| all.get(((all.len().max(1) - 1) as f64 * f).round() as usize).copied();
+        let (lo, hi) = match (q(0.005), q(0.995)) {
+            (Some(a), Some(b)) => (a.min(0.0), b.max(0.0)),
+            _ => (0.0, 1.0),
+        };
+        let span = (hi - lo).max(1.0);
+        let zr = (lo - 0.08 * span, hi + 0.45 * span);
         let mut chart = ChartBuilder::on(&mid)
             .margin(8)
             .x_label_area_size(28)
@@ -161,7 +176,7 @@ impl Output for WalkDetail {
             .map_err(derr(path))?;
         chart
             .configure_mesh()
-            .y_desc("ZMP x (m)")
+            .y_desc("ZMP margin (mm)")
             .axis_desc_style(draw::font(draw::LABEL))
             .label_style(draw::font(draw::TICK))
             .y_label_formatter(&ilab)
@@ -170,24 +185,37 @@ impl Output for WalkDetail {
             .bold_line_style(BLACK.mix(0.1))
             .draw()
             .map_err(derr(path))?;
-        for w in &walks {
+        chart
+            .draw_series(std::iter::once(PathElement::new(
+                vec![(t0, 0.0), (t1, 0.0)],
+                BLACK.mix(0.7).stroke_width(1),
+            )))
+            .map_err(derr(path))?
+            .label("support-polygon edge (margin 0)")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], BLACK.mix(0.7).stroke_width(1)));
+        for (w, m) in walks.iter().zip(&margins) {
             let c = colour(w);
-            let n = w.t.len().min(w.support_min.len()).min(w.support_max.len());
-            if n > 1 {
-                let mut band: Vec<(f64, f64)> = (0..n).map(|i| (w.t[i], w.support_max[i])).collect();
-                band.extend((0..n).rev().map(|i| (w.t[i], w.support_min[i])));
+            let pts: Vec<(f64, f64)> = w
+                .t
+                .iter()
+                .zip(m)
+                .filter(|(_, v)| v.is_finite())
+                .map(|(t, v)| (*t, v.clamp(zr.0, zr.1)))
+                .collect();
+            let dashed = w.posture != "optimal";
+            let ann = if dashed {
                 chart
-                    .draw_series(std::iter::once(Polygon::new(band, c.mix(0.18).filled())))
+                    .draw_series(DashedLineSeries::new(pts, 8, 5, c.stroke_width(2)))
                     .map_err(derr(path))?
-                    .label(format!("support polygon, {}", w.posture))
-                    .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 22, y + 6)], c.mix(0.3).filled()));
-            }
-            let pts: Vec<(f64, f64)> = w.t.iter().copied().zip(w.zmp_x.iter().copied()).collect();
-            chart
-                .draw_series(LineSeries::new(pts, c.stroke_width(2)))
-                .map_err(derr(path))?
-                .label(format!("ZMP, {}", w.posture))
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], c.stroke_width(2)));
+            } else {
+                chart.draw_series(LineSeries::new(pts, c.stroke_width(2))).map_err(derr(path))?
+            };
+            let gap = if dashed { (8, 13) } else { (11, 11) };
+            ann.label(format!("ZMP margin, {}", w.posture)).legend(move |(x, y)| {
+                EmptyElement::at((x, y))
+                    + PathElement::new(vec![(0, 0), (gap.0, 0)], c.stroke_width(2))
+                    + PathElement::new(vec![(gap.1, 0), (22, 0)], c.stroke_width(2))
+            });
         }
         chart
             .configure_series_labels()
@@ -266,6 +294,6 @@ impl Output for WalkDetail {
         }
         base.draw(&Text::new("(blank: swing)", (x, ly - 8), f.clone()))
             .map_err(derr(path))?;
-        base.present().map_err(derr(path))
+        Ok(())
     }
 }

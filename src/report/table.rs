@@ -1,0 +1,82 @@
+//! A summary table: the report writes it as an HTML `<table>`, the CLI prints the same cells as aligned text.
+
+/// Title, text before the table, column headers (units included), rows of cells and notes after it.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Table {
+    pub title: String,
+    /// Lines printed above the table (solver, status, …).
+    pub intro: Vec<String>,
+    pub header: Vec<String>,
+    /// Each row as many cells as `header` (shorter rows are padded with empty cells).
+    pub rows: Vec<Vec<String>>,
+    /// Lines printed below the table (legend of marks, starts, …).
+    pub notes: Vec<String>,
+}
+
+impl Table {
+    /// A table of CSV text: the first line is the header (no quoting: the report's CSVs have none).
+    pub fn from_csv(title: &str, csv: &str) -> Table {
+        let mut lines = csv.lines().filter(|l| !l.trim().is_empty());
+        let split = |l: &str| l.split(',').map(|c| c.trim().to_string()).collect::<Vec<_>>();
+        Table {
+            title: title.to_string(),
+            header: lines.next().map(split).unwrap_or_default(),
+            rows: lines.map(split).collect(),
+            ..Default::default()
+        }
+    }
+
+    /// Aligned text: the first column left-aligned, the others right-aligned, one space between columns.
+    pub fn text(&self) -> String {
+        let nc = self.rows.iter().map(Vec::len).chain([self.header.len()]).max().unwrap_or(0);
+        let cell = |r: &Vec<String>, c: usize| r.get(c).cloned().unwrap_or_default();
+        let width: Vec<usize> = (0..nc)
+            .map(|c| {
+                self.rows
+                    .iter()
+                    .chain([&self.header])
+                    .map(|r| cell(r, c).chars().count())
+                    .max()
+                    .unwrap_or(0)
+            })
+            .collect();
+        let line = |r: &Vec<String>| {
+            let cells: Vec<String> = (0..nc)
+                .map(|c| {
+                    let s = cell(r, c);
+                    let pad = " ".repeat(width[c] - s.chars().count());
+                    if c == 0 {
+                        format!("{s}{pad}")
+                    } else {
+                        format!("{pad}{s}")
+                    }
+                })
+                .collect();
+            cells.join("  ").trim_end().to_string()
+        };
+        let mut out = String::new();
+        for l in &self.intro {
+            out.push_str(l);
+            out.push('\n');
+        }
+        if !self.intro.is_empty() {
+            out.push('\n');
+        }
+        if !self.header.is_empty() {
+            out.push_str(&line(&self.header));
+            out.push('\n');
+        }
+        for r in &self.rows {
+            out.push_str(&line(r));
+            out.push('\n');
+        }
+        if !self.notes.is_empty() {
+            out.push('\n');
+        }
+        for l in &self.notes {
+            out.push_str(l);
+            out.push('\n');
+        }
+        out
+    }
+}

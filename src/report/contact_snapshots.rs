@@ -1,6 +1,6 @@
 //! `contact_snapshots.png` / `.svg` (the paper's Fig. 9): for each gain set's optimal walk, the robot with its
-//! DRMEs at the surface-contact instants inside the Fig. 10 window, one row per gain set, all panels at one
-//! equal-axes scale and one ellipse scale.
+//! DRMEs at the surface-contact instants inside the Fig. 10 window, side by side ([`COLS`] panels a row, gain
+//! set by gain set), all panels at one equal-axes scale and one ellipse scale.
 
 use super::draw::{self, derr, Area, Drawing, Figure, PanelMap};
 use super::time_series::WINDOW;
@@ -11,16 +11,18 @@ use std::path::Path;
 
 pub struct ContactSnapshots;
 
-/// Most rows (gain sets) and columns (instants).
-pub const MAX_ROWS: usize = 4;
-pub const MAX_COLS: usize = 4;
+/// Most gain sets and instants per gain set drawn; panels per row; panel size, px.
+pub const MAX_GAINS: usize = 4;
+pub const MAX_INSTANTS: usize = 3;
+pub const COLS: usize = 4;
+pub const CELL: (u32, u32) = (300, 430);
 
 impl Output for ContactSnapshots {
     fn file_name(&self) -> &'static str {
         "contact_snapshots.png"
     }
     fn caption(&self) -> &'static str {
-        "The optimal walk of each visual-lifting gain set (one row each) at its surface-contact instants in the \
+        "The optimal walk of each visual-lifting gain set at its surface-contact instants in the \
          2.5–3.5 s window (cf. Fig. 9; the walk's first instants when the window holds none), with the DRMEs at \
          the index-link tips; each title gives the DRMSI at that sample. Equal axes, one ellipse scale; the \
          legend's bar is a semi-axis of the stated σ, ×10ᵏ marks an ellipse drawn 10ᵏ times larger."
@@ -29,8 +31,9 @@ impl Output for ContactSnapshots {
         !rows(inputs).is_empty()
     }
     fn render(&self, path: &Path, inputs: &ReportInputs) -> Result<()> {
-        let n = rows(inputs).len() as u32;
-        draw::png_and_svg(path, (draw::FIG.0, 90 + 300 * n), &Plot(inputs))
+        let n: usize = rows(inputs).iter().map(|r| r.1.len()).sum();
+        let size = (CELL.0 * COLS as u32, 90 + CELL.1 * n.div_ceil(COLS) as u32);
+        draw::png_and_svg(path, size, &Plot(inputs))
     }
 }
 
@@ -52,10 +55,10 @@ fn rows<'r>(inputs: &'r ReportInputs) -> Vec<(&'r WalkSeries, Vec<usize>)> {
             if picks.is_empty() {
                 picks = (0..s.len()).collect();
             }
-            picks.truncate(MAX_COLS);
+            picks.truncate(MAX_INSTANTS);
             Some((w, picks))
         })
-        .take(MAX_ROWS)
+        .take(MAX_GAINS)
         .collect()
 }
 
@@ -108,52 +111,55 @@ impl Drawing for Plot<'_, '_> {
             .map_err(derr(path))?;
         let (ww, hh) = root.dim_in_pixel();
         let (grid, legend_row) = root.split_vertically(hh - 44);
-        let nr = rows.len().max(1) as u32;
+        let n: usize = rows.iter().map(|r| r.1.len()).sum();
+        let nr = n.div_ceil(COLS).max(1) as u32;
         let row_breaks: Vec<u32> = (1..nr).map(|k| (hh - 44) * k / nr).collect();
-        let ncol = rows.iter().map(|r| r.1.len()).max().unwrap_or(1).max(1) as u32;
-        let col_breaks: Vec<u32> = (1..ncol).map(|k| ww * k / ncol).collect();
+        let col_breaks: Vec<u32> = (1..COLS as u32).map(|k| ww * k / COLS as u32).collect();
         let cells = grid.split_by_breakpoints(col_breaks, row_breaks);
         let (margin, xl, yl) = (6u32, 44u32, 54u32);
         let mut px_per_m = f64::NAN;
-        for (r, ((w, picks), row_figs)) in rows.iter().zip(&mut figs).enumerate() {
-            for (c, (&i, f)) in picks.iter().zip(row_figs.iter_mut()).enumerate() {
-                let area = &cells[r * ncol as usize + c];
-                let t = w.contact_snapshots[i].0;
-                let d = super::snapshots::interp(w, t).unwrap_or(f.drmsi);
-                let g = w.gain;
-                let title = format!(
-                    "Kp [{}, {}, {}], t = {t:.2} s: DRMSI {}",
-                    draw::short(g[0]),
-                    draw::short(g[1]),
-                    draw::short(g[2]),
-                    draw::full(d)
-                );
-                let area = area.titled(&title, draw::font(draw::TICK - 2)).map_err(derr(path))?;
-                let b = f.bbox();
-                let cx = if b[0].is_finite() { 0.5 * (b[0] + b[1]) } else { 0.0 };
-                let mut chart =
-                    draw::equal_axes_chart(&area, [cx - 0.5 * wx, cx + 0.5 * wx, z0, z1], margin, xl, yl, path)?;
-                let map = PanelMap::of(&chart);
-                px_per_m = (map.px.1 - map.px.0) as f64 / (map.x.1 - map.x.0);
-                draw::magnify_small(f, px_per_m);
-                let lab = |v: &f64| format!("{v:.1}");
-                chart
-                    .configure_mesh()
-                    .x_desc("x (m)")
-                    .y_desc("z (m)")
-                    .axis_desc_style(draw::font(draw::TICK - 2))
-                    .label_style(draw::font(draw::TICK - 3))
-                    .x_label_formatter(&lab)
-                    .y_label_formatter(&lab)
-                    .x_labels(4)
-                    .y_labels(5)
-                    .light_line_style(WHITE.mix(0.0))
-                    .bold_line_style(BLACK.mix(0.08))
-                    .draw()
-                    .map_err(derr(path))?;
-                draw::draw_terrain(&mut chart, &pb.spec.terrain, path)?;
-                draw::draw_figure(&mut chart, f, None, 2, path)?;
-            }
+        let panels = rows
+            .iter()
+            .zip(&mut figs)
+            .flat_map(|((w, picks), fs)| picks.iter().zip(fs.iter_mut()).map(move |(&i, f)| (*w, i, f)));
+        for ((w, i, f), area) in panels.zip(cells.iter()) {
+            let t = w.contact_snapshots[i].0;
+            let d = super::snapshots::interp(w, t).unwrap_or(f.drmsi);
+            let g = w.gain;
+            let head = format!(
+                "Kp = diag[{}, {}, {}]",
+                draw::short(g[0]),
+                draw::short(g[1]),
+                draw::short(g[2])
+            );
+            let area = area.titled(&head, draw::font(draw::TICK - 2)).map_err(derr(path))?;
+            let area = area
+                .titled(&format!("t = {t:.2} s, DRMSI {}", draw::full(d)), draw::font(draw::TICK - 2))
+                .map_err(derr(path))?;
+            let b = f.bbox();
+            let cx = if b[0].is_finite() { 0.5 * (b[0] + b[1]) } else { 0.0 };
+            let mut chart =
+                draw::equal_axes_chart(&area, [cx - 0.5 * wx, cx + 0.5 * wx, z0, z1], margin, xl, yl, path)?;
+            let map = PanelMap::of(&chart);
+            px_per_m = (map.px.1 - map.px.0) as f64 / (map.x.1 - map.x.0);
+            draw::magnify_small(f, px_per_m);
+            let lab = |v: &f64| format!("{v:.1}");
+            chart
+                .configure_mesh()
+                .x_desc("x (m)")
+                .y_desc("z (m)")
+                .axis_desc_style(draw::font(draw::TICK - 2))
+                .label_style(draw::font(draw::TICK - 3))
+                .x_label_formatter(&lab)
+                .y_label_formatter(&lab)
+                .x_labels(4)
+                .y_labels(5)
+                .light_line_style(WHITE.mix(0.0))
+                .bold_line_style(BLACK.mix(0.08))
+                .draw()
+                .map_err(derr(path))?;
+            draw::draw_terrain(&mut chart, &pb.spec.terrain, path)?;
+            draw::draw_figure(&mut chart, f, None, 2, path)?;
         }
         draw::legend_row(&legend_row, scale * px_per_m, draw::sigma_unit(pb), path)
     }

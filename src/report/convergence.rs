@@ -83,7 +83,7 @@ impl Drawing for Plot<'_, '_> {
         let (v0, v1) = if vio.is_empty() {
             (-16.0, 0.0)
         } else {
-            (vmin.floor() - 0.5, vmax.ceil() + 0.5)
+            (vmin.floor() - 0.5, vmax.ceil() + 1.8)
         };
 
         let root = root

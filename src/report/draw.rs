@@ -85,6 +85,31 @@ pub fn png_and_svg<D: Drawing>(png: &Path, size: (u32, u32), d: &D) -> Result<D:
     Ok(layout)
 }
 
+/// A polyline as plotters elements for backend `DB`, with consecutive points on the same pixel of `chart`
+/// dropped. The bitmap backend joins a thick polyline with unbounded miters, so a sharp spike would shoot far
+/// past its data (over the axes and titles); there each segment is its own element (no joins). SVG viewers
+/// limit miters themselves, so the SVG keeps one element.
+pub fn polyline<'a, DB: DrawingBackend + 'a>(
+    chart: &Chart<'a, DB>,
+    pts: &[(f64, f64)],
+    style: ShapeStyle,
+) -> Vec<PathElement<(f64, f64)>> {
+    let mut kept: Vec<(f64, f64)> = Vec::with_capacity(pts.len());
+    let mut last = None;
+    for p in pts {
+        let px = chart.backend_coord(p);
+        if last != Some(px) {
+            kept.push(*p);
+            last = Some(px);
+        }
+    }
+    if std::any::type_name::<DB>().contains("BitMapBackend") {
+        kept.windows(2).map(|w| PathElement::new(vec![w[0], w[1]], style)).collect()
+    } else {
+        vec![PathElement::new(kept, style)]
+    }
+}
+
 /// Maps a plotters drawing error to [`Error::Io`] naming the file.
 pub fn derr<E: std::fmt::Display>(path: &Path) -> impl Fn(E) -> Error + '_ {
     move |e| Error::Io {

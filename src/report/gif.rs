@@ -34,12 +34,15 @@ impl Output for WalkGif {
     fn render(&self, path: &Path, inputs: &ReportInputs) -> Result<()> {
         draw::ensure_fonts()?;
         let Some(plan) = Plan::new(inputs) else { return Ok(()) };
-        let root = BitMapBackend::gif(path, GIF_SIZE, DELAY_MS)
-            .map_err(derr(path))?
-            .into_drawing_area();
+        let mut out = super::gif_encode::GifWriter::create(path, GIF_SIZE, (DELAY_MS / 10) as u16)?;
+        let mut buf = vec![0u8; 3 * (GIF_SIZE.0 * GIF_SIZE.1) as usize];
         for k in 0..plan.times.len() {
-            plan.frame(&root, k, path)?;
-            root.present().map_err(derr(path))?;
+            {
+                let root = BitMapBackend::with_buffer(&mut buf, GIF_SIZE).into_drawing_area();
+                plan.frame(&root, k, path)?;
+                root.present().map_err(derr(path))?;
+            }
+            out.frame(&buf)?;
         }
         Ok(())
     }

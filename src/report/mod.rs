@@ -11,6 +11,7 @@ mod contact_snapshots;
 mod convergence;
 pub mod draw;
 pub mod gif;
+mod gif_encode;
 mod html;
 pub mod postures;
 pub mod series_panel;
@@ -237,7 +238,11 @@ fn render_all(stage: &Path, inputs: &ReportInputs) -> Result<Vec<String>> {
     let mut done: Vec<(String, String)> = Vec::new();
     for o in outputs() {
         if o.applies(inputs) {
+            let t0 = std::time::Instant::now();
             o.render(&stage.join(o.file_name()), inputs)?;
+            if std::env::var_os("POSTURE_OPT_TIMING").is_some() {
+                eprintln!("{}: {:.2} s", o.file_name(), t0.elapsed().as_secs_f64());
+            }
             done.push((o.file_name().to_string(), o.caption().to_string()));
         }
     }

@@ -77,7 +77,7 @@ pub fn draw_panel<DB: DrawingBackend>(
     path: &Path,
 ) -> Result<Panel> {
     let (y0, y1, log) = range.unwrap_or_else(|| y_range(curves, (t0, t1)));
-    let area = area.titled(title, draw::font(draw::TICK)).map_err(derr(path))?;
+    let area = area.titled(title, draw::font(draw::TICK - 2)).map_err(derr(path))?;
     let mut chart = ChartBuilder::on(&area)
         .margin(8)
         .margin_right(16)
@@ -91,6 +91,8 @@ pub fn draw_panel<DB: DrawingBackend>(
     if log {
         // Decade ticks are drawn below; plotters' ticks would sit at odd values of log10.
         mesh.y_labels(0).disable_y_mesh();
+    } else {
+        mesh.y_labels(5);
     }
     mesh.x_desc(if x_desc { "time t (s)" } else { "" })
         .y_desc(if log { "DRMSI (log)" } else { "DRMSI" })
@@ -98,7 +100,6 @@ pub fn draw_panel<DB: DrawingBackend>(
         .label_style(draw::font(draw::TICK - 2))
         .x_label_formatter(&tlab)
         .y_label_formatter(&ylab)
-        .y_labels(5)
         .x_labels(8)
         .light_line_style(BLACK.mix(0.03))
         .bold_line_style(BLACK.mix(0.1))
@@ -124,8 +125,11 @@ pub fn draw_panel<DB: DrawingBackend>(
             }))
             .map_err(derr(path))?;
         let tick_font = draw::font(draw::TICK - 2).pos(Pos::new(HPos::Right, VPos::Center));
+        // backend_coord is in backend pixels; the area draws relative to its own corner.
+        let (bx, by) = area.get_base_pixel();
         for v in &ticks {
             let (px, py) = chart.backend_coord(&(t0, v.log10()));
+            let (px, py) = (px - bx, py - by);
             area.draw(&Text::new(draw::short(*v), (px - 8, py), tick_font.clone()))
                 .map_err(derr(path))?;
             area.draw(&PathElement::new(vec![(px - 5, py), (px, py)], BLACK.stroke_width(1)))
@@ -150,7 +154,8 @@ pub fn draw_panel<DB: DrawingBackend>(
                 .draw_series(DashedLineSeries::new(pts, 10, 6, style))
                 .map_err(derr(path))?;
         } else {
-            chart.draw_series(LineSeries::new(pts, style)).map_err(derr(path))?;
+            let line = draw::polyline(&chart, &pts, style);
+            chart.draw_series(line).map_err(derr(path))?;
         }
         let col = c.colour;
         let marks: Vec<(f64, f64)> = contact_instants(w)

@@ -142,15 +142,6 @@ impl Drawing for TimePlot<'_> {
         let (top, bottom) = rest.split_vertically(h * 45 / 100);
         let all: Vec<Curve> = (0..walks.len()).map(curve).collect();
         let span = t_range(&walks.iter().collect::<Vec<_>>());
-        let mut panels = vec![series_panel::draw_panel(
-            &top,
-            &all,
-            span,
-            None,
-            "whole walk, every gain set",
-            true,
-            path,
-        )?];
         // The paper's window where the walks cover it, else the walk's middle second.
         let window = if span.0 <= WINDOW.0 && span.1 >= WINDOW.1 {
             WINDOW
@@ -158,6 +149,18 @@ impl Drawing for TimePlot<'_> {
             let m = 0.5 * (span.0 + span.1);
             ((m - 0.5).max(span.0), (m + 0.5).min(span.1))
         };
+        let mut panels = vec![series_panel::draw_panel(
+            &top,
+            &all,
+            span,
+            None,
+            &format!(
+                "whole walk, every gain set; below: the {:.1}–{:.1} s window per gain set, with its mean",
+                window.0, window.1
+            ),
+            true,
+            path,
+        )?];
         let gs: Vec<[f64; 3]> = gains(walks).into_iter().take(MAX_PANELS).collect();
         let (w, _) = bottom.dim_in_pixel();
         let cols: Vec<u32> = (1..gs.len()).map(|k| w * k as u32 / gs.len() as u32).collect();
@@ -168,14 +171,14 @@ impl Drawing for TimePlot<'_> {
                 .iter()
                 .map(|&k| {
                     let m = window_mean(&walks[k], window).map(draw::full).unwrap_or("n/a".into());
-                    format!("{} {m}", walks[k].posture)
+                    format!("{}. {m}", &walks[k].posture[..3.min(walks[k].posture.len())])
                 })
                 .collect();
             let title = format!(
-                "{}, {:.1}–{:.1} s; window mean: {}",
-                gain_text(*g),
-                window.0,
-                window.1,
+                "Kp [{}, {}, {}]: mean {}",
+                draw::short(g[0]),
+                draw::short(g[1]),
+                draw::short(g[2]),
                 means.join(", ")
             );
             panels.push(series_panel::draw_panel(
@@ -249,9 +252,12 @@ fn draw_means<DB: DrawingBackend>(
     let (lo, hi) = if lo.is_finite() { (lo, hi) } else { (0.0, 1.0) };
     let pad = 0.25 * (hi - lo).max(0.01 * hi.abs()).max(1e-9);
     let (y0, y1) = ((lo - pad).max(0.0), hi + pad);
-    let area = area
-        .titled("mean DRMSI over all samples of each walk", draw::font(draw::TICK))
-        .map_err(derr(path))?;
+    let title = if bars.iter().any(|b| b.1 > 0.0) {
+        "mean DRMSI over all samples of each walk, ± noise"
+    } else {
+        "mean DRMSI over all samples (no noise estimate)"
+    };
+    let area = area.titled(title, draw::font(draw::TICK)).map_err(derr(path))?;
     let n = bars.len().max(1) as f64;
     let mut chart = ChartBuilder::on(&area)
         .margin(10)
@@ -312,6 +318,8 @@ fn draw_means<DB: DrawingBackend>(
             draw::full(*m)
         };
         let (px, py) = chart.backend_coord(&(x + 0.5, (m + e).min(y1)));
+        let (bx, by) = area.get_base_pixel();
+        let (px, py) = (px - bx, py - by);
         let f = draw::font(draw::TICK - 3).pos(plotters::style::text_anchor::Pos::new(
             plotters::style::text_anchor::HPos::Center,
             plotters::style::text_anchor::VPos::Bottom,

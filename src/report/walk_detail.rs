@@ -131,8 +131,9 @@ impl Drawing for Plot<'_, '_> {
         for w in &walks {
             let c = colour(w);
             let pts: Vec<(f64, f64)> = w.t.iter().copied().zip(w.head_z.iter().copied()).collect();
+            let line = draw::polyline(&chart, &pts, c.stroke_width(3));
             chart
-                .draw_series(LineSeries::new(pts, c.stroke_width(3)))
+                .draw_series(line)
                 .map_err(derr(path))?
                 .label(format!("head z, {}", w.posture))
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], c.stroke_width(3)));
@@ -193,7 +194,8 @@ impl Drawing for Plot<'_, '_> {
             .map_err(derr(path))?
             .label("support-polygon edge (margin 0)")
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], BLACK.mix(0.7).stroke_width(1)));
-        for (w, m) in walks.iter().zip(&margins) {
+        // Optimal first, so that the dashed nominal stays visible where the two coincide.
+        for (w, m) in walks.iter().zip(&margins).rev() {
             let c = colour(w);
             let pts: Vec<(f64, f64)> = w
                 .t
@@ -208,7 +210,8 @@ impl Drawing for Plot<'_, '_> {
                     .draw_series(DashedLineSeries::new(pts, 8, 5, c.stroke_width(2)))
                     .map_err(derr(path))?
             } else {
-                chart.draw_series(LineSeries::new(pts, c.stroke_width(2))).map_err(derr(path))?
+                let line = draw::polyline(&chart, &pts, c.stroke_width(2));
+                chart.draw_series(line).map_err(derr(path))?
             };
             let gap = if dashed { (8, 13) } else { (11, 11) };
             ann.label(format!("ZMP margin, {}", w.posture)).legend(move |(x, y)| {

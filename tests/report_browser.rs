@@ -39,7 +39,11 @@ fn chromium(bin: &Path, profile: &Path, size: (u32, u32), extra: &[String], url:
         .arg(url)
         .output()
         .expect("run chromium");
-    assert!(out.status.success(), "chromium failed: {}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "chromium failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     (
         String::from_utf8_lossy(&out.stdout).into_owned(),
         String::from_utf8_lossy(&out.stderr).into_owned(),
@@ -93,9 +97,16 @@ fn image_size(p: &Path) -> (u64, u64) {
 }
 
 fn probe(dom: &str) -> serde_json::Value {
-    let start = dom.find("<pre id=\"probe\">").expect("probe output in the DOM (did the load event fire?)") + 16;
+    let start = dom
+        .find("<pre id=\"probe\">")
+        .expect("probe output in the DOM (did the load event fire?)")
+        + 16;
     let end = start + dom[start..].find("</pre>").unwrap();
-    let json = dom[start..end].replace("&quot;", "\"").replace("&lt;", "<").replace("&gt;", ">").replace("&amp;", "&");
+    let json = dom[start..end]
+        .replace("&quot;", "\"")
+        .replace("&lt;", "<")
+        .replace("&gt;", ">")
+        .replace("&amp;", "&");
     serde_json::from_str(&json).unwrap_or_else(|e| panic!("probe JSON: {e}: {json}"))
 }
 
@@ -127,7 +138,13 @@ fn report_html_renders_in_headless_chromium() {
     std::fs::write(&page, checked).unwrap();
     let url = format!("file://{}", page.display());
 
-    let (dom, log) = chromium(&bin, &work.join("profile-390"), (390, 844), &["--dump-dom".into()], &url);
+    let (dom, log) = chromium(
+        &bin,
+        &work.join("profile-390"),
+        (390, 844),
+        &["--dump-dom".into()],
+        &url,
+    );
     let r = probe(&dom);
     let console: Vec<&str> = log.lines().filter(|l| l.contains(":CONSOLE")).collect();
     assert!(console.is_empty(), "console output: {console:#?}");
@@ -153,11 +170,18 @@ fn report_html_renders_in_headless_chromium() {
         let src = i["src"].as_str().unwrap();
         let (w, h) = image_size(&out.join(src));
         assert_eq!(i["complete"], true, "{src} not loaded");
-        assert_eq!((i["w"].as_u64().unwrap(), i["h"].as_u64().unwrap()), (w, h), "{src}: natural size");
+        assert_eq!(
+            (i["w"].as_u64().unwrap(), i["h"].as_u64().unwrap()),
+            (w, h),
+            "{src}: natural size"
+        );
         let shown = i["shown"].as_f64().unwrap();
         assert!(shown > 100.0 && shown <= 390.0, "{src} shown {shown} px wide");
         let alt = i["alt"].as_str().unwrap();
-        assert!(alt.split_whitespace().count() >= 5 && !alt.contains(src), "{src}: alt text {alt:?}");
+        assert!(
+            alt.split_whitespace().count() >= 5 && !alt.contains(src),
+            "{src}: alt text {alt:?}"
+        );
     }
     // Real tables, each once, each rendered with cells.
     let tables = r["tables"].as_array().unwrap();
@@ -167,12 +191,21 @@ fn report_html_renders_in_headless_chromium() {
     for t in tables {
         assert!(t["rows"].as_u64().unwrap() >= 4, "{t}");
         assert!(t["cells"].as_u64().unwrap() >= 9, "{t}");
-        assert!(t["w"].as_f64().unwrap() > 50.0 && t["h"].as_f64().unwrap() > 50.0, "not rendered: {t}");
+        assert!(
+            t["w"].as_f64().unwrap() > 50.0 && t["h"].as_f64().unwrap() > 50.0,
+            "not rendered: {t}"
+        );
     }
     assert_eq!(r["pre"], 1, "only the problem file is preformatted");
 
     // The artifact: the whole page at a desktop width.
-    let (dom, _) = chromium(&bin, &work.join("profile-1280"), (1280, 900), &["--dump-dom".into()], &url);
+    let (dom, _) = chromium(
+        &bin,
+        &work.join("profile-1280"),
+        (1280, 900),
+        &["--dump-dom".into()],
+        &url,
+    );
     let height = probe(&dom)["height"].as_u64().unwrap().clamp(900, 30000) as u32;
     let shots = root.join("target").join("report-browser");
     std::fs::create_dir_all(&shots).unwrap();

@@ -6,6 +6,7 @@ mod support;
 
 use posture_opt::manipulability::drm::DrmWorkspace;
 use posture_opt::report::{self, draw, postures, time_series, PanelMap};
+use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
@@ -88,6 +89,7 @@ fn every_figure_is_written_with_its_size_and_the_html_links_only_existing_files(
         "drmsi_rises.png",
         "walk_detail.png",
         "snapshots.png",
+        "contact_snapshots.png",
         "sweep.png",
         "convergence.png",
         "walk.gif",
@@ -98,7 +100,12 @@ fn every_figure_is_written_with_its_size_and_the_html_links_only_existing_files(
     }
     for n in names.iter().filter(|n| n.ends_with(".png")) {
         let img = read_png(&dir.join(n));
-        assert_eq!((img.0, img.1), draw::FIG, "{n} size");
+        let want = match n.as_str() {
+            "drmsi_time.png" | "drmsi_rises.png" => time_series::TALL,
+            "contact_snapshots.png" => (img.0, img.1),
+            _ => draw::FIG,
+        };
+        assert_eq!((img.0, img.1), want, "{n} size");
         // Real content: many non-white pixels, and some dark text/axis pixels.
         let ink = img.2.chunks(3).filter(|p| p.iter().any(|v| *v < 200)).count();
         assert!(ink > 5000, "{n}: only {ink} inked pixels");
@@ -179,35 +186,50 @@ fn postures_have_equal_axes_and_the_ellipse_colour_at_every_link_tip() {
             posture.drmsi
         );
         assert!(ws.links.len() >= 3);
+        let fig = &layout.figures[k];
+        assert_eq!(fig.ellipses.len(), ws.links.len(), "one DRME per index link");
         for (j, l) in ws.links.iter().enumerate() {
             let (x, y) = panel.to_pixel(l.tip);
             assert!(
                 colour_near(&img, x, y, 3, red, 40),
                 "panel {k} link {j}: no ellipse colour near tip pixel ({x},{y})"
             );
-            // The outline: points on the scaled DRME carry the colour too (where the ellipse is big enough).
-            let e = posture_opt::manipulability::ellipse::Ellipse::drme(l, layout.scale);
-            if e.semi_axes[0] * sx > 10.0 {
-                for p in e.outline(12) {
-                    let (x, y) = panel.to_pixel(p);
-                    assert!(
-                        colour_near(&img, x, y, 3, red, 40),
-                        "panel {k} link {j}: outline point ({x},{y}) not red"
-                    );
-                }
+            if l.rank == 0 {
+                continue; // the head: fully taken by the prior task, a tip marker only
+            }
+            // Drawn as σ × scale × magnification, with a major axis a reader can see.
+            let e = fig.ellipses[j];
+            let m = fig.magnify[j];
+            assert!(m == 1.0 || m >= 10.0, "magnification {m}");
+            assert!((e.semi_axes[0] - l.sigma[0] * layout.scale * m).abs() <= 1e-9 * e.semi_axes[0]);
+            let major_px = 2.0 * e.semi_axes[0] * sx;
+            assert!(major_px >= 4.0, "panel {k} link {j}: major axis drawn {major_px:.2} px");
+            // Only what the linear scale would draw under the minimum is magnified, by the least power of ten.
+            assert_eq!(m > 1.0, major_px / m < draw::MIN_MAJOR_PX, "panel {k} link {j}");
+            assert!(m == 1.0 || major_px / 10.0 < draw::MIN_MAJOR_PX);
+            // The outline points carry the colour.
+            for p in e.outline(12) {
+                let (x, y) = panel.to_pixel(p);
+                assert!(
+                    colour_near(&img, x, y, 3, red, 40),
+                    "panel {k} link {j}: outline point ({x},{y}) not red"
+                );
             }
         }
     }
-    // The largest ellipse is drawn 0.12 m.
+    // The largest DRME's major axis is the stated fraction of the body height.
     let largest = layout
         .figures
         .iter()
-        .flat_map(|f| f.ellipses.iter().map(|e| e.semi_axes[0]))
-        .fold(0.0, f64::max);
+        .flat_map(|f| f.sigma1.iter())
+        .fold(0.0f64, |a, s| a.max(*s))
+        * layout.scale;
     assert!(
-        (largest - postures::ELLIPSE_SIZE).abs() < 1e-9,
-        "largest semi-axis {largest}"
+        (2.0 * largest - postures::BODY_FRACTION * layout.body_height).abs() < 1e-9,
+        "largest semi-axis {largest}, body {}",
+        layout.body_height
     );
+    assert!(layout.body_height > 1.0 && layout.body_height < 2.5);
     // And far from every tip and ellipse there is no ellipse colour: sample the panel corners.
     let p0 = layout.panels[0];
     assert!(!colour_near(&img, p0.px.0 + 5, p0.py.0 + 5, 3, red, 40));
@@ -228,7 +250,11 @@ fn drmsi_curve_pixels_follow_the_data() {
     let inputs = support::inputs(&f.pb, &f.opt);
     let path = dir.join("drmsi_time.png");
     let walks = &inputs.walks;
-    let layout = time_series::render(&path, walks, time_series::Grouping::Gain, "test").unwrap();
+    let layout = time_series::render_time(&path, walks).unwrap();
+    // Whole walk, then one window panel per gain set.
+    assert_eq!(layout.panels.len(), 3);
+    assert_eq!(layout.panels[1].map.x, time_series::WINDOW);
+    let layout = layout.panels[0];
     assert!(
         layout.log,
         "nominal and optimal differ by more than 20×: log axis expected"
@@ -237,17 +263,17 @@ fn drmsi_curve_pixels_follow_the_data() {
     // The optimal run of the first gain set: a solid line in the first palette colour.
     let k = walks.iter().position(|w| w.posture == "optimal").unwrap();
     let w = &walks[k];
-    let c = rgb(time_series::series_color(walks, k, time_series::Grouping::Gain));
+    let c = rgb(time_series::series_color(walks, k));
     let (mut ok, mut wrong_ok, mut n) = (0, 0, 0);
     for i in (3..w.t.len() - 3).step_by(7) {
         let (x, y) = layout.to_pixel(w.t[i], w.drmsi[i]);
         n += 1;
-        if nearest_in_column(&img, &layout.panel, x, y, c).is_some_and(|d| d <= 4) {
+        if nearest_in_column(&img, &layout.map, x, y, c).is_some_and(|d| d <= 4) {
             ok += 1;
         }
         // Control: the same samples scaled by 1.6 must not match (the test can fail).
         let (x2, y2) = layout.to_pixel(w.t[i], 1.6 * w.drmsi[i]);
-        if nearest_in_column(&img, &layout.panel, x2, y2, c).is_some_and(|d| d <= 4) {
+        if nearest_in_column(&img, &layout.map, x2, y2, c).is_some_and(|d| d <= 4) {
             wrong_ok += 1;
         }
     }
@@ -289,7 +315,16 @@ fn a_report_without_walks_writes_what_it_can() {
         .iter()
         .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
         .collect();
-    assert_eq!(names, ["postures.png", "convergence.png", "report.html"]);
+    assert_eq!(
+        names,
+        [
+            "postures.png",
+            "postures.svg",
+            "convergence.png",
+            "convergence.svg",
+            "report.html"
+        ]
+    );
 }
 
 #[test]
@@ -307,6 +342,8 @@ fn titles_render_as_text() {
         "sweep.png",
         "walk_detail.png",
         "snapshots.png",
+        "contact_snapshots.png",
+        "drmsi_rises.png",
     ] {
         let img = read_png(&dir.join(n));
         let dark = (0..36)
@@ -324,13 +361,27 @@ fn gif_frames_show_the_ellipses_at_the_tips() {
     let inputs = support::inputs(&f.pb, &f.opt);
     let p = dir.join("frame.png");
     let n = report::gif::frame_png(&p, &inputs, 0).unwrap();
-    let w = inputs.animated_walk(true).unwrap();
-    assert_eq!(n, w.snapshots.len());
+    // Real time at the GIF's frame rate (≥ 15 fps) over the animated walks' snapshots.
+    assert!(report::gif::FPS >= 15.0 && (1000.0 / report::gif::DELAY_MS as f64 - report::gif::FPS).abs() < 1e-9);
+    let walks = report::gif::animated(&inputs);
+    assert_eq!(
+        walks.iter().map(|w| w.posture.as_str()).collect::<Vec<_>>(),
+        ["nominal", "optimal"]
+    );
+    let t1 = walks[0].snapshots.last().unwrap().0;
+    assert_eq!(n, (t1 * report::gif::FPS).floor() as usize + 1);
     let img = read_png(&p);
     assert_eq!((img.0, img.1), report::gif::GIF_SIZE);
+    // Side by side: DRME colour in both halves.
     let red = rgb(draw::ELLIPSE);
-    let reds = img.2.chunks(3).filter(|c| close([c[0], c[1], c[2]], red, 40)).count();
-    assert!(reds > 100, "only {reds} ellipse-coloured pixels in the first frame");
+    let half = img.0 as i32 / 2;
+    for (lo, hi) in [(0, half), (half, img.0 as i32)] {
+        let reds = (0..img.1 as i32)
+            .flat_map(|y| (lo..hi).map(move |x| (x, y)))
+            .filter(|&(x, y)| px(&img, x, y).is_some_and(|c| close(c, red, 40)))
+            .count();
+        assert!(reds > 100, "only {reds} ellipse-coloured pixels in x {lo}..{hi}");
+    }
 }
 
 #[test]
@@ -368,4 +419,80 @@ fn odd_inputs_give_errors_or_reports_never_panics() {
     inputs.walks[3].snapshots[0].1.pop();
     let e = report::write_report(&tmp("badq"), &inputs).unwrap_err();
     assert!(e.to_string().contains("snapshots"), "{e}");
+}
+
+#[test]
+fn every_png_has_an_svg_twin_that_parses_as_xml() {
+    let f = fixture();
+    let dir = tmp("svg");
+    let inputs = support::inputs(&f.pb, &f.opt);
+    report::write_report(&dir, &inputs).unwrap();
+    let names: BTreeSet<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    let stems = |ext: &str| -> BTreeSet<String> {
+        names
+            .iter()
+            .filter_map(|n| n.strip_suffix(ext).map(String::from))
+            .collect()
+    };
+    assert_eq!(stems(".png"), stems(".svg"), "PNG and SVG sets differ: {names:?}");
+    assert!(stems(".svg").len() >= 8, "{names:?}");
+    for s in stems(".svg") {
+        let path = dir.join(format!("{s}.svg"));
+        let text = std::fs::read_to_string(&path).unwrap();
+        let mut r = quick_xml::Reader::from_str(&text);
+        let (mut depth, mut elements, mut texts, mut root) = (0i32, 0usize, 0usize, None);
+        loop {
+            match r.read_event() {
+                Ok(quick_xml::events::Event::Start(e)) => {
+                    root.get_or_insert_with(|| String::from_utf8_lossy(e.name().as_ref()).into_owned());
+                    depth += 1;
+                    elements += 1;
+                }
+                Ok(quick_xml::events::Event::Empty(_)) => elements += 1,
+                Ok(quick_xml::events::Event::End(_)) => depth -= 1,
+                Ok(quick_xml::events::Event::Text(_)) => texts += 1,
+                Ok(quick_xml::events::Event::Eof) => break,
+                Ok(_) => {}
+                Err(e) => panic!("{s}.svg is not XML at {}: {e}", r.buffer_position()),
+            }
+        }
+        assert_eq!(depth, 0, "{s}.svg: unclosed elements");
+        assert_eq!(root.as_deref(), Some("svg"), "{s}.svg root");
+        // Same drawing code as the PNG: many elements and the title text.
+        assert!(
+            elements > 50 && texts > 5,
+            "{s}.svg: {elements} elements, {texts} texts"
+        );
+    }
+}
+
+#[test]
+fn the_rise_bars_draw_the_noise_when_given() {
+    let f = fixture();
+    let dir = tmp("noise");
+    let mut inputs = support::inputs(&f.pb, &f.opt);
+    let plain = dir.join("plain.png");
+    time_series::render_rises(&plain, &inputs.rises).unwrap();
+    for w in &mut inputs.rises {
+        w.drmsi_noise = Some(0.05 * w.mean_drmsi().unwrap());
+    }
+    let noisy = dir.join("noisy.png");
+    let layout = time_series::render_rises(&noisy, &inputs.rises).unwrap();
+    assert_eq!(layout.panels.len(), inputs.rises.len(), "one time panel per rise");
+    // Error bars: more black pixels right of the time panels, and the label says ± noise.
+    let black = |p: &Path| {
+        let img = read_png(p);
+        let x0 = (img.0 * 62 / 100) as i32;
+        (0..img.1 as i32)
+            .flat_map(|y| (x0..img.0 as i32).map(move |x| (x, y)))
+            .filter(|&(x, y)| px(&img, x, y).is_some_and(|c| c.iter().all(|v| *v < 40)))
+            .count()
+    };
+    let (a, b) = (black(&plain), black(&noisy));
+    assert!(b > a + 100, "black pixels without noise {a}, with {b}");
+    let svg = std::fs::read_to_string(dir.join("noisy.svg")).unwrap();
+    assert!(svg.contains("±"), "noise value not labelled");
 }

@@ -99,6 +99,9 @@ pub fn synthetic_walk(
         let (r, l) = (foot_state(ph), foot_state((ph + 0.5).fract()));
         w.t.push(t);
         w.drmsi.push(d);
+        if r == 3 && w.surface_contact.last() != Some(&true) {
+            w.contact_snapshots.push((t, q.clone(), contacts.clone()));
+        }
         w.surface_contact.push(r == 3);
         w.head_z.push(head[1]);
         w.head_error.push(head[1] - z_ref);
@@ -178,18 +181,27 @@ pub fn inputs<'a>(pb: &'a Problem, opt: &Solved) -> ReportInputs<'a> {
             w
         })
         .collect();
-    let table = format!(
-        "{:<10} {:>12} {:>12}\n{:<10} {:>12.1} {:>12.1}\n",
-        "", "nominal", "optimal", "DRMSI", opt.nominal.drmsi, opt.optimal.drmsi
-    );
+    let table = posture_opt::report::Table {
+        title: "Posture comparison <synthetic walks>".into(),
+        header: ["", "nominal", "optimal"].map(String::from).to_vec(),
+        rows: vec![vec![
+            "DRMSI".into(),
+            format!("{:.1}", opt.nominal.drmsi),
+            format!("{:.1}", opt.optimal.drmsi),
+        ]],
+        ..Default::default()
+    };
     ReportInputs {
         problem: pb,
         postures,
         history: opt.history.clone(),
+        iterations: opt.history.last().map(|r| r.iteration + 2).unwrap_or(0),
         walks,
         rises,
         sweep: Some(synthetic_sweep(pb, opt, "r_knee")),
-        tables: vec![("Posture comparison <synthetic walks>".into(), table)],
+        tables: vec![table],
+        notes: vec!["synthetic walks".into()],
+        embed_images: false,
         problem_json: pb.json.clone(),
         data_files: Vec::new(),
     }

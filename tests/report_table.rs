@@ -107,6 +107,15 @@ fn a_sample_table_maps_column_by_column() {
         "q in model order from the q_ columns"
     );
     assert_eq!(c, &vec![surface]);
+    // Contact snapshots at the first sample of each surface run (samples 4 and 9), with that sample's q.
+    let ts: Vec<f64> = w.contact_snapshots.iter().map(|s| s.0).collect();
+    assert_eq!(ts.len(), 2, "{ts:?}");
+    assert!((ts[0] - 0.04).abs() < 1e-12 && (ts[1] - 0.09).abs() < 1e-12, "{ts:?}");
+    assert!((w.contact_snapshots[1].1[2] - 0.001 * 209.0).abs() < 1e-12);
+    assert_eq!(w.contact_snapshots[1].2, vec![left]);
+    // No summary mean given: the mean is that of the samples (1000 … 1010).
+    assert_eq!(w.drmsi_mean, None);
+    assert!((w.mean_drmsi().unwrap() - 1005.0).abs() < 1e-12);
 
     // A missing drmsi column, and rows that do not fill the columns, are typed errors.
     let cut: Vec<String> = columns[..nc - 1].to_vec();

@@ -147,7 +147,12 @@ pub fn posture_table(pb: &Problem, o: &Optimization) -> posture_opt::report::Tab
         ),
         format!(
             "iterations {}, DRMSI evaluations {}, wall time {:.3} s, KKT residual {:.2e}, max violation {:.2e} ({})",
-            o.report.iterations, o.evaluations, o.wall_time_s, o.report.kkt_residual, x.max_violation, x.worst_constraint
+            o.report.iterations,
+            o.evaluations,
+            o.wall_time_s,
+            o.report.kkt_residual,
+            x.max_violation,
+            x.worst_constraint
         ),
     ];
     let mut rows = Vec::new();

@@ -121,7 +121,11 @@ pub fn comparison_cells(walks: &[Walk]) -> Table {
                             .iter()
                             .flatten()
                             .all(|o| if higher[c] { v[c] >= o[c] } else { v[c] <= o[c] });
-                        let mark = if best && all.iter().flatten().count() > 1 { "*" } else { "" };
+                        let mark = if best && all.iter().flatten().count() > 1 {
+                            "*"
+                        } else {
+                            ""
+                        };
                         if c == 6 {
                             row.push(format!("{}{mark}", if v[c] > 0.5 { "yes" } else { "no" }));
                         } else {

@@ -48,10 +48,19 @@ fn rows<'r>(inputs: &'r ReportInputs) -> Vec<(&'r WalkSeries, Vec<usize>)> {
     gains
         .iter()
         .filter_map(|g| {
-            let of_gain = || inputs.walks.iter().filter(|w| w.gain == *g && !w.contact_snapshots.is_empty());
-            let w = of_gain().find(|w| w.posture == "optimal").or_else(|| of_gain().next())?;
+            let of_gain = || {
+                inputs
+                    .walks
+                    .iter()
+                    .filter(|w| w.gain == *g && !w.contact_snapshots.is_empty())
+            };
+            let w = of_gain()
+                .find(|w| w.posture == "optimal")
+                .or_else(|| of_gain().next())?;
             let s = &w.contact_snapshots;
-            let mut picks: Vec<usize> = (0..s.len()).filter(|&i| s[i].0 >= WINDOW.0 && s[i].0 <= WINDOW.1).collect();
+            let mut picks: Vec<usize> = (0..s.len())
+                .filter(|&i| s[i].0 >= WINDOW.0 && s[i].0 <= WINDOW.1)
+                .collect();
             if picks.is_empty() {
                 picks = (0..s.len()).collect();
             }
@@ -134,7 +143,10 @@ impl Drawing for Plot<'_, '_> {
             );
             let area = area.titled(&head, draw::font(draw::TICK - 2)).map_err(derr(path))?;
             let area = area
-                .titled(&format!("t = {t:.2} s, DRMSI {}", draw::full(d)), draw::font(draw::TICK - 2))
+                .titled(
+                    &format!("t = {t:.2} s, DRMSI {}", draw::full(d)),
+                    draw::font(draw::TICK - 2),
+                )
                 .map_err(derr(path))?;
             let b = f.bbox();
             let cx = if b[0].is_finite() { 0.5 * (b[0] + b[1]) } else { 0.0 };

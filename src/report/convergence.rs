@@ -190,11 +190,17 @@ fn markers<'a, DB: DrawingBackend + 'a>(
         .label(label.to_string())
         .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], c.stroke_width(3)));
     chart
-        .draw_series(pts.iter().filter(|p| p.2).map(|p| Circle::new((p.0, p.1), 5, c.filled())))
+        .draw_series(
+            pts.iter()
+                .filter(|p| p.2)
+                .map(|p| Circle::new((p.0, p.1), 5, c.filled())),
+        )
         .map_err(derr(path))?;
     chart
         .draw_series(pts.iter().filter(|p| !p.2).map(|p| {
-            EmptyElement::at((p.0, p.1)) + Circle::new((0, 0), 6, WHITE.filled()) + Circle::new((0, 0), 6, c.stroke_width(2))
+            EmptyElement::at((p.0, p.1))
+                + Circle::new((0, 0), 6, WHITE.filled())
+                + Circle::new((0, 0), 6, c.stroke_width(2))
         }))
         .map_err(derr(path))?
         .label("rejected step (iterate unchanged)")

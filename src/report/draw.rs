@@ -104,7 +104,9 @@ pub fn polyline<'a, DB: DrawingBackend + 'a>(
         }
     }
     if std::any::type_name::<DB>().contains("BitMapBackend") {
-        kept.windows(2).map(|w| PathElement::new(vec![w[0], w[1]], style)).collect()
+        kept.windows(2)
+            .map(|w| PathElement::new(vec![w[0], w[1]], style))
+            .collect()
     } else {
         vec![PathElement::new(kept, style)]
     }
@@ -225,7 +227,11 @@ pub fn equal_axes_chart<'a, DB: DrawingBackend>(
 }
 
 /// Draws terrain over the chart's x range, filled down to its lower z bound.
-pub fn draw_terrain<'a, DB: DrawingBackend + 'a>(chart: &mut Chart<'a, DB>, t: &TerrainSpec, path: &Path) -> Result<()> {
+pub fn draw_terrain<'a, DB: DrawingBackend + 'a>(
+    chart: &mut Chart<'a, DB>,
+    t: &TerrainSpec,
+    path: &Path,
+) -> Result<()> {
     let (x, y) = (chart.x_range(), chart.y_range());
     let (surf, poly) = terrain_polygon(t, x.start, x.end, y.start);
     chart

@@ -104,7 +104,11 @@ impl<'a> Plan<'a> {
         }
         let real = ((t1 - t0) * FPS).floor() as usize + 1;
         let n = real.min(MAX_FRAMES);
-        let speed = if n < real { (real - 1) as f64 / (n - 1).max(1) as f64 } else { 1.0 };
+        let speed = if n < real {
+            (real - 1) as f64 / (n - 1).max(1) as f64
+        } else {
+            1.0
+        };
         let times: Vec<f64> = (0..n).map(|k| t0 + k as f64 * speed / FPS).collect();
         // Each frame shows the latest snapshot at or before its time.
         let mut figs: Vec<Vec<(f64, Figure)>> = walks

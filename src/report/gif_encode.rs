@@ -83,7 +83,8 @@ impl GifWriter {
         let f = std::fs::File::create(path).map_err(|e| gerr(&file, e))?;
         let p = palette();
         let flat: Vec<u8> = p.iter().flatten().copied().collect();
-        let mut enc = gif::Encoder::new(std::io::BufWriter::new(f), w as u16, h as u16, &flat).map_err(|e| gerr(&file, e))?;
+        let mut enc =
+            gif::Encoder::new(std::io::BufWriter::new(f), w as u16, h as u16, &flat).map_err(|e| gerr(&file, e))?;
         enc.set_repeat(gif::Repeat::Infinite).map_err(|e| gerr(&file, e))?;
         Ok(GifWriter {
             enc,

@@ -60,7 +60,11 @@ fn table_html(t: &Table) -> String {
     for l in &t.intro {
         let _ = writeln!(h, "<p class=\"intro\">{}</p>", escape(l));
     }
-    let _ = write!(h, "<div class=\"scroll\"><table><caption>{}</caption>", escape(&t.title));
+    let _ = write!(
+        h,
+        "<div class=\"scroll\"><table><caption>{}</caption>",
+        escape(&t.title)
+    );
     if !t.header.is_empty() {
         h.push_str("<thead><tr>");
         for c in &t.header {
@@ -143,7 +147,11 @@ pub fn page(inputs: &ReportInputs, figures: &[(String, String)], dir: &Path, sta
     {
         let src = match (inputs.embed_images, std::fs::read(stage.join(file))) {
             (true, Ok(bytes)) => {
-                let mime = if file.ends_with(".gif") { "image/gif" } else { "image/png" };
+                let mime = if file.ends_with(".gif") {
+                    "image/gif"
+                } else {
+                    "image/png"
+                };
                 format!("data:{mime};base64,{}", base64(&bytes))
             }
             _ => href(file),

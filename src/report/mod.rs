@@ -15,10 +15,10 @@ mod gif_encode;
 mod html;
 pub mod postures;
 pub mod series_panel;
-mod table;
 mod snapshots;
 mod stick;
 mod sweep;
+mod table;
 pub mod time_series;
 mod walk_detail;
 mod walk_series;
@@ -177,7 +177,11 @@ fn validate(inputs: &ReportInputs) -> Result<()> {
             ));
         }
         let nq = inputs.problem.model.nv;
-        if w.snapshots.iter().chain(&w.contact_snapshots).any(|(_, q, _)| q.len() != nq) {
+        if w.snapshots
+            .iter()
+            .chain(&w.contact_snapshots)
+            .any(|(_, q, _)| q.len() != nq)
+        {
             return Err(Error::invalid(
                 "report inputs",
                 format!("walk {k} snapshots"),
@@ -238,11 +242,7 @@ fn render_all(stage: &Path, inputs: &ReportInputs) -> Result<Vec<String>> {
     let mut done: Vec<(String, String)> = Vec::new();
     for o in outputs() {
         if o.applies(inputs) {
-            let t0 = std::time::Instant::now();
             o.render(&stage.join(o.file_name()), inputs)?;
-            if std::env::var_os("POSTURE_OPT_TIMING").is_some() {
-                eprintln!("{}: {:.2} s", o.file_name(), t0.elapsed().as_secs_f64());
-            }
             done.push((o.file_name().to_string(), o.caption().to_string()));
         }
     }

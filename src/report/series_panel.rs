@@ -120,9 +120,11 @@ pub fn draw_panel<DB: DrawingBackend>(
             ticks.retain(|v| (v.log10() - v.log10().round()).abs() < 1e-9);
         }
         chart
-            .draw_series(ticks.iter().map(|v| {
-                PathElement::new(vec![(t0, v.log10()), (t1, v.log10())], BLACK.mix(0.1).stroke_width(1))
-            }))
+            .draw_series(
+                ticks
+                    .iter()
+                    .map(|v| PathElement::new(vec![(t0, v.log10()), (t1, v.log10())], BLACK.mix(0.1).stroke_width(1))),
+            )
             .map_err(derr(path))?;
         let tick_font = draw::font(draw::TICK - 2).pos(Pos::new(HPos::Right, VPos::Center));
         // backend_coord is in backend pixels; the area draws relative to its own corner.
@@ -164,9 +166,11 @@ pub fn draw_panel<DB: DrawingBackend>(
             .map(|i| (w.t[i], tr(w.drmsi[i])))
             .collect();
         chart
-            .draw_series(marks.iter().map(|p| {
-                EmptyElement::at(*p) + Circle::new((0, 0), 6, col.filled()) + Circle::new((0, 0), 6, BLACK)
-            }))
+            .draw_series(
+                marks.iter().map(|p| {
+                    EmptyElement::at(*p) + Circle::new((0, 0), 6, col.filled()) + Circle::new((0, 0), 6, BLACK)
+                }),
+            )
             .map_err(derr(path))?;
     }
     Ok(Panel {

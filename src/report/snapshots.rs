@@ -127,7 +127,10 @@ impl Strip {
             .iter()
             .map(|&i| draw::posture_figure(pb, &w.snapshots[i].1, &w.snapshots[i].2, None))
             .collect();
-        let scale = draw::ellipse_scale(figs.iter().map(|f| f.sigma_max), 0.4 * super::postures::BODY_FRACTION * figs.first().map(draw::body_height).unwrap_or(1.0));
+        let scale = draw::ellipse_scale(
+            figs.iter().map(|f| f.sigma_max),
+            0.4 * super::postures::BODY_FRACTION * figs.first().map(draw::body_height).unwrap_or(1.0),
+        );
         for f in &mut figs {
             draw::rescale(f, scale);
         }

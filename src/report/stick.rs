@@ -220,9 +220,11 @@ pub fn draw_figure<'a, DB: DrawingBackend + 'a>(
     path: &Path,
 ) -> Result<()> {
     chart
-        .draw_series(f.frozen.iter().map(|(a, b)| {
-            PathElement::new(vec![(a[0], a[1]), (b[0], b[1])], FROZEN.stroke_width(width))
-        }))
+        .draw_series(
+            f.frozen
+                .iter()
+                .map(|(a, b)| PathElement::new(vec![(a[0], a[1]), (b[0], b[1])], FROZEN.stroke_width(width))),
+        )
         .map_err(derr(path))?;
     for left in [true, false] {
         let color = if left { BODY_LEFT } else { BODY_RIGHT };
@@ -265,10 +267,16 @@ pub fn draw_figure<'a, DB: DrawingBackend + 'a>(
     // Magnified ellipses say so next to their outline.
     let tag = font(TICK - 3).color(&ELLIPSE);
     chart
-        .draw_series(f.ellipses.iter().zip(&f.magnify).filter(|(_, m)| **m > 1.0).map(|(e, m)| {
-            EmptyElement::at((e.centre[0], e.centre[1]))
-                + Text::new(format!("×{}", short(*m)), (8, -6 - TICK as i32), tag.clone())
-        }))
+        .draw_series(
+            f.ellipses
+                .iter()
+                .zip(&f.magnify)
+                .filter(|(_, m)| **m > 1.0)
+                .map(|(e, m)| {
+                    EmptyElement::at((e.centre[0], e.centre[1]))
+                        + Text::new(format!("×{}", short(*m)), (8, -6 - TICK as i32), tag.clone())
+                }),
+        )
         .map_err(derr(path))?;
     Ok(())
 }
@@ -308,7 +316,11 @@ pub fn legend_row<DB: DrawingBackend>(area: &Area<DB>, px_per_sigma: f64, unit: 
         .map_err(derr(path))?;
     x += 30;
     text(&mut x, "terrain")?;
-    for (c, name) in [(BODY_LEFT, "left limbs"), (BODY_RIGHT, "trunk, right limbs"), (FROZEN, "frozen joints")] {
+    for (c, name) in [
+        (BODY_LEFT, "left limbs"),
+        (BODY_RIGHT, "trunk, right limbs"),
+        (FROZEN, "frozen joints"),
+    ] {
         area.draw(&PathElement::new(vec![(x, y), (x + 24, y)], c.stroke_width(4)))
             .map_err(derr(path))?;
         x += 30;
@@ -327,12 +339,17 @@ pub fn legend_row<DB: DrawingBackend>(area: &Area<DB>, px_per_sigma: f64, unit: 
         area.draw(&PathElement::new(vec![(x, y), (x + len, y)], ELLIPSE.stroke_width(3)))
             .map_err(derr(path))?;
         for end in [x, x + len] {
-            area.draw(&PathElement::new(vec![(end, y - 6), (end, y + 6)], ELLIPSE.stroke_width(2)))
-                .map_err(derr(path))?;
+            area.draw(&PathElement::new(
+                vec![(end, y - 6), (end, y + 6)],
+                ELLIPSE.stroke_width(2),
+            ))
+            .map_err(derr(path))?;
         }
         x += len + 8;
-        text(&mut x, &format!("semi-axis σ = {} {unit}; ×10ᵏ: drawn 10ᵏ× larger", short(sigma)))?;
+        text(
+            &mut x,
+            &format!("semi-axis σ = {} {unit}; ×10ᵏ: drawn 10ᵏ× larger", short(sigma)),
+        )?;
     }
     Ok(())
 }
-

@@ -28,7 +28,13 @@ impl Table {
 
     /// Aligned text: the first column left-aligned, the others right-aligned, one space between columns.
     pub fn text(&self) -> String {
-        let nc = self.rows.iter().map(Vec::len).chain([self.header.len()]).max().unwrap_or(0);
+        let nc = self
+            .rows
+            .iter()
+            .map(Vec::len)
+            .chain([self.header.len()])
+            .max()
+            .unwrap_or(0);
         let cell = |r: &Vec<String>, c: usize| r.get(c).cloned().unwrap_or_default();
         let width: Vec<usize> = (0..nc)
             .map(|c| {

@@ -78,7 +78,12 @@ pub fn series_color(walks: &[WalkSeries], k: usize) -> RGBColor {
 }
 
 fn gain_text(g: [f64; 3]) -> String {
-    format!("Kp = diag[{}, {}, {}]", draw::short(g[0]), draw::short(g[1]), draw::short(g[2]))
+    format!(
+        "Kp = diag[{}, {}, {}]",
+        draw::short(g[0]),
+        draw::short(g[1]),
+        draw::short(g[2])
+    )
 }
 
 fn t_range(walks: &[&WalkSeries]) -> (f64, f64) {
@@ -126,7 +131,10 @@ impl Drawing for TimePlot<'_> {
             dashed: walks[k].posture != "optimal",
         };
         let root = root
-            .titled("DRMSI during walking, nominal vs optimal posture", draw::bold(draw::TITLE))
+            .titled(
+                "DRMSI during walking, nominal vs optimal posture",
+                draw::bold(draw::TITLE),
+            )
             .map_err(derr(path))?;
         let (legend, rest) = root.split_vertically(40);
         let mut entries: Vec<(RGBColor, bool, String)> = gains(walks)
@@ -164,7 +172,10 @@ impl Drawing for TimePlot<'_> {
         let gs: Vec<[f64; 3]> = gains(walks).into_iter().take(MAX_PANELS).collect();
         let (w, _) = bottom.dim_in_pixel();
         let cols: Vec<u32> = (1..gs.len()).map(|k| w * k as u32 / gs.len() as u32).collect();
-        for (g, area) in gs.iter().zip(bottom.split_by_breakpoints(cols, Vec::<u32>::new()).iter()) {
+        for (g, area) in gs
+            .iter()
+            .zip(bottom.split_by_breakpoints(cols, Vec::<u32>::new()).iter())
+        {
             let ks: Vec<usize> = (0..walks.len()).filter(|&k| walks[k].gain == *g).collect();
             let curves: Vec<Curve> = ks.iter().map(|&k| curve(k)).collect();
             let means: Vec<String> = ks
@@ -194,9 +205,17 @@ struct RisePlot<'w>(&'w [WalkSeries]);
 impl Drawing for RisePlot<'_> {
     type Layout = Layout;
     fn draw<DB: DrawingBackend>(&self, root: &Area<DB>, path: &Path) -> Result<Layout> {
-        let rises: Vec<&WalkSeries> = self.0.iter().filter(|w| !w.drmsi.is_empty()).take(MAX_PANELS + 2).collect();
+        let rises: Vec<&WalkSeries> = self
+            .0
+            .iter()
+            .filter(|w| !w.drmsi.is_empty())
+            .take(MAX_PANELS + 2)
+            .collect();
         let root = root
-            .titled("DRMSI during walking over ladders of different rise", draw::bold(draw::TITLE))
+            .titled(
+                "DRMSI during walking over ladders of different rise",
+                draw::bold(draw::TITLE),
+            )
             .map_err(derr(path))?;
         let (w, h) = root.dim_in_pixel();
         let (left, right) = root.split_horizontally(w * 62 / 100);
@@ -248,7 +267,9 @@ fn draw_means<DB: DrawingBackend>(
     let (lo, hi) = bars
         .iter()
         .filter(|b| b.0.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, c), b| (a.min(b.0 - b.1), c.max(b.0 + b.1)));
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, c), b| {
+            (a.min(b.0 - b.1), c.max(b.0 + b.1))
+        });
     let (lo, hi) = if lo.is_finite() { (lo, hi) } else { (0.0, 1.0) };
     let pad = 0.25 * (hi - lo).max(0.01 * hi.abs()).max(1e-9);
     let (y0, y1) = ((lo - pad).max(0.0), hi + pad);
@@ -270,7 +291,10 @@ fn draw_means<DB: DrawingBackend>(
     let xlab = |v: &f64| {
         let k = v.floor() as usize;
         if (v - k as f64 - 0.5).abs() < 1e-6 {
-            walks.get(k).map(|w| format!("δh {} m", draw::short(w.rise))).unwrap_or_default()
+            walks
+                .get(k)
+                .map(|w| format!("δh {} m", draw::short(w.rise)))
+                .unwrap_or_default()
         } else {
             String::new()
         }

@@ -197,13 +197,12 @@ impl Drawing for Plot<'_, '_> {
         // Optimal first, so that the dashed nominal stays visible where the two coincide.
         for (w, m) in walks.iter().zip(&margins).rev() {
             let c = colour(w);
-            let pts: Vec<(f64, f64)> = w
-                .t
-                .iter()
-                .zip(m)
-                .filter(|(_, v)| v.is_finite())
-                .map(|(t, v)| (*t, v.clamp(zr.0, zr.1)))
-                .collect();
+            let pts: Vec<(f64, f64)> =
+                w.t.iter()
+                    .zip(m)
+                    .filter(|(_, v)| v.is_finite())
+                    .map(|(t, v)| (*t, v.clamp(zr.0, zr.1)))
+                    .collect();
             let dashed = w.posture != "optimal";
             let ann = if dashed {
                 chart

@@ -136,7 +136,13 @@ impl WalkSeries {
         let contact_snapshots = match &qcols {
             Some(qc) => (0..surface_contact.len())
                 .filter(|&i| surface_contact[i] && (i == 0 || !surface_contact[i - 1]))
-                .map(|i| (t[i], qc.iter().map(|&k| table.rows[i * nc + k]).collect(), table.contacts[i].clone()))
+                .map(|i| {
+                    (
+                        t[i],
+                        qc.iter().map(|&k| table.rows[i * nc + k]).collect(),
+                        table.contacts[i].clone(),
+                    )
+                })
                 .collect(),
             None => Vec::new(),
         };
@@ -162,4 +168,3 @@ impl WalkSeries {
         })
     }
 }
-

@@ -253,7 +253,18 @@ fn drmsi_curve_pixels_follow_the_data() {
     let layout = time_series::render_time(&path, walks).unwrap();
     // Whole walk, then one window panel per gain set.
     assert_eq!(layout.panels.len(), 3);
-    assert_eq!(layout.panels[1].map.x, time_series::WINDOW);
+    // The paper's window if the walks cover it, else the walk's middle second (these synthetic walks last 3.2 s).
+    let end = walks.iter().map(|w| *w.t.last().unwrap()).fold(0.0, f64::max);
+    let want = if end >= time_series::WINDOW.1 {
+        time_series::WINDOW
+    } else {
+        (0.5 * end - 0.5, 0.5 * end + 0.5)
+    };
+    let got = layout.panels[1].map.x;
+    assert!(
+        (got.0 - want.0).abs() < 1e-9 && (got.1 - want.1).abs() < 1e-9,
+        "window {got:?}, want {want:?}"
+    );
     let layout = layout.panels[0];
     assert!(
         layout.log,

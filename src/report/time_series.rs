@@ -236,14 +236,13 @@ impl Drawing for RisePlot<'_> {
         let rows: Vec<u32> = (1..n).map(|k| h * k / n).collect();
         let mut panels = Vec::new();
         for (k, area) in left.split_by_breakpoints(Vec::<u32>::new(), rows).iter().enumerate() {
-            let title = format!("{}", rises[k].label);
             let last = k + 1 == curves.len();
             panels.push(series_panel::draw_panel(
                 area,
                 &curves[k..=k],
                 span,
                 Some(shared),
-                &title,
+                &rises[k].label,
                 last,
                 path,
             )?);

@@ -247,11 +247,27 @@ pub fn draw_figure<'a, DB: DrawingBackend + 'a>(
                 .map(|j| Circle::new((j[0], j[1]), width + 1, BODY_RIGHT.filled())),
         )
         .map_err(derr(path))?;
+    // Outlines clipped to the chart's ranges: a magnified ellipse near the edge must not draw over the axes.
+    let (xr, yr) = (chart.x_range(), chart.y_range());
+    let inside = |p: &[f64; 2]| xr.contains(&p[0]) && yr.contains(&p[1]);
+    let mut runs: Vec<Vec<(f64, f64)>> = Vec::new();
+    for e in &f.ellipses {
+        let mut run = Vec::new();
+        for p in e.outline(144) {
+            if inside(&p) {
+                run.push((p[0], p[1]));
+            } else if !run.is_empty() {
+                runs.push(std::mem::take(&mut run));
+            }
+        }
+        runs.push(run);
+    }
     let ann = chart
-        .draw_series(f.ellipses.iter().map(|e| {
-            let pts: Vec<(f64, f64)> = e.outline(144).into_iter().map(|p| (p[0], p[1])).collect();
-            PathElement::new(pts, ELLIPSE.stroke_width(2))
-        }))
+        .draw_series(
+            runs.into_iter()
+                .filter(|r| r.len() > 1)
+                .map(|r| PathElement::new(r, ELLIPSE.stroke_width(2))),
+        )
         .map_err(derr(path))?;
     if let Some(l) = legend {
         ann.label(l.to_string())
@@ -348,7 +364,7 @@ pub fn legend_row<DB: DrawingBackend>(area: &Area<DB>, px_per_sigma: f64, unit: 
         x += len + 8;
         text(
             &mut x,
-            &format!("semi-axis σ = {} {unit}; ×10ᵏ: drawn 10ᵏ× larger", short(sigma)),
+            &format!("= semi-axis σ {} {unit}; ×10ᵏ: magnified", short(sigma)),
         )?;
     }
     Ok(())

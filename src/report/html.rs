@@ -88,10 +88,35 @@ fn table_html(t: &Table) -> String {
     h
 }
 
-/// Descriptive alt text of a figure: its caption up to the first sentence end.
+/// Descriptive alt text of a figure: its caption's first sentence (a full stop before a capital letter, not the
+/// one of "cf." or "Fig."), without parenthetical asides.
 fn alt_text(caption: &str) -> String {
-    let first = caption.split(". ").next().unwrap_or(caption);
-    first.trim_end_matches('.').to_string()
+    let b = caption.as_bytes();
+    let end = (0..b.len().saturating_sub(2))
+        .find(|&i| {
+            // `i` is a char boundary once b[i] is the ASCII full stop.
+            b[i] == b'.' && b[i + 1] == b' ' && b[i + 2].is_ascii_uppercase() && {
+                let before = caption[..i].rsplit(|c: char| !c.is_alphanumeric()).next().unwrap_or("");
+                !["cf", "Fig", "e.g", "i.e"].contains(&before)
+            }
+        })
+        .unwrap_or(caption.len());
+    let mut out = String::new();
+    let mut depth = 0;
+    for c in caption[..end].chars() {
+        match c {
+            '(' => depth += 1,
+            ')' => depth -= 1,
+            c if depth == 0 => out.push(c),
+            _ => {}
+        }
+    }
+    out.split_whitespace()
+        .collect::<Vec<_>>()
+        .join(" ")
+        .trim_end_matches(['.', ',', ';'])
+        .replace(" ,", ",")
+        .replace(" ;", ";")
 }
 
 const STYLE: &str = "body{font-family:sans-serif;max-width:1260px;margin:1em auto;padding:0 1em;color:#222}\

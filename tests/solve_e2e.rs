@@ -17,13 +17,11 @@ fn solve_ladder_writes_the_whole_report() {
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
     // The DRMSI row of the table equals the summary's nominal and optimal DRMSI.
-    let row = printed.lines().find(|l| l.starts_with("DRMSI ")).unwrap();
-    let cells: Vec<f64> = row
-        .split_whitespace()
-        .skip(1)
-        .take(2)
-        .map(|c| c.parse().unwrap())
-        .collect();
+    let row = printed
+        .lines()
+        .find_map(|l| l.strip_prefix("DRMSI (static posture) "))
+        .unwrap();
+    let cells: Vec<f64> = row.split_whitespace().take(2).map(|c| c.parse().unwrap()).collect();
     for (k, key) in ["nominal", "optimal"].iter().enumerate() {
         let v = summary[key]["drmsi"].as_f64().unwrap();
         assert!(

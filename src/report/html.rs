@@ -114,9 +114,10 @@ fn alt_text(caption: &str) -> String {
     out.split_whitespace()
         .collect::<Vec<_>>()
         .join(" ")
-        .trim_end_matches(['.', ',', ';'])
+        .trim_end_matches(['.', ',', ';', ' '])
         .replace(" ,", ",")
         .replace(" ;", ";")
+        .replace(" :", ":")
 }
 
 const STYLE: &str = "body{font-family:sans-serif;max-width:1260px;margin:1em auto;padding:0 1em;color:#222}\

@@ -5,9 +5,7 @@ use crate::convert::json_to_py;
 use crate::errors::IntoPy;
 use crate::solution::parse_method;
 use posture_opt::problem::Problem;
-use posture_opt::report::{ReportInputs, SampleTable, WalkSeries};
-use posture_opt::scenario::files::write_atomic;
-use posture_opt::simulate::walk;
+use posture_opt::study::shard::RunRecord;
 use posture_opt::study as grid;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -70,7 +68,7 @@ pub fn study<'py>(
         let runs = grid::expand(&pb.spec.study, &pb.spec.simulation.gains);
         let results = grid::run_all(&path, &set, &runs, threads, &|| {}).py_err()?;
         cancel.check()?;
-        write_study(&pb, &results, csv_only, &out2)
+        write_study(&pb, &runs, &results, csv_only, &out2)
     })?;
     let d = PyDict::new(py);
     d.set_item("out", out)?;
@@ -79,75 +77,20 @@ pub fn study<'py>(
     Ok(d)
 }
 
-/// The files of `posture-opt study` (mirrors the binary's `study` command, which is not in the library yet).
+/// The files of `posture-opt study`, written by the library function the command line uses; returns the CSV and
+/// each run's JSON body.
 fn write_study(
     pb: &Problem,
+    runs: &[grid::Run],
     results: &[grid::RunResult],
     csv_only: bool,
     out: &Path,
 ) -> PyResult<(String, Vec<serde_json::Value>)> {
-    let csv = grid::csv(results);
-    write_atomic(&out.join("study.csv"), csv.as_bytes()).py_err()?;
-    let mut bodies = Vec::new();
-    let (mut walks, mut rises) = (Vec::new(), Vec::new());
-    let mut data_files = vec!["study.csv".to_string()];
-    for r in results {
-        let body = match &r.outcome {
-            Ok((m, w)) => {
-                serde_json::json!({"run": r.run, "overrides": r.run.overrides(), "metrics": m, "summary": w.summary})
-            }
-            Err(e) => serde_json::json!({"run": r.run, "overrides": r.run.overrides(), "error": e}),
-        };
-        if !csv_only {
-            let name = format!("run_{:03}.json", r.run.index);
-            let text = serde_json::to_string_pretty(&body).unwrap_or_default();
-            write_atomic(&out.join(&name), text.as_bytes()).py_err()?;
-            data_files.push(name);
-        }
-        bodies.push(body);
-        let Ok((_, w)) = &r.outcome else { continue };
-        if csv_only {
-            continue;
-        }
-        let feet: Vec<[u8; 2]> = w.meta.iter().map(|m| [m.states[0] as u8, m.states[1] as u8]).collect();
-        let cts: Vec<Vec<_>> = w
-            .meta
-            .iter()
-            .map(|m| m.contacts.iter().flatten().copied().collect())
-            .collect();
-        let table = SampleTable {
-            columns: &w.columns,
-            rows: &w.rows,
-            feet: &feet,
-            contacts: &cts,
-            snapshot_dt: 0.0,
-        };
-        let rise = r.run.rise.unwrap_or(pb.spec.terrain.rise);
-        let label = match r.run.rise {
-            Some(h) => format!("{}, δh = {h} m, {}", r.run.posture, walk::gain_label(r.run.gain)),
-            None => format!("{}, {}", r.run.posture, walk::gain_label(r.run.gain)),
-        };
-        if let Ok(s) = WalkSeries::from_table(&label, &r.run.posture, r.run.gain, rise, &pb.model, &table) {
-            if r.run.rise.is_some() && pb.spec.study.rises.len() > 1 {
-                rises.push(s);
-            } else {
-                walks.push(s);
-            }
-        }
-    }
-    if !csv_only {
-        let inputs = ReportInputs {
-            problem: pb,
-            postures: Vec::new(),
-            history: Vec::new(),
-            walks,
-            rises,
-            sweep: None,
-            tables: vec![("Study".into(), csv.clone())],
-            problem_json: pb.json.clone(),
-            data_files,
-        };
-        posture_opt::report::write_report(out, &inputs).py_err()?;
-    }
+    let records: Vec<RunRecord> = results.iter().map(RunRecord::of).collect();
+    let csv = posture_opt::scenario::study::write_outputs(pb, runs, &records, out, csv_only).py_err()?;
+    let bodies = records
+        .iter()
+        .map(|r| serde_json::from_str(&r.run_json).unwrap_or(serde_json::Value::Null))
+        .collect();
     Ok((csv, bodies))
 }

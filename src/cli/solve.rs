@@ -21,6 +21,9 @@ pub struct SolveArgs {
     /// No progress indicator.
     #[arg(long)]
     pub quiet: bool,
+    /// Embed the figures in report.html as data URIs (by default it links the files beside it).
+    #[arg(long)]
+    pub embed_images: bool,
 }
 
 #[derive(clap::Args, Debug)]
@@ -72,7 +75,7 @@ pub fn solve(args: &SolveArgs) -> Result<()> {
     let solved = solved?;
     let out = args.out.clone().unwrap_or_else(|| Path::new("out").join(&pb.spec.name));
     // Everything is computed before anything is written: a failure leaves no partial report.
-    let files = solved.write(&pb, &out)?;
+    let files = solved.write_with(&pb, &out, args.embed_images)?;
     let mut text = solved.text.clone();
     let _ = writeln!(
         text,

@@ -4,8 +4,6 @@
 use crate::ProblemArgs;
 use anyhow::Result;
 use posture_opt::problem::Problem;
-use posture_opt::report::{ReportInputs, SampleTable, WalkSeries};
-use posture_opt::simulate::walk;
 use posture_opt::study::shard::{self, RunRecord, Shard, ShardFile};
 use posture_opt::study::{self, Run};
 use std::path::{Path, PathBuf};
@@ -157,55 +155,6 @@ fn merge(m: &MergeArgs) -> Result<()> {
     super::emit(&text)
 }
 
-/// Writes study.csv and (unless `csv_only`) the per-run files and the report from the records of every run of
-/// `runs` (index order). Returns the CSV.
 fn write_outputs(pb: &Problem, runs: &[Run], records: &[RunRecord], out: &Path, csv_only: bool) -> Result<String> {
-    let csv = shard::csv_of(records);
-    super::write_atomic(&out.join("study.csv"), csv.as_bytes())?;
-    if !csv_only {
-        let mut walks = Vec::new();
-        let mut rises = Vec::new();
-        let mut data_files = vec!["study.csv".to_string()];
-        for r in records {
-            let run = &runs[r.index];
-            let name = format!("run_{:03}.json", r.index);
-            super::write_atomic(&out.join(&name), r.run_json.as_bytes())?;
-            data_files.push(name);
-            if let Some(w) = &r.walk {
-                let rows = w.rows();
-                let table = SampleTable {
-                    columns: &w.columns,
-                    rows: &rows,
-                    feet: &w.feet,
-                    contacts: &w.contacts,
-                    snapshot_dt: 0.0,
-                };
-                let rise = run.rise.unwrap_or(pb.spec.terrain.rise);
-                let label = match run.rise {
-                    Some(h) => format!("{}, δh = {h} m, {}", run.posture, walk::gain_label(run.gain)),
-                    None => format!("{}, {}", run.posture, walk::gain_label(run.gain)),
-                };
-                if let Ok(s) = WalkSeries::from_table(&label, &run.posture, run.gain, rise, &pb.model, &table) {
-                    if run.rise.is_some() && pb.spec.study.rises.len() > 1 {
-                        rises.push(s);
-                    } else {
-                        walks.push(s);
-                    }
-                }
-            }
-        }
-        let inputs = ReportInputs {
-            problem: pb,
-            postures: Vec::new(),
-            history: Vec::new(),
-            walks,
-            rises,
-            sweep: None,
-            tables: vec![("Study".into(), csv.clone())],
-            problem_json: pb.json.clone(),
-            data_files,
-        };
-        posture_opt::report::write_report(out, &inputs)?;
-    }
-    Ok(csv)
+    Ok(posture_opt::scenario::study::write_outputs(pb, runs, records, out, csv_only)?)
 }

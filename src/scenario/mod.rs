@@ -3,5 +3,6 @@
 
 pub mod files;
 pub mod solve;
+pub mod study;
 pub mod sweep;
 pub mod walks;

@@ -6,7 +6,7 @@ use super::walks::{self, Walk};
 use crate::error::{Error, Result};
 use crate::optimize::{optimize, Method, Optimization, SolverStatus};
 use crate::problem::Problem;
-use crate::report::SweepCurve;
+use crate::report::{SweepCurve, Table};
 use serde_json::json;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -58,8 +58,14 @@ pub fn solve(pb: &Problem, method: Option<Method>, stage: &mut dyn FnMut(&str)) 
 }
 
 impl Solved {
-    /// Writes summary.json, one CSV per walk and the report into `out`. Returns the files written.
+    /// Writes summary.json, one CSV per walk, the posture files and the report into `out`. Returns the files
+    /// written.
     pub fn write(&self, pb: &Problem, out: &Path) -> Result<Vec<PathBuf>> {
+        self.write_with(pb, out, false)
+    }
+
+    /// [`Solved::write`], with the report's figures embedded in report.html as data URIs when `embed_images`.
+    pub fn write_with(&self, pb: &Problem, out: &Path, embed_images: bool) -> Result<Vec<PathBuf>> {
         let mut data_files = vec!["summary.json".to_string()];
         let mut written = Vec::new();
         for (w, r) in self.walks.iter().filter_map(|w| w.result.as_ref().ok().map(|r| (w, r))) {
@@ -86,14 +92,15 @@ impl Solved {
         let body = serde_json::to_string_pretty(&self.summary).map_err(|e| Error::Numerical(e.to_string()))?;
         super::files::write_atomic(&path, body.as_bytes())?;
         written.push(path);
-        let inputs = walks::report_inputs(
+        let mut inputs = walks::report_inputs(
             pb,
             &self.optimization,
             &self.walks,
             self.sweep.clone(),
-            &self.text,
+            posture_table(pb, &self.optimization),
             data_files,
         );
+        inputs.embed_images = embed_images;
         written.extend(crate::report::write_report(out, &inputs)?);
         Ok(written)
     }
@@ -101,52 +108,71 @@ impl Solved {
 
 /// The comparison table printed by `solve`.
 pub fn table(pb: &Problem, o: &Optimization) -> String {
+    posture_table(pb, o).text()
+}
+
+/// Nominal vs optimal static posture, as cells (printed by `solve`, an HTML table in the report).
+pub fn posture_table(pb: &Problem, o: &Optimization) -> Table {
     let (n, x) = (&o.nominal, &o.optimal);
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        "problem {} ({}), solver {}, status {}",
-        pb.spec.name,
-        pb.file,
-        o.report.solver,
-        o.report.status.name()
-    );
-    let _ = writeln!(
-        s,
-        "iterations {}, DRMSI evaluations {}, wall time {:.3} s, KKT residual {:.2e}, max violation {:.2e} ({})",
-        o.report.iterations, o.evaluations, o.wall_time_s, o.report.kkt_residual, x.max_violation, x.worst_constraint
-    );
-    let _ = writeln!(s);
-    let _ = writeln!(
-        s,
-        "static postures: nominal = the file's posture projected onto the constraints (head at {:.4} m), optimal = \
-         the optimum",
-        o.problem.head_target()
-    );
-    let _ = writeln!(s, "{:<22} {:>14} {:>14} {:>12}", "", "nominal", "optimal", "change");
-    let row = |s: &mut String, name: &str, a: f64, b: f64, prec: usize| {
-        let _ = writeln!(s, "{name:<22} {a:>14.prec$} {b:>14.prec$} {:>+12.prec$}", b - a);
+    let intro = vec![
+        format!(
+            "problem {} ({}), solver {}, status {}",
+            pb.spec.name,
+            pb.file,
+            o.report.solver,
+            o.report.status.name()
+        ),
+        format!(
+            "iterations {}, DRMSI evaluations {}, wall time {:.3} s, KKT residual {:.2e}, max violation {:.2e} ({})",
+            o.report.iterations,
+            o.evaluations,
+            o.wall_time_s,
+            o.report.kkt_residual,
+            x.max_violation,
+            x.worst_constraint
+        ),
+        format!(
+            "static postures: nominal = the file's posture projected onto the constraints (head at {:.4} m), \
+             optimal = the optimum",
+            o.problem.head_target()
+        ),
+    ];
+    let mut rows = Vec::new();
+    let mut row = |name: &str, a: f64, b: f64, prec: usize| {
+        rows.push(vec![
+            name.to_string(),
+            format!("{a:.prec$}"),
+            format!("{b:.prec$}"),
+            format!("{:+.prec$}", b - a),
+        ]);
     };
-    row(&mut s, "DRMSI", n.drmsi, x.drmsi, 3);
+    row("DRMSI (static posture)", n.drmsi, x.drmsi, 3);
     if pb.model.floating_base {
-        row(&mut s, "waist height [m]", n.waist_height, x.waist_height, 4);
+        row("waist height [m]", n.waist_height, x.waist_height, 4);
     }
-    row(&mut s, "head height [m]", n.head[1], x.head[1], 4);
-    row(&mut s, "head error [m]", n.head_error, x.head_error, 9);
+    row("head height [m]", n.head[1], x.head[1], 4);
+    row("head error [m]", n.head_error, x.head_error, 9);
     if let (Some(a), Some(b)) = (n.zmp_margin, x.zmp_margin) {
-        row(&mut s, "ZMP margin [m]", a, b, 4);
+        row("ZMP margin [m]", a, b, 4);
     }
-    row(&mut s, "CoM x [m]", n.com[0], x.com[0], 4);
+    row("CoM x [m]", n.com[0], x.com[0], 4);
     let m = &pb.model;
     for i in 0..m.nv {
         let unit = if m.actuated[i] || i == 2 { "rad" } else { "m" };
-        row(&mut s, &format!("{} [{unit}]", m.joint_name[i]), n.q[i], x.q[i], 4);
+        row(&format!("{} [{unit}]", m.joint_name[i]), n.q[i], x.q[i], 4);
     }
-    let _ = writeln!(s);
-    for (label, d, st) in &o.starts {
-        let _ = writeln!(s, "start {label:<10} → DRMSI {d:.3} ({})", st.name());
+    let notes = o
+        .starts
+        .iter()
+        .map(|(label, d, st)| format!("start {label:<10} → DRMSI {d:.3} ({})", st.name()))
+        .collect();
+    Table {
+        title: "Nominal vs optimal static posture".into(),
+        intro,
+        header: ["", "nominal", "optimal", "change"].map(String::from).to_vec(),
+        rows,
+        notes,
     }
-    s
 }
 
 /// `summary.json`: enough to recheck every claim from the exported URDF.

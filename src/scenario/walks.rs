@@ -5,11 +5,10 @@ use crate::dynamics::contact::Contact;
 use crate::optimize::Optimization;
 use crate::problem::posture::posture_from_q;
 use crate::problem::Problem;
-use crate::report::{PostureFigure, ReportInputs, SampleTable, SweepCurve, WalkSeries};
+use crate::report::{PostureFigure, ReportInputs, SampleTable, SweepCurve, Table, WalkSeries};
 use crate::simulate::metrics::{self, distinguishable, Measured, WalkMetrics};
 use crate::simulate::walk::{self, WalkResult};
 use serde_json::json;
-use std::fmt::Write as _;
 
 /// One walk: which posture, which gain, and the run with its metrics and their dt-vs-dt/2 noise (or why it could
 /// not run).
@@ -141,39 +140,37 @@ const COLUMNS: [Column; 5] = [
     },
 ];
 
+/// The final comparison table as text (what `solve` prints).
+pub fn comparison_table(walks: &[Walk]) -> String {
+    comparison_cells(walks).text()
+}
+
 /// The final comparison table: per gain set, nominal vs optimal walks, each value with its numerical noise (the
 /// same walk at dt/2); `*` marks the better of the two where the difference exceeds the noises, `≈` where it
 /// does not (not distinguishable).
-pub fn comparison_table(walks: &[Walk]) -> String {
-    let mut s = String::new();
-    let _ = write!(s, "{:<22} {:<8}", "gain Kp = diag[..]", "posture");
-    for c in &COLUMNS {
-        let _ = write!(s, " {:>22}", c.head);
-    }
-    let _ = writeln!(s, " {:>6}", "fell");
-    let _ = write!(s, "{:<22} {:<8}", "", "");
-    for c in &COLUMNS {
-        let _ = write!(s, " {:>22}", format!("{} ± noise", c.unit));
-    }
-    let _ = writeln!(s);
+pub fn comparison_cells(walks: &[Walk]) -> Table {
+    let mut header = vec!["gain Kp = diag[..]".to_string(), "posture".to_string()];
+    header.extend(COLUMNS.iter().map(|c| format!("{}, {} ± noise", c.head, c.unit)));
+    header.push("fell".into());
+    let mut rows = Vec::new();
     for g in gain_sets(walks) {
         let pair: Vec<&Walk> = walks.iter().filter(|w| w.gain == g).collect();
         for w in &pair {
-            let _ = write!(s, "{:<22} {:<8}", walk::gain_label(g), w.posture);
+            let mut row = vec![walk::gain_label(g), w.posture.to_string()];
             let (Ok(r), Some(m)) = (&w.result, &w.metrics) else {
                 let why = w.result.as_ref().err().cloned().unwrap_or_default();
-                let _ = writeln!(s, " not simulated: {why}");
+                row.push(format!("not simulated: {why}"));
+                rows.push(row);
                 continue;
             };
             for c in &COLUMNS {
                 let (v, n) = ((c.get)(&m.value), (c.get)(&m.noise));
-                let others: Vec<&Measured> = pair
+                let other = pair
                     .iter()
                     .filter(|o| o.posture != w.posture)
-                    .filter_map(|o| o.metrics.as_ref())
-                    .collect();
-                let mark = match others.first() {
-                    None => " ",
+                    .find_map(|o| o.metrics.as_ref());
+                let mark = match other {
+                    None => "",
                     Some(o) => {
                         let (ov, on) = ((c.get)(&o.value), (c.get)(&o.noise));
                         if !distinguishable(v, n, ov, on) {
@@ -181,22 +178,27 @@ pub fn comparison_table(walks: &[Walk]) -> String {
                         } else if (v > ov) == c.higher_is_better {
                             "*"
                         } else {
-                            " "
+                            ""
                         }
                     }
                 };
-                let cell = format!("{:.p$} ± {:.1e}", c.scale * v, c.scale * n, p = c.prec);
-                let _ = write!(s, " {cell:>21}{mark}");
+                row.push(format!("{:.p$} ± {:.1e}{mark}", c.scale * v, c.scale * n, p = c.prec));
             }
-            let _ = writeln!(s, " {:>6}", if r.summary.fell { "yes" } else { "no" });
+            row.push(if r.summary.fell { "yes" } else { "no" }.into());
+            rows.push(row);
         }
     }
-    let _ = writeln!(
-        s,
-        "* = the better of nominal and optimal for that gain set; ≈ = not distinguishable (the difference is within \
-         the two walks' dt-vs-dt/2 noise). Both walks hold the same head target."
-    );
-    s
+    Table {
+        title: "Walks: nominal vs optimal posture per gain set (value ± dt-vs-dt/2 noise)".into(),
+        header,
+        rows,
+        notes: vec![
+            "* = the better of nominal and optimal for that gain set; ≈ = not distinguishable (the difference is \
+             within the two walks' dt-vs-dt/2 noise). Both walks hold the same head target."
+                .into(),
+        ],
+        ..Default::default()
+    }
 }
 
 /// Says plainly whether the optimal gait's DRMSI (mean over the walk) is higher than the nominal one's, beyond
@@ -280,7 +282,7 @@ pub fn report_inputs<'a>(
     o: &Optimization,
     walks: &[Walk],
     sweep: Option<SweepCurve>,
-    table_text: &str,
+    posture_table: Table,
     data_files: Vec<String>,
 ) -> ReportInputs<'a> {
     let contacts: Vec<Contact> = pb.spec.posture.contacts.clone();
@@ -312,24 +314,27 @@ pub fn report_inputs<'a>(
             rows: &r.rows,
             feet: &feet,
             contacts: &cts,
-            snapshot_dt: 0.1,
+            // One snapshot per GIF frame.
+            snapshot_dt: 1.0 / crate::report::gif::FPS,
         };
         let label = format!("{}, {}", w.posture, walk::gain_label(w.gain));
-        if let Ok(s) = WalkSeries::from_table(&label, w.posture, w.gain, pb.spec.terrain.rise, &pb.model, &table) {
+        if let Ok(mut s) = WalkSeries::from_table(&label, w.posture, w.gain, pb.spec.terrain.rise, &pb.model, &table) {
+            s.drmsi_mean = Some(r.summary.drmsi.all.mean);
+            s.drmsi_noise = w.metrics.map(|m| m.noise.drmsi_mean);
             series.push(s);
         }
     }
-    let mut tables = vec![("Nominal vs optimal posture".to_string(), table_text.to_string())];
-    tables.push(("Walks".to_string(), comparison_table(walks)));
-    tables.push(("Verdict".to_string(), verdict(walks)));
     ReportInputs {
         problem: pb,
         postures,
         history: o.report.history.clone(),
+        iterations: o.report.iterations,
         walks: series,
         rises: Vec::new(),
         sweep,
-        tables,
+        tables: vec![posture_table, comparison_cells(walks)],
+        notes: verdict(walks).lines().map(String::from).collect(),
+        embed_images: false,
         problem_json: pb.json.clone(),
         data_files,
     }

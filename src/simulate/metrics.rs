@@ -10,14 +10,14 @@ use super::walk::{self, WalkResult};
 use crate::error::Result;
 use crate::gait::plan::{GaitPlan, Phase};
 use crate::problem::Problem;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Start and end of the paper's Fig. 10 window, s.
 pub const PAPER_WINDOW: [f64; 2] = [2.5, 3.5];
 
 /// What a comparison reads from one walk. "Surface contact" samples are those of single support with the support
 /// foot flat (surface state) and the other foot in the air, the paper's instants (a)-5 … of Fig. 9.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct WalkMetrics {
     /// Mean DRMSI over every sample with a contact state.
     pub drmsi_mean: f64,
@@ -77,7 +77,7 @@ impl WalkMetrics {
 }
 
 /// A walk's metrics and their noise (each |Q(dt) − Q(dt/2)|, same units).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Measured {
     pub value: WalkMetrics,
     pub noise: WalkMetrics,

@@ -107,6 +107,8 @@ pub struct RunRecord {
     pub run_json: String,
     /// The walk's samples (`None` if the run failed).
     pub walk: Option<WalkSamples>,
+    /// The walk's metrics and their dt-vs-dt/2 noise (`None` if the run failed).
+    pub metrics: Option<crate::simulate::metrics::Measured>,
 }
 
 impl RunRecord {
@@ -142,6 +144,7 @@ impl RunRecord {
             csv_row: row.to_string(),
             run_json: serde_json::to_string_pretty(&body).unwrap_or_default(),
             walk,
+            metrics: r.outcome.as_ref().ok().map(|(m, _)| m.walk),
         }
     }
 }

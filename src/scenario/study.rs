@@ -1,0 +1,75 @@
+//! The `study` outputs: study.csv, one run_NNN.json per run and the study report, from the records of every run
+//! (a single run or merged shards write through this one function, so their files are byte-identical). The
+//! command line and the Python package both call it.
+
+use super::files::write_atomic;
+use crate::error::Result;
+use crate::problem::Problem;
+use crate::report::{ReportInputs, SampleTable, WalkSeries};
+use crate::simulate::walk;
+use crate::study::shard::{self, RunRecord};
+use crate::study::Run;
+use std::path::Path;
+
+/// Writes study.csv and (unless `csv_only`) the per-run files and the report from the records of every run of
+/// `runs` (index order). Returns the CSV.
+pub fn write_outputs(pb: &Problem, runs: &[Run], records: &[RunRecord], out: &Path, csv_only: bool) -> Result<String> {
+    let csv = shard::csv_of(records);
+    write_atomic(&out.join("study.csv"), csv.as_bytes())?;
+    if !csv_only {
+        let mut walks = Vec::new();
+        let mut rises = Vec::new();
+        let mut data_files = vec!["study.csv".to_string()];
+        for r in records {
+            let run = &runs[r.index];
+            let name = format!("run_{:03}.json", r.index);
+            write_atomic(&out.join(&name), r.run_json.as_bytes())?;
+            data_files.push(name);
+            if let Some(w) = &r.walk {
+                let rows = w.rows();
+                let table = SampleTable {
+                    columns: &w.columns,
+                    rows: &rows,
+                    feet: &w.feet,
+                    contacts: &w.contacts,
+                    snapshot_dt: 0.0,
+                };
+                let rise = run.rise.unwrap_or(pb.spec.terrain.rise);
+                let label = match run.rise {
+                    Some(h) => format!("{}, δh = {h} m, {}", run.posture, walk::gain_label(run.gain)),
+                    None => format!("{}, {}", run.posture, walk::gain_label(run.gain)),
+                };
+                if let Ok(mut s) = WalkSeries::from_table(&label, &run.posture, run.gain, rise, &pb.model, &table) {
+                    if let Some(m) = &r.metrics {
+                        s.drmsi_mean = Some(m.value.drmsi_mean);
+                        s.drmsi_noise = Some(m.noise.drmsi_mean);
+                    }
+                    if run.rise.is_some() && pb.spec.study.rises.len() > 1 {
+                        rises.push(s);
+                    } else {
+                        walks.push(s);
+                    }
+                }
+            }
+        }
+        let inputs = ReportInputs {
+            problem: pb,
+            postures: Vec::new(),
+            history: Vec::new(),
+            iterations: 0,
+            walks,
+            rises,
+            sweep: None,
+            tables: vec![crate::report::Table::from_csv(
+                "Study: one row per run (DRMSI columns are means over the walk's samples)",
+                &csv,
+            )],
+            notes: Vec::new(),
+            embed_images: false,
+            problem_json: pb.json.clone(),
+            data_files,
+        };
+        crate::report::write_report(out, &inputs)?;
+    }
+    Ok(csv)
+}

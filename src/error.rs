@@ -60,10 +60,25 @@ impl Error {
 pub type Result<T> = std::result::Result<T, Error>;
 
 /// Parses JSON text into `T`, reporting the JSON path of the first offending field.
+/// A duplicate key anywhere in the document is an error naming the key, its path, line and column; a UTF-8
+/// byte-order mark is skipped.
 pub fn from_json_str<T: serde::de::DeserializeOwned>(file: &str, text: &str) -> Result<T> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    json_path_error::<crate::json_keys::NoDuplicateKeys>(file, text)?;
+    json_path_error::<T>(file, text)
+}
+
+fn json_path_error<T: serde::de::DeserializeOwned>(file: &str, text: &str) -> Result<T> {
     let de = &mut serde_json::Deserializer::from_str(text);
-    match serde_path_to_error::deserialize::<_, T>(de) {
-        Ok(v) => Ok(v),
+    match serde_path_to_error::deserialize::<_, T>(&mut *de) {
+        Ok(v) => match de.end() {
+            Ok(()) => Ok(v),
+            Err(e) => Err(Error::Parse {
+                file: file.to_string(),
+                field: "(top level)".into(),
+                message: e.to_string(),
+            }),
+        },
         Err(e) => {
             let path = e.path().to_string();
             let field = if path.is_empty() || path == "." {
@@ -89,10 +104,20 @@ pub fn from_json_str<T: serde::de::DeserializeOwned>(file: &str, text: &str) -> 
     }
 }
 
-/// Reads a whole file, mapping failures to [`Error::Io`].
+/// Reads a whole text file, mapping failures to [`Error::Io`]; bytes that are not UTF-8 (binary garbage, another
+/// encoding) are an input error ([`Error::Parse`], exit 2).
 pub fn read_file(path: &std::path::Path) -> Result<String> {
-    std::fs::read_to_string(path).map_err(|err| Error::Io {
-        file: path.display().to_string(),
+    let file = path.display().to_string();
+    let bytes = std::fs::read(path).map_err(|err| Error::Io {
+        file: file.clone(),
         err,
+    })?;
+    String::from_utf8(bytes).map_err(|e| Error::Parse {
+        file,
+        field: "(top level)".into(),
+        message: format!(
+            "not UTF-8 text (invalid byte at offset {}); a JSON file in UTF-8 is expected",
+            e.utf8_error().valid_up_to()
+        ),
     })
 }

@@ -8,6 +8,7 @@
 pub mod dynamics;
 pub mod error;
 pub mod gait;
+pub mod json_keys;
 pub mod manipulability;
 pub mod model;
 pub mod optimize;

@@ -27,7 +27,7 @@ pub struct TerrainSpec {
     pub tread: f64,
     /// x of the first riser, m. Default 0.35.
     pub start: f64,
-    /// Risers going up, then going down. Defaults 3 and 3.
+    /// Risers going up, then going down, each in [0, 1000]. Defaults 3 and 3.
     pub steps_up: usize,
     pub steps_down: usize,
 }

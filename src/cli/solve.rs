@@ -59,6 +59,9 @@ fn parse_method(s: &str) -> std::result::Result<Method, String> {
 pub fn solve(args: &SolveArgs) -> Result<()> {
     let t0 = std::time::Instant::now();
     let pb = Problem::load_with(&args.problem.problem, &args.problem.set)?;
+    let out = args.out.clone().unwrap_or_else(|| Path::new("out").join(&pb.spec.name));
+    // The folder is locked for the whole run; the set is written beside it and swapped in whole.
+    let lock = posture_opt::scenario::staging::OutputLock::acquire(&out)?;
     let mut progress: Option<Progress> = None;
     let solved = posture_opt::scenario::solve::solve(&pb, args.method, &mut |stage| {
         if let Some(p) = progress.take() {
@@ -70,9 +73,8 @@ pub fn solve(args: &SolveArgs) -> Result<()> {
         p.finish();
     }
     let solved = solved?;
-    let out = args.out.clone().unwrap_or_else(|| Path::new("out").join(&pb.spec.name));
-    // Everything is computed before anything is written: a failure leaves no partial report.
-    let files = solved.write(&pb, &out)?;
+    // Everything is computed before anything is written: a failure leaves the folder as it was.
+    let files = lock.write_set(|stage| solved.write(&pb, stage))?;
     let mut text = solved.text.clone();
     let _ = writeln!(
         text,

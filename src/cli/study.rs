@@ -12,8 +12,8 @@ use std::path::{Path, PathBuf};
 pub struct StudyArgs {
     #[command(flatten)]
     pub problem: ProblemArgs,
-    /// Worker threads (default: all cores). The CSV does not depend on it.
-    #[arg(long, default_value_t = 0)]
+    /// Worker threads, 0–256 (default 0: all cores). The CSV does not depend on it.
+    #[arg(long, default_value_t = 0, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(0..=256))]
     pub threads: usize,
     /// Output folder (default `out/<problem name>/study/`).
     #[arg(long)]

@@ -6,6 +6,7 @@
 //! (kept in file order when that is already parent-before-child, otherwise stably sorted so).
 //! The floating base's first two bodies (`base_x_link`, `base_z_link`) are massless.
 
+pub mod plausible;
 pub mod spec;
 pub mod urdf;
 
@@ -121,6 +122,7 @@ impl Model {
     /// Validates a spec and builds the indexed tree.
     pub fn from_spec(file: &str, spec: ModelSpec) -> Result<Model> {
         let bad = |field: String, msg: String| Error::invalid(file, field, msg);
+        plausible::check_spec(file, &spec)?;
         if !(spec.gravity.is_finite() && spec.gravity >= 0.0) {
             return Err(bad(
                 "gravity".into(),
@@ -528,6 +530,7 @@ impl Model {
             }
             m.head = Some((body, p));
         }
+        plausible::check_model(file, &m)?;
         Ok(m)
     }
 

@@ -117,7 +117,8 @@ pub struct Seed {
 #[serde(default, deny_unknown_fields)]
 pub struct SolverSpec {
     pub method: Method,
-    /// Iteration limit (SQP iterations; Nelder–Mead iterations per restart). Default 200 (SQP), NM uses 25×.
+    /// Iteration limit (SQP iterations; Nelder–Mead iterations per restart), in [1, 100000]. Default 200 (SQP), NM
+    /// uses 25×.
     pub max_iterations: usize,
     /// Stop when the step is below this (∞-norm, rad or m). Default 1e-7.
     pub step_tolerance: f64,
@@ -127,11 +128,11 @@ pub struct SolverSpec {
     pub trust_radius: f64,
     /// Central-difference step for the DRMSI gradient. Default 1e-5.
     pub fd_step: f64,
-    /// Extra start points given explicitly (the nominal is always one). Default none.
+    /// Extra start points given explicitly (the nominal is always one), at most 1000. Default none.
     pub seeds: Vec<Seed>,
     /// Total number of generated starts: the nominal plus `starts − 1` deterministic perturbations of it (each
     /// free joint moved uniformly within ±`start_spread` rad, inside its bounds). Default 8. DRMSI has several
-    /// local maxima; the best of all starts is reported.
+    /// local maxima; the best of all starts is reported. In [1, 1000].
     pub starts: usize,
     /// Spread of the generated starts, rad. Default 0.3.
     pub start_spread: f64,

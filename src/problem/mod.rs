@@ -1,6 +1,8 @@
 //! Problem files: the robot (model), a posture and the index settings. Later sections (terrain, gait, solver)
 //! extend this struct; unknown fields are rejected with the list of allowed ones.
 
+pub mod bounds;
+mod overrides;
 pub mod posture;
 
 use crate::error::{from_json_str, read_file, Error, Result};
@@ -18,7 +20,8 @@ fn default_model() -> String {
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ProblemSpec {
-    /// Identifier used for output folders (`out/<name>/`).
+    /// Identifier used for output folders (`out/<name>/`): 1–64 letters, digits, `-`, `_`, `.`, `+`, not starting
+    /// with `.`.
     pub name: String,
     #[serde(default)]
     pub description: String,
@@ -79,22 +82,14 @@ impl Problem {
         for o in overrides {
             apply_override(&mut v, o).map_err(|m| Error::invalid(&file, format!("--set {o}"), m))?;
         }
-        let mut p = Problem::from_json(&file, &v.to_string(), path.parent())?;
-        p.overrides = overrides.to_vec();
-        Ok(p)
+        overrides::from_overridden(&file, &text, v, overrides, path.parent())
     }
 
     /// Parses problem JSON; `dir` resolves a relative model path.
     pub fn from_json(file: &str, text: &str, dir: Option<&Path>) -> Result<Problem> {
         let json: serde_json::Value = from_json_str(file, text)?;
         let spec: ProblemSpec = from_json_str(file, text)?;
-        if spec.name.is_empty() || spec.name.contains(['/', '\\']) {
-            return Err(Error::invalid(
-                file,
-                "name",
-                "must be a non-empty name without path separators",
-            ));
-        }
+        bounds::check_name(file, &spec.name)?;
         let model = if spec.model == crate::model::DEFAULT_MODEL_NAME {
             Model::load(&spec.model)?
         } else {
@@ -111,12 +106,23 @@ impl Problem {
             }
             Model::load(&p.display().to_string())?
         };
+        if model.feet.is_some() && !(model.gravity > 0.0) {
+            return Err(Error::invalid(
+                &model.source,
+                "gravity",
+                format!(
+                    "must be > 0 m/s² for a biped (standing, the ZMP and walking need it; got {})",
+                    model.gravity
+                ),
+            ));
+        }
         spec.posture.validate(&model, file, "posture")?;
         crate::manipulability::drm::validate(&spec.index, file)?;
         spec.terrain.validate(file)?;
         spec.study.validate(file)?;
         spec.gait.validate(file)?;
         spec.simulation.validate(file)?;
+        bounds::check(&spec, &model, file)?;
         Ok(Problem {
             spec,
             file: file.to_string(),

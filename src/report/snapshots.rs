@@ -152,6 +152,9 @@ pub fn interp(w: &WalkSeries, t: f64) -> Option<f64> {
     if n == 0 || t < w.t[0] || t > w.t[n - 1] {
         return None;
     }
+    if n == 1 {
+        return Some(w.drmsi[0]); // a one-sample series (a walk that fell at t = 0)
+    }
     let i = w.t[..n].partition_point(|&s| s <= t).clamp(1, n - 1);
     let (t0, t1) = (w.t[i - 1], w.t[i]);
     let a = if t1 > t0 {

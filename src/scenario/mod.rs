@@ -3,5 +3,6 @@
 
 pub mod files;
 pub mod solve;
+pub mod staging;
 pub mod sweep;
 pub mod walks;

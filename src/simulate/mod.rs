@@ -35,9 +35,11 @@ pub struct SimulationSpec {
     /// contact (k = 1e6 N/m, c = 2000 N·s/m per point) the even-ground walk gives the same head error and ZMP
     /// margin to three digits at 1e-4 and 2e-4 s, loses 3 % of its ZMP margin at 3e-4 s and 40 % at 5e-4 s
     /// (contact transients), and stumbles at 1e-3 s (measured). Passive flight conserves energy to 1e-6 at 1e-4.
-    /// Must be in (0, 2e-3].
+    /// Must be in [1e-5, 2e-3].
     pub dt: f64,
-    /// Simulated time, s. 0 (default): the whole gait (initial stand, every step, final stand). Must be ≥ 0.
+    /// Simulated time, s. 0 (default): the whole gait (initial stand, every step, final stand). Must be ≥ 0, with
+    /// duration / dt ≤ 1e7 integration steps and the sampled series (duration × output_rate samples) estimated
+    /// under 512 MiB per walk (`problem::bounds`).
     pub duration: f64,
     /// Output rate of the CSV time series and of the DRMSI sampling, Hz. Default 200. Must be in [100, 1/dt].
     pub output_rate: f64,
@@ -46,7 +48,7 @@ pub struct SimulationSpec {
     /// Joint PD gains and the other controller settings.
     pub control: ControlSpec,
     /// Visual-lifting gain sets K_p = diag[k_x, k_y, k_z] on the head position error, N/m. A run is made for each
-    /// unless `--gain` picks one. Default: the paper's [20, 290, 1000], [20, 290, 1050], [20, 290, 1100]. In the
+    /// unless `--gain` picks one; at most 100 sets, no two equal. Default: the paper's [20, 290, 1000], [20, 290, 1050], [20, 290, 1100]. In the
     /// sagittal plane only k_x and k_z act; k_y (lateral) has no effect and is only echoed. Each ≥ 0.
     pub gains: Vec<[f64; 3]>,
     /// Fall detection.
@@ -198,9 +200,9 @@ impl SimulationSpec {
         check(
             file,
             "dt",
-            fin(self.dt) && self.dt > 0.0 && self.dt <= 2e-3,
+            fin(self.dt) && self.dt >= crate::problem::bounds::MIN_DT && self.dt <= 2e-3,
             self.dt,
-            "in (0, 0.002] s",
+            "in [1e-5, 0.002] s",
         )?;
         check(
             file,

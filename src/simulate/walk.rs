@@ -740,12 +740,7 @@ pub fn run(
 
 /// `kp_20_290_1000` for K_p = diag[20, 290, 1000].
 pub fn gain_label(g: [f64; 3]) -> String {
-    let f = |v: f64| {
-        if v.fract() == 0.0 {
-            format!("{}", v as i64)
-        } else {
-            format!("{v}")
-        }
-    };
+    // Rust's shortest round-trip form: `20` for 20.0, every distinct gain a distinct label (no integer cast).
+    let f = |v: f64| format!("{}", v + 0.0);
     format!("kp_{}_{}_{}", f(g[0]), f(g[1]), f(g[2]))
 }

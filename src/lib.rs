@@ -15,6 +15,7 @@ pub mod optimize;
 pub mod problem;
 pub mod report;
 pub mod scenario;
+pub mod schema;
 pub mod simulate;
 pub mod study;
 pub mod terrain;

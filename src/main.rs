@@ -58,6 +58,12 @@ enum Command {
     Simulate(cli::simulate::SimulateArgs),
     /// Run the file's `study` grid (gain sets × ladder rises × postures × fields) in parallel; one CSV row per run.
     Study(cli::study::StudyArgs),
+    /// Print the JSON Schema of a problem or a model file (`problem` or `model`), for editors and checkers.
+    Schema {
+        /// `problem` or `model`.
+        #[arg(value_parser = ["problem", "model"])]
+        kind: String,
+    },
     /// Export a model to another format.
     Export {
         #[command(subcommand)]
@@ -92,6 +98,20 @@ enum ExportFormat {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    // Last guard only: every input error is a typed error (exit 2); a panic is a bug, reported as such (exit 4).
+    match std::panic::catch_unwind(move || run(cli)) {
+        Ok(code) => code,
+        Err(_) => {
+            eprintln!(
+                "error: internal error (a bug in posture-opt, not in your input); please report it with the command \
+                 line and the input files"
+            );
+            ExitCode::from(4)
+        }
+    }
+}
+
+fn run(cli: Cli) -> ExitCode {
     let result = match cli.command {
         Command::Model {
             action: ModelAction::Show { model, json },
@@ -103,6 +123,7 @@ fn main() -> ExitCode {
         Command::Sweep(args) => cli::solve::sweep(&args),
         Command::Simulate(args) => cli::simulate::run(&args),
         Command::Study(args) => cli::study::run(&args),
+        Command::Schema { kind } => cli::schema::run(&kind),
         Command::Export {
             format: ExportFormat::Urdf { model, output },
         } => cli::export::urdf(&model, output.as_deref()),

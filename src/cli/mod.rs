@@ -4,6 +4,7 @@ pub mod analyze;
 pub mod export;
 pub mod model_show;
 pub mod progress;
+pub mod schema;
 pub mod simulate;
 pub mod solve;
 pub mod study;

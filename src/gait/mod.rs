@@ -29,7 +29,7 @@ use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
 
 /// The `gait` section. Every field is optional; defaults are documented per field.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct GaitSpec {
     /// Distance from the stance foot to the next footstep, m. Default 0.30. Must be in (0, 1].
@@ -84,7 +84,7 @@ impl Default for GaitSpec {
 }
 
 /// The `gait.preview` section (Kajita et al. 2003, with Katayama's incremental formulation).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct PreviewSpec {
     /// Sample time of the cart-table model and of the gait plan, s. Default 0.005. Must be in [0.001, 0.05].
@@ -113,7 +113,7 @@ impl Default for PreviewSpec {
 }
 
 /// The `gait.ik` section.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct IkSpec {
     /// Gauss–Newton iterations at most per plan sample. Default 50. Must be in [1, 1000].

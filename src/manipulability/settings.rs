@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
 /// How the rank a_j of Λ_j (the number of singular values multiplied in Eq. 21) is chosen.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum RankMode {
     /// The link's generic rank for the contact state and task (its rank at generic postures), so that w_j falls
@@ -18,7 +18,7 @@ pub enum RankMode {
 }
 
 /// The constant c of the volume V_j = c · w_j (Eqs. 22–23).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum VolumeConstant {
     /// c by the dimension a actually spanned: c₁ = 2 (segment length), c₂ = π (ellipse area), c₃ = 4π/3. Default.
@@ -30,7 +30,7 @@ pub enum VolumeConstant {
 }
 
 /// A component of the prior task.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum TaskComponent {
     X,
@@ -40,7 +40,7 @@ pub enum TaskComponent {
 
 /// The prior task (Eqs. 9–10): an acceleration of a point of the task link, by default the head tip's
 /// position (x, z).
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema, PartialEq)]
 #[serde(default, deny_unknown_fields)]
 pub struct PriorTask {
     /// Task link (body) name. Default: the model's head body.
@@ -62,7 +62,7 @@ impl Default for PriorTask {
 }
 
 /// The `index` section.
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema, PartialEq)]
 #[serde(default, deny_unknown_fields)]
 pub struct IndexSettings {
     /// Links whose DRMEs enter the index, from the support foot to the task link (which must come last). Empty

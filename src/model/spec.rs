@@ -7,9 +7,12 @@
 use serde::{Deserialize, Serialize};
 
 /// A whole model file.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ModelSpec {
+    /// A JSON Schema reference for editors (e.g. `"../../schemas/model.schema.json"`); ignored.
+    #[serde(rename = "$schema", default, skip_serializing_if = "Option::is_none")]
+    pub schema: Option<String>,
     /// Short identifier, used in outputs and as the URDF robot name.
     pub name: String,
     /// Free text.
@@ -42,14 +45,14 @@ fn default_gravity() -> f64 {
 
 /// `floating`: the named root body gets three planar base joints `base_x` (prismatic x), `base_z` (prismatic z),
 /// `base_pitch` (revolute about +y), in that order, at the front of q. `fixed`: joints may name `world` as parent.
-#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, schemars::JsonSchema, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
 pub enum BaseKind {
     Floating,
     Fixed,
 }
 
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct BaseSpec {
     #[serde(rename = "type")]
@@ -59,7 +62,7 @@ pub struct BaseSpec {
     pub body: Option<String>,
 }
 
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct BodySpec {
     pub name: String,
@@ -79,7 +82,7 @@ pub struct BodySpec {
 }
 
 /// Joint type. Sagittal revolute joints rotate about +y.
-#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, schemars::JsonSchema, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
 pub enum JointType {
     Revolute,
@@ -90,7 +93,7 @@ fn default_joint_type() -> JointType {
     JointType::Revolute
 }
 
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct JointSpec {
     pub name: String,
@@ -118,7 +121,7 @@ pub struct JointSpec {
     pub effort: f64,
 }
 
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PointSpec {
     pub name: String,
@@ -127,7 +130,7 @@ pub struct PointSpec {
     pub position: [f64; 2],
 }
 
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct FeetSpec {
     pub right: FootSpec,
@@ -135,7 +138,7 @@ pub struct FeetSpec {
 }
 
 /// One foot: the foot body, its toe segment, and three named contact points.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct FootSpec {
     /// Foot body (from the ankle).
@@ -148,7 +151,7 @@ pub struct FootSpec {
     pub toe_tip: String,
 }
 
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct HeadSpec {
     pub body: String,

@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
 /// `[lower, upper]` bounds.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Bounds {
     pub lower: f64,
@@ -15,7 +15,7 @@ pub struct Bounds {
 }
 
 /// The head task (the paper's work-1: keep the head at its desired height).
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct HeadTaskSpec {
     /// Desired head-tip height (world z), m. Default: the nominal posture's head height.
@@ -25,7 +25,7 @@ pub struct HeadTaskSpec {
 }
 
 /// How the ZMP is computed for the constraint.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum ZmpMode {
     /// Standing still: the ZMP is the ground projection of the CoM. Default.
@@ -35,7 +35,7 @@ pub enum ZmpMode {
     ComAcceleration,
 }
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct ZmpSpec {
     pub mode: ZmpMode,
@@ -56,7 +56,7 @@ impl Default for ZmpSpec {
 }
 
 /// Where the feet stand (the contact state itself is `posture.contacts`).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct StanceSpec {
     /// x of the support foot's reference point (ball for `surface`, toe tip for `toe`/`toe_tip`, heel for
@@ -79,7 +79,7 @@ impl Default for StanceSpec {
     }
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum Method {
     /// Sequential quadratic programming: central-difference gradient, constraints linearised, each step a
@@ -92,7 +92,7 @@ pub enum Method {
 }
 
 /// The SQP's Hessian of the Lagrangian.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum HessianKind {
     /// Forward differences of the Lagrangian gradient, eigenvalues floored to keep it positive definite.
@@ -104,7 +104,7 @@ pub enum HessianKind {
 }
 
 /// A start point: partial posture overrides of the nominal.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct Seed {
     /// Joint angles by name, rad.
@@ -113,7 +113,7 @@ pub struct Seed {
     pub waist_height: Option<f64>,
 }
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct SolverSpec {
     pub method: Method,
@@ -161,7 +161,7 @@ impl Default for SolverSpec {
 }
 
 /// The `optimize` section.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct OptimizeSpec {
     /// Joints held at their nominal value. Default: the arm joints (shoulders, elbows, wrists).

@@ -17,9 +17,12 @@ fn default_model() -> String {
 }
 
 /// A problem file.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ProblemSpec {
+    /// A JSON Schema reference for editors (e.g. `"schemas/problem.schema.json"`); ignored.
+    #[serde(rename = "$schema", default, skip_serializing_if = "Option::is_none")]
+    pub schema: Option<String>,
     /// Identifier used for output folders (`out/<name>/`): 1–64 letters, digits, `-`, `_`, `.`, `+`, not starting
     /// with `.`.
     pub name: String,

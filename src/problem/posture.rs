@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
 /// Pose of a floating base (the root body's joint): x, z in m, pitch in rad.
-#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq)]
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, schemars::JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct BasePose {
     pub x: f64,
@@ -17,7 +17,7 @@ pub struct BasePose {
 }
 
 /// The `posture` section (also the format of a `--posture FILE`).
-#[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Default, Serialize, Deserialize, schemars::JsonSchema, PartialEq)]
 #[serde(default, deny_unknown_fields)]
 pub struct PostureSpec {
     /// Contact state, support foot first: `[{"side": "right", "kind": "surface"}, …]`. Kinds: `surface`,

@@ -28,7 +28,7 @@ use std::collections::BTreeMap;
 pub const PAPER_GAINS: [[f64; 3]; 3] = [[20.0, 290.0, 1000.0], [20.0, 290.0, 1050.0], [20.0, 290.0, 1100.0]];
 
 /// The `simulation` section. Every field is optional; the defaults are documented per field.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct SimulationSpec {
     /// Integration step, s. Default 1e-4 (10 kHz), chosen for accuracy with a margin of 2: with the default
@@ -70,7 +70,7 @@ impl Default for SimulationSpec {
 }
 
 /// The `simulation.contact` section: one compliant contact per foot point (heel, ball, toe tip).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct ContactSpec {
     /// Normal stiffness k per contact point, N/m. Default 1e6: the whole standing weight (630 N) on one point
@@ -107,7 +107,7 @@ impl Default for ContactSpec {
 pub type Pd = [f64; 2];
 
 /// The `simulation.control` section.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct ControlSpec {
     /// Leg joints (hips, knees, ankles: the actuated ancestors of the feet). Default [3000, 100].
@@ -129,7 +129,7 @@ pub struct ControlSpec {
 }
 
 /// The controller's feed-forward torque.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum Feedforward {
     /// Contact-consistent inverse dynamics of the planned motion plus its viscous friction (computed with the
@@ -159,7 +159,7 @@ impl Default for ControlSpec {
 
 /// The `simulation.fall` section. A fall is any non-foot body touching the terrain, the head below
 /// `head_height_fraction` of its standing height above the terrain, or |trunk pitch| above `trunk_pitch_deg`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct FallSpec {
     /// Default 0.7. Must be in (0, 1).

@@ -18,7 +18,7 @@ mod paper;
 pub use paper::paper_table;
 
 /// The `study` section.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct StudySpec {
     /// Visual-lifting gain sets K_p = diag[k_x, k_y, k_z], N/m. Default: `simulation.gains`.

@@ -15,11 +15,20 @@ fn tmp(name: &str) -> std::path::PathBuf {
 }
 
 fn truncate(w: &mut report::WalkSeries, n: usize) {
-    for v in [&mut w.t, &mut w.drmsi, &mut w.head_z, &mut w.head_error, &mut w.zmp_x] {
+    for v in [
+        &mut w.t,
+        &mut w.drmsi,
+        &mut w.head_z,
+        &mut w.head_error,
+        &mut w.zmp_x,
+        &mut w.support_min,
+        &mut w.support_max,
+    ] {
         v.truncate(n);
     }
     w.surface_contact.truncate(n);
     w.contact_left.truncate(n);
+    w.contact_right.truncate(n);
     w.snapshots.truncate(n);
 }
 

@@ -61,7 +61,10 @@ pub fn check_spec(file: &str, spec: &ModelSpec) -> Result<()> {
     }
     let length_of = |name: &str| spec.bodies.iter().find(|b| b.name == name).map(|b| b.length);
     let near = |field: String, body: &str, v: [f64; 2]| -> Result<()> {
-        let Some(len) = length_of(body) else { return Ok(()) };
+        // A length that is not positive is rejected by the field check that follows.
+        let Some(len) = length_of(body).filter(|l| l.is_finite() && *l > 0.0) else {
+            return Ok(());
+        };
         let d = v[0].hypot(v[1]);
         if d.is_finite() && d > reach(len) {
             return Err(bad(

@@ -75,6 +75,7 @@ impl OutputLock {
                         lock,
                     };
                     l.clean()?;
+                    l.check_replaceable()?;
                     return Ok(l);
                 }
                 Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
@@ -107,6 +108,20 @@ impl OutputLock {
         Err(io(&lock, std::io::Error::other("could not take the lock")))
     }
 
+    /// Refuses (before any work) to replace a folder that is not an earlier output set.
+    fn check_replaceable(&self) -> Result<()> {
+        let out = self.parent.join(&self.name);
+        if out.exists() && !is_output_set(&out) {
+            return Err(Error::invalid(
+                "--out",
+                self.out.display(),
+                "exists and is not an output folder of posture-opt (no .manifest or summary.json); a run replaces \
+                 its folder as a whole, so give a new, empty or earlier output folder",
+            ));
+        }
+        Ok(())
+    }
+
     /// Deletes leftover staging folders; restores a set moved away by an interrupted two-rename swap.
     fn clean(&self) -> Result<()> {
         let out = self.parent.join(&self.name);
@@ -129,14 +144,7 @@ impl OutputLock {
     /// Returns the written paths as they are in the output folder. On any error the output folder is unchanged.
     pub fn write_set(&self, write: impl FnOnce(&Path) -> Result<Vec<PathBuf>>) -> Result<Vec<PathBuf>> {
         let out = self.parent.join(&self.name);
-        if out.exists() && !is_output_set(&out) {
-            return Err(Error::invalid(
-                "--out",
-                self.out.display(),
-                "exists and is not an output folder of posture-opt (no .manifest or summary.json); a run replaces \
-                 its folder as a whole, so give a new, empty or earlier output folder",
-            ));
-        }
+        self.check_replaceable()?;
         let stage = self
             .parent
             .join(format!(".{}.staging-{}", self.name, std::process::id()));

@@ -111,7 +111,7 @@ pub fn check_model(file: &str, m: &Model) -> Result<()> {
         let hip_z = d.origin[hip][1];
         for p in [ft.heel, ft.ball, ft.toe_tip] {
             let z = d.point_position(m, p)[1];
-            if !(z < hip_z) {
+            if !z.is_finite() || z >= hip_z {
                 return Err(Error::invalid(
                     file,
                     format!("feet.{side}"),

@@ -109,7 +109,7 @@ impl Problem {
             }
             Model::load(&p.display().to_string())?
         };
-        if model.feet.is_some() && !(model.gravity > 0.0) {
+        if model.feet.is_some() && model.gravity <= 0.0 {
             return Err(Error::invalid(
                 &model.source,
                 "gravity",

@@ -8,12 +8,14 @@
 pub mod dynamics;
 pub mod error;
 pub mod gait;
+pub mod json_keys;
 pub mod manipulability;
 pub mod model;
 pub mod optimize;
 pub mod problem;
 pub mod report;
 pub mod scenario;
+pub mod schema;
 pub mod simulate;
 pub mod study;
 pub mod terrain;

@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
 /// `[lower, upper]` bounds.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Bounds {
     pub lower: f64,
@@ -15,7 +15,7 @@ pub struct Bounds {
 }
 
 /// The head task (the paper's work-1: keep the head at its desired height).
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct HeadTaskSpec {
     /// Desired head-tip height (world z), m. Default: the nominal posture's head height.
@@ -25,7 +25,7 @@ pub struct HeadTaskSpec {
 }
 
 /// How the ZMP is computed for the constraint.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum ZmpMode {
     /// Standing still: the ZMP is the ground projection of the CoM. Default.
@@ -35,7 +35,7 @@ pub enum ZmpMode {
     ComAcceleration,
 }
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct ZmpSpec {
     pub mode: ZmpMode,
@@ -56,7 +56,7 @@ impl Default for ZmpSpec {
 }
 
 /// Where the feet stand (the contact state itself is `posture.contacts`).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct StanceSpec {
     /// x of the support foot's reference point (ball for `surface`, toe tip for `toe`/`toe_tip`, heel for
@@ -79,7 +79,7 @@ impl Default for StanceSpec {
     }
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum Method {
     /// Sequential quadratic programming: central-difference gradient, constraints linearised, each step a
@@ -92,7 +92,7 @@ pub enum Method {
 }
 
 /// The SQP's Hessian of the Lagrangian.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum HessianKind {
     /// Forward differences of the Lagrangian gradient, eigenvalues floored to keep it positive definite.
@@ -104,7 +104,7 @@ pub enum HessianKind {
 }
 
 /// How the SQP differentiates DRMSI (its gradient, and so the finite-difference Hessian built from gradients).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum GradientKind {
     /// The exact gradient (reverse mode through M_c⁻¹, the task projector and the singular values): one
@@ -116,7 +116,7 @@ pub enum GradientKind {
 }
 
 /// A start point: partial posture overrides of the nominal.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct Seed {
     /// Joint angles by name, rad.
@@ -125,11 +125,12 @@ pub struct Seed {
     pub waist_height: Option<f64>,
 }
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct SolverSpec {
     pub method: Method,
-    /// Iteration limit (SQP iterations; Nelder–Mead iterations per restart). Default 200 (SQP), NM uses 25×.
+    /// Iteration limit (SQP iterations; Nelder–Mead iterations per restart), in [1, 100000]. Default 200 (SQP), NM
+    /// uses 25×.
     pub max_iterations: usize,
     /// Stop when the step is below this (∞-norm, rad or m). Default 1e-7.
     pub step_tolerance: f64,
@@ -140,11 +141,11 @@ pub struct SolverSpec {
     /// Central-difference step for the DRMSI gradient when `gradient` is `finite_difference`, and the fallback
     /// at postures where the exact gradient is undefined (a rank-deficient prior task). Default 1e-5.
     pub fd_step: f64,
-    /// Extra start points given explicitly (the nominal is always one). Default none.
+    /// Extra start points given explicitly (the nominal is always one), at most 1000. Default none.
     pub seeds: Vec<Seed>,
     /// Total number of generated starts: the nominal plus `starts − 1` deterministic perturbations of it (each
     /// free joint moved uniformly within ±`start_spread` rad, inside its bounds). Default 8. DRMSI has several
-    /// local maxima; the best of all starts is reported.
+    /// local maxima; the best of all starts is reported. In [1, 1000].
     pub starts: usize,
     /// Spread of the generated starts, rad. Default 0.3.
     pub start_spread: f64,
@@ -176,7 +177,7 @@ impl Default for SolverSpec {
 }
 
 /// The `optimize` section.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct OptimizeSpec {
     /// Joints held at their nominal value. Default: the arm joints (shoulders, elbows, wrists).

@@ -4,5 +4,6 @@
 pub mod files;
 pub mod solve;
 pub mod study;
+pub mod staging;
 pub mod sweep;
 pub mod walks;

@@ -28,16 +28,18 @@ use std::collections::BTreeMap;
 pub const PAPER_GAINS: [[f64; 3]; 3] = [[20.0, 290.0, 1000.0], [20.0, 290.0, 1050.0], [20.0, 290.0, 1100.0]];
 
 /// The `simulation` section. Every field is optional; the defaults are documented per field.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct SimulationSpec {
     /// Integration step, s. Default 1e-4 (10 kHz), chosen for accuracy with a margin of 2: with the default
     /// contact (k = 1e6 N/m, c = 2000 N·s/m per point) the even-ground walk gives the same head error and ZMP
     /// margin to three digits at 1e-4 and 2e-4 s, loses 3 % of its ZMP margin at 3e-4 s and 40 % at 5e-4 s
     /// (contact transients), and stumbles at 1e-3 s (measured). Passive flight conserves energy to 1e-6 at 1e-4.
-    /// Must be in (0, 2e-3].
+    /// Must be in [1e-5, 2e-3].
     pub dt: f64,
-    /// Simulated time, s. 0 (default): the whole gait (initial stand, every step, final stand). Must be ≥ 0.
+    /// Simulated time, s. 0 (default): the whole gait (initial stand, every step, final stand). Must be ≥ 0, with
+    /// duration / dt ≤ 1e7 integration steps and the sampled series (duration × output_rate samples) estimated
+    /// under 512 MiB per walk (`problem::bounds`).
     pub duration: f64,
     /// Output rate of the CSV time series and of the DRMSI sampling, Hz. Default 200. Must be in [100, 1/dt].
     pub output_rate: f64,
@@ -46,7 +48,7 @@ pub struct SimulationSpec {
     /// Joint PD gains and the other controller settings.
     pub control: ControlSpec,
     /// Visual-lifting gain sets K_p = diag[k_x, k_y, k_z] on the head position error, N/m. A run is made for each
-    /// unless `--gain` picks one. Default: the paper's [20, 290, 1000], [20, 290, 1050], [20, 290, 1100]. In the
+    /// unless `--gain` picks one; at most 100 sets, no two equal. Default: the paper's [20, 290, 1000], [20, 290, 1050], [20, 290, 1100]. In the
     /// sagittal plane only k_x and k_z act; k_y (lateral) has no effect and is only echoed. Each ≥ 0.
     pub gains: Vec<[f64; 3]>,
     /// Fall detection.
@@ -68,7 +70,7 @@ impl Default for SimulationSpec {
 }
 
 /// The `simulation.contact` section: one compliant contact per foot point (heel, ball, toe tip).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct ContactSpec {
     /// Normal stiffness k per contact point, N/m. Default 1e6: the whole standing weight (630 N) on one point
@@ -105,7 +107,7 @@ impl Default for ContactSpec {
 pub type Pd = [f64; 2];
 
 /// The `simulation.control` section.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct ControlSpec {
     /// Leg joints (hips, knees, ankles: the actuated ancestors of the feet). Default [3000, 100].
@@ -127,7 +129,7 @@ pub struct ControlSpec {
 }
 
 /// The controller's feed-forward torque.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum Feedforward {
     /// Contact-consistent inverse dynamics of the planned motion plus its viscous friction (computed with the
@@ -157,7 +159,7 @@ impl Default for ControlSpec {
 
 /// The `simulation.fall` section. A fall is any non-foot body touching the terrain, the head below
 /// `head_height_fraction` of its standing height above the terrain, or |trunk pitch| above `trunk_pitch_deg`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct FallSpec {
     /// Default 0.7. Must be in (0, 1).
@@ -198,9 +200,9 @@ impl SimulationSpec {
         check(
             file,
             "dt",
-            fin(self.dt) && self.dt > 0.0 && self.dt <= 2e-3,
+            fin(self.dt) && self.dt >= crate::problem::bounds::MIN_DT && self.dt <= 2e-3,
             self.dt,
-            "in (0, 0.002] s",
+            "in [1e-5, 0.002] s",
         )?;
         check(
             file,

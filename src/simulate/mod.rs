@@ -16,6 +16,7 @@
 pub mod contact;
 pub mod controller;
 pub mod integrator;
+pub mod lifting;
 pub mod output;
 pub mod walk;
 
@@ -123,6 +124,34 @@ pub struct ControlSpec {
     pub torque_limits: bool,
     /// Feed-forward torque (see [`controller`]). Default `inverse_dynamics`.
     pub feedforward: Feedforward,
+    /// Controller mode. Default `tracking` (stiff joint PD + feed-forward; the head is held by the joints and the
+    /// lifting gain hardly matters). `visual_lifting`: Eq. 27 is the mechanism, see [`lifting`].
+    pub mode: ControlMode,
+    /// `visual_lifting` only: the effective vertical stiffness of the joint PD at the head tip, k_PD,z = 1/C_zz
+    /// with C = J_h K⁻¹ J_hᵀ (J_h the head-tip (x, z) Jacobian over the support-chain joints with the support
+    /// foot fixed, K = diag of their kp), at the first plan sample, N/m. The kp and kd of the `compliant` joints
+    /// are scaled by the one factor that gives this k_PD,z (kd by its square root). Default 2000 N/m: of the
+    /// order of the paper's k_z = 1000–1100 N/m, so that the lifting gain changes the head height (see
+    /// [`lifting`] for the measured sag). Must be > 0 and below what the stiff joints alone give.
+    pub head_stiffness_target: f64,
+    /// `visual_lifting` only: the joints whose PD is softened, by name. Default (empty): the knees (the joint of
+    /// the parent of each foot body): in a bent-knee stance the knee is the support-chain joint with the largest
+    /// horizontal distance to the head, so the one whose compliance lets the head sag; softening the hips or the
+    /// trunk (small lever to the head) would pitch the trunk before it lowers the head, and soft ankles would
+    /// lose the ZMP. Every other joint keeps its group gains.
+    pub compliant: Vec<String>,
+}
+
+/// The controller mode (`simulation.control.mode`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum ControlMode {
+    /// Stiff joint PD on the references plus the feed-forward on every joint, visual lifting on top. Default.
+    #[default]
+    Tracking,
+    /// Compliant joint PD on the posture's references, no feed-forward on the chain from the loaded feet to the
+    /// head, τ_h = J_hᵀ K_p δψ holds the head up (see [`lifting`]).
+    VisualLifting,
 }
 
 /// The controller's feed-forward torque.
@@ -150,6 +179,9 @@ impl Default for ControlSpec {
             joints: BTreeMap::new(),
             torque_limits: true,
             feedforward: Feedforward::InverseDynamics,
+            mode: ControlMode::Tracking,
+            head_stiffness_target: 40000.0,
+            compliant: Vec::new(),
         }
     }
 }
@@ -283,6 +315,13 @@ impl SimulationSpec {
                 "[kp, kd] with both finite and ≥ 0",
             )?;
         }
+        check(
+            file,
+            "control.head_stiffness_target",
+            fin(k.head_stiffness_target) && k.head_stiffness_target > 0.0,
+            k.head_stiffness_target,
+            "> 0 N/m",
+        )?;
         check(
             file,
             "gains",

@@ -195,6 +195,14 @@ pub struct WalkSummary {
     pub slip_events: usize,
     pub contact_events: usize,
     pub invariants: Invariants,
+    /// `simulation.control.mode`.
+    pub control_mode: super::ControlMode,
+    /// Effective vertical stiffness of the joint PD at the head tip, k_PD,z = 1/C_zz, C = J_h K⁻¹ J_hᵀ over the
+    /// support chain with the support foot fixed (K = diag kp), mean over the output samples, N/m. Compare with
+    /// k_z: the lifting gain changes the head height only when the two are of the same order.
+    pub head_vertical_stiffness_pd: f64,
+    /// Means over the surface-contact samples (head error, sag, waist height, DRMSI).
+    pub surface_contact: super::lifting::SurfaceMeans,
     /// Wall-clock time of the run and simulated seconds per wall second.
     pub wall_time: f64,
     pub real_time_factor: f64,
@@ -383,6 +391,12 @@ pub fn run(
     let q0 = plan.samples[0].q.clone();
     let mut plant = Plant::new(model, contact, dt, &q0, &vec![0.0; n]);
     let mut ctrl = Controller::new(model, &sim.control, gain, file)?;
+    if ctrl.lifting_mode {
+        let soft = super::lifting::compliant_joints(model, &sim.control.compliant, file)?;
+        let (g, target) = (&mut ctrl.gains, sim.control.head_stiffness_target);
+        super::lifting::soften(model, &q0, plan.samples[0].support, &soft, target, &mut g.kp, &mut g.kd, file)?;
+    }
+    let (mut jx, mut jz, mut kpd_sum, mut kpd_n) = (vec![0.0; n], vec![0.0; n], 0.0, 0usize);
     let mut act = Actuation::passive(model);
     let mut drm = DrmCache::new(problem);
     let mut zdata = Data::new(model);
@@ -595,6 +609,18 @@ pub fn run(
                 margin_t = t;
             }
             let c = com::center_of_mass(model, &plant.data);
+            let kpd = super::lifting::head_vertical_stiffness(
+                model,
+                &plant.data,
+                ps.support,
+                &ctrl.gains.kp,
+                &mut jx,
+                &mut jz,
+            );
+            if kpd.is_finite() {
+                kpd_sum += kpd;
+                kpd_n += 1;
+            }
             let he = ctrl.head_error;
             let e = (he[0] * he[0] + he[1] * he[1]).sqrt();
             head_sq += e * e;
@@ -726,16 +752,27 @@ pub fn run(
         slip_events,
         contact_events,
         invariants: inv,
+        control_mode: sim.control.mode,
+        head_vertical_stiffness_pd: kpd_sum / kpd_n.max(1) as f64,
+        surface_contact: super::lifting::SurfaceMeans {
+            head_error: f64::NAN,
+            head_sag: f64::NAN,
+            waist_height: f64::NAN,
+            drmsi: f64::NAN,
+            count: 0,
+        },
         wall_time: wall,
         real_time_factor: if wall > 0.0 { plant.t / wall } else { f64::INFINITY },
     };
-    Ok(WalkResult {
+    let mut r = WalkResult {
         summary,
         columns: cols,
         rows,
         meta,
         events,
-    })
+    };
+    r.summary.surface_contact = super::lifting::surface_means(model, &r);
+    Ok(r)
 }
 
 /// `kp_20_290_1000` for K_p = diag[20, 290, 1000].

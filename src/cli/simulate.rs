@@ -119,15 +119,31 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     );
     let _ = writeln!(
         text,
-        "{:<18} {:>6} {:>8} {:>11} {:>11} {:>11} {:>11} {:>9}",
-        "K_p (N/m)", "steps", "fell", "DRMSI mean", "DRMSI surf", "head rms m", "ZMP marg m", "× real"
+        "control mode {}; k_PD,z = effective vertical stiffness of the joint PD at the head (mean over the walk), \
+         to compare with k_z; sag = mean head-target z − head z at surface contact",
+        pb.spec.simulation.control.mode.name()
+    );
+    let _ = writeln!(
+        text,
+        "{:<18} {:>10} {:>6} {:>8} {:>11} {:>11} {:>11} {:>8} {:>11} {:>9}",
+        "K_p (N/m)",
+        "k_PD,z N/m",
+        "steps",
+        "fell",
+        "DRMSI mean",
+        "DRMSI surf",
+        "head rms m",
+        "sag mm",
+        "ZMP marg m",
+        "× real"
     );
     for r in &runs {
         let s = &r.summary;
         let _ = writeln!(
             text,
-            "{:<18} {:>2}/{:<3} {:>8} {:>11.2} {:>11.2} {:>11.5} {:>11.4} {:>9.0}",
+            "{:<18} {:>10.0} {:>2}/{:<3} {:>8} {:>11.2} {:>11.2} {:>11.5} {:>8.2} {:>11.4} {:>9.0}",
             s.label.trim_start_matches("kp_"),
+            s.head_vertical_stiffness_pd,
             s.steps_completed,
             s.steps_planned,
             match s.fall_time {
@@ -137,6 +153,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
             s.drmsi.all.mean,
             s.drmsi.surface_contact.mean,
             s.head_error_rms,
+            1e3 * s.surface_contact.head_sag,
             s.zmp_margin_min,
             s.real_time_factor
         );

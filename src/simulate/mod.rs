@@ -154,6 +154,16 @@ pub enum ControlMode {
     VisualLifting,
 }
 
+impl ControlMode {
+    /// The setting's spelling (`tracking`, `visual_lifting`).
+    pub fn name(self) -> &'static str {
+        match self {
+            ControlMode::Tracking => "tracking",
+            ControlMode::VisualLifting => "visual_lifting",
+        }
+    }
+}
+
 /// The controller's feed-forward torque.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]

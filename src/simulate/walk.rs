@@ -394,7 +394,16 @@ pub fn run(
     if ctrl.lifting_mode {
         let soft = super::lifting::compliant_joints(model, &sim.control.compliant, file)?;
         let (g, target) = (&mut ctrl.gains, sim.control.head_stiffness_target);
-        super::lifting::soften(model, &q0, plan.samples[0].support, &soft, target, &mut g.kp, &mut g.kd, file)?;
+        super::lifting::soften(
+            model,
+            &q0,
+            plan.samples[0].support,
+            &soft,
+            target,
+            &mut g.kp,
+            &mut g.kd,
+            file,
+        )?;
     }
     let (mut jx, mut jz, mut kpd_sum, mut kpd_n) = (vec![0.0; n], vec![0.0; n], 0.0, 0usize);
     let mut act = Actuation::passive(model);

@@ -119,8 +119,9 @@ pub fn compliant_joints(model: &Model, names: &[String], file: &str) -> Result<V
 }
 
 /// Scales kp (by s) and kd (by √s) of the `compliant` joints so that k_PD,z = `target` at configuration `q`
-/// with foot `side` in support. Returns s. Errors when the stiff joints alone are softer than the target, or
-/// when the compliant joints do not move the head vertically.
+/// with foot `side` in support, or leaves them (s = 1) when the chain is already at most that stiff (the
+/// other joints alone, or all of them, softer than the target). Returns s. Errors when the compliant joints do
+/// not move the head vertically.
 pub fn soften(
     model: &Model,
     q: &[f64],
@@ -149,20 +150,16 @@ pub fn soften(
             c_stiff += c;
         }
     }
-    let room = 1.0 / target - c_stiff;
-    if room <= 0.0 || c_soft <= 0.0 {
+    if c_soft <= 0.0 {
         return Err(Error::invalid(
             file,
-            "simulation.control.head_stiffness_target",
-            format!(
-                "cannot be reached by softening the compliant joints: the other support-chain joints alone give \
-                 {:.0} N/m and the compliant ones contribute {:.3e} m/N (got {target} N/m)",
-                1.0 / c_stiff,
-                c_soft
-            ),
+            "simulation.control.compliant",
+            "the compliant joints do not move the head vertically: softening them cannot lower k_PD,z",
         ));
     }
-    let s = c_soft / room;
+    // Never stiffen: a posture whose chain is already softer than the target (e.g. a bent trunk) keeps its gains.
+    let room = 1.0 / target - c_stiff;
+    let s = if room > 0.0 { (c_soft / room).min(1.0) } else { 1.0 };
     for &i in compliant {
         kp[i] *= s;
         kd[i] *= s.sqrt();

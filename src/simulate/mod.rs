@@ -130,9 +130,12 @@ pub struct ControlSpec {
     /// `visual_lifting` only: the effective vertical stiffness of the joint PD at the head tip, k_PD,z = 1/C_zz
     /// with C = J_h K⁻¹ J_hᵀ (J_h the head-tip (x, z) Jacobian over the support-chain joints with the support
     /// foot fixed, K = diag of their kp), at the first plan sample, N/m. The kp and kd of the `compliant` joints
-    /// are scaled by the one factor that gives this k_PD,z (kd by its square root). Default 2000 N/m: of the
-    /// order of the paper's k_z = 1000–1100 N/m, so that the lifting gain changes the head height (see
-    /// [`lifting`] for the measured sag). Must be > 0 and below what the stiff joints alone give.
+    /// are scaled by the one factor that gives this k_PD,z (kd by its square root). Default 40000 N/m: the
+    /// softest round value at which the file posture of even.json still walks its whole plan without falling
+    /// (measured: 20000 falls at 3.1 s, head low; 10000 at 1.6 s: a soft knee pitches the trunk). At 40000 the
+    /// head sags ≈ 15 mm at surface contact and k_z = 1000 → 1100 lifts it ≈ 0.15 mm: k_z matters, but the
+    /// issue's ≥ 1 mm needs k_PD,z ≲ 6000 N/m, where this robot collapses. An upper bound: a posture whose
+    /// chain is already softer keeps its gains (the knees are never stiffened). Must be > 0.
     pub head_stiffness_target: f64,
     /// `visual_lifting` only: the joints whose PD is softened, by name. Default (empty): the knees (the joint of
     /// the parent of each foot body): in a bent-knee stance the knee is the support-chain joint with the largest

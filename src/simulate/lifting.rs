@@ -21,7 +21,9 @@
 //! target by about δz ≈ F_eq / (k_PD,z + k_z), F_eq the weight carried by the compliant joints, so k_z changes
 //! the head height (and the waist height) when k_PD,z is of the order of k_z.
 
+use super::controller::{Controller, JointGains};
 use super::walk::WalkResult;
+use super::ControlSpec;
 use crate::dynamics::contact::Side;
 use crate::dynamics::{kinematics, Data, Force};
 use crate::error::{Error, Result};
@@ -92,6 +94,58 @@ pub fn head_vertical_stiffness(
     }
 }
 
+/// In `visual_lifting` mode, softens the controller's `compliant` joints for k_PD,z = `head_stiffness_target` at
+/// `q` with foot `side` in support ([`soften`]); nothing in `tracking` mode.
+pub fn prepare(
+    ctrl: &mut Controller,
+    model: &Model,
+    spec: &ControlSpec,
+    q: &[f64],
+    side: Side,
+    file: &str,
+) -> Result<()> {
+    if ctrl.lifting_mode {
+        let soft = compliant_joints(model, &spec.compliant, file)?;
+        soften(model, q, side, &soft, spec.head_stiffness_target, &mut ctrl.gains, file)?;
+    }
+    Ok(())
+}
+
+/// Running mean of k_PD,z over a walk's output samples (allocation-free per sample).
+pub struct StiffnessMeter {
+    jx: Vec<f64>,
+    jz: Vec<f64>,
+    sum: f64,
+    n: usize,
+}
+
+impl StiffnessMeter {
+    pub fn new(nv: usize) -> Self {
+        StiffnessMeter {
+            jx: vec![0.0; nv],
+            jz: vec![0.0; nv],
+            sum: 0.0,
+            n: 0,
+        }
+    }
+    /// Adds k_PD,z at the kinematics in `data` with foot `side` in support and joint gains `kp`.
+    pub fn sample(&mut self, model: &Model, data: &Data, side: Side, kp: &[f64]) {
+        let k = head_vertical_stiffness(model, data, side, kp, &mut self.jx, &mut self.jz);
+        if k.is_finite() {
+            self.sum += k;
+            self.n += 1;
+        }
+    }
+    /// Mean, N/m (NaN before any sample).
+    pub fn mean(&self) -> f64 {
+        if self.n == 0 {
+            f64::NAN
+        } else {
+            self.sum / self.n as f64
+        }
+    }
+}
+
 /// The compliant joints: `names` (checked against the model) or, when empty, the knees (the joint of the parent
 /// body of each foot).
 pub fn compliant_joints(model: &Model, names: &[String], file: &str) -> Result<Vec<usize>> {
@@ -128,10 +182,10 @@ pub fn soften(
     side: Side,
     compliant: &[usize],
     target: f64,
-    kp: &mut [f64],
-    kd: &mut [f64],
+    gains: &mut JointGains,
     file: &str,
 ) -> Result<f64> {
+    let (kp, kd) = (&mut gains.kp, &mut gains.kd);
     let n = model.nv;
     let mut d = Data::new(model);
     kinematics::forward_kinematics(model, &mut d, q);
@@ -168,7 +222,7 @@ pub fn soften(
 }
 
 /// Means over the surface-contact samples (single support, support foot flat, other foot in the air) of a walk.
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
 pub struct SurfaceMeans {
     /// |ψ_d − ψ| (head-tip position error), m.
     pub head_error: f64,

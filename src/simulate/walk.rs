@@ -391,21 +391,8 @@ pub fn run(
     let q0 = plan.samples[0].q.clone();
     let mut plant = Plant::new(model, contact, dt, &q0, &vec![0.0; n]);
     let mut ctrl = Controller::new(model, &sim.control, gain, file)?;
-    if ctrl.lifting_mode {
-        let soft = super::lifting::compliant_joints(model, &sim.control.compliant, file)?;
-        let (g, target) = (&mut ctrl.gains, sim.control.head_stiffness_target);
-        super::lifting::soften(
-            model,
-            &q0,
-            plan.samples[0].support,
-            &soft,
-            target,
-            &mut g.kp,
-            &mut g.kd,
-            file,
-        )?;
-    }
-    let (mut jx, mut jz, mut kpd_sum, mut kpd_n) = (vec![0.0; n], vec![0.0; n], 0.0, 0usize);
+    super::lifting::prepare(&mut ctrl, model, &sim.control, &q0, plan.samples[0].support, file)?;
+    let mut kpd = super::lifting::StiffnessMeter::new(n);
     let mut act = Actuation::passive(model);
     let mut drm = DrmCache::new(problem);
     let mut zdata = Data::new(model);
@@ -618,18 +605,7 @@ pub fn run(
                 margin_t = t;
             }
             let c = com::center_of_mass(model, &plant.data);
-            let kpd = super::lifting::head_vertical_stiffness(
-                model,
-                &plant.data,
-                ps.support,
-                &ctrl.gains.kp,
-                &mut jx,
-                &mut jz,
-            );
-            if kpd.is_finite() {
-                kpd_sum += kpd;
-                kpd_n += 1;
-            }
+            kpd.sample(model, &plant.data, ps.support, &ctrl.gains.kp);
             let he = ctrl.head_error;
             let e = (he[0] * he[0] + he[1] * he[1]).sqrt();
             head_sq += e * e;
@@ -762,14 +738,8 @@ pub fn run(
         contact_events,
         invariants: inv,
         control_mode: sim.control.mode,
-        head_vertical_stiffness_pd: kpd_sum / kpd_n.max(1) as f64,
-        surface_contact: super::lifting::SurfaceMeans {
-            head_error: f64::NAN,
-            head_sag: f64::NAN,
-            waist_height: f64::NAN,
-            drmsi: f64::NAN,
-            count: 0,
-        },
+        head_vertical_stiffness_pd: kpd.mean(),
+        surface_contact: super::lifting::SurfaceMeans::default(),
         wall_time: wall,
         real_time_factor: if wall > 0.0 { plant.t / wall } else { f64::INFINITY },
     };

@@ -17,6 +17,7 @@ pub mod contact;
 pub mod controller;
 pub mod integrator;
 pub mod lifting;
+pub mod metrics;
 pub mod output;
 pub mod walk;
 

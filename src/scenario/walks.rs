@@ -1,0 +1,336 @@
+//! The walking part of `solve`: simulate the nominal and optimal postures for every gain set, compare them, and
+//! turn the runs into the report's inputs.
+
+use crate::dynamics::contact::Contact;
+use crate::optimize::Optimization;
+use crate::problem::posture::posture_from_q;
+use crate::problem::Problem;
+use crate::report::{PostureFigure, ReportInputs, SampleTable, SweepCurve, WalkSeries};
+use crate::simulate::metrics::{self, distinguishable, Measured, WalkMetrics};
+use crate::simulate::walk::{self, WalkResult};
+use serde_json::json;
+use std::fmt::Write as _;
+
+/// One walk: which posture, which gain, and the run with its metrics and their dt-vs-dt/2 noise (or why it could
+/// not run).
+pub struct Walk {
+    pub posture: &'static str,
+    pub gain: [f64; 3],
+    pub result: std::result::Result<WalkResult, String>,
+    pub metrics: Option<Measured>,
+}
+
+/// Walks the nominal posture (the file's `posture` projected onto the constraints, as `simulate --posture
+/// nominal` does) and the optimal one with every gain set of `simulation.gains`, each also at dt/2 for its noise,
+/// in parallel. A posture the gait planner rejects, or a run that blows up, is recorded with its reason (the
+/// report says so) instead of failing.
+pub fn simulate_both(pb: &Problem, o: &Optimization) -> crate::Result<Vec<Walk>> {
+    use rayon::prelude::*;
+    let contacts = &pb.spec.posture.contacts;
+    let mut jobs = Vec::new();
+    for label in ["nominal", "optimal"] {
+        // Both walks start from a posture on the posture problem's constraints (the same head target).
+        let q = if label == "nominal" { &o.nominal.q } else { &o.optimal.q };
+        let posture = posture_from_q(&pb.model, q, contacts);
+        let plan =
+            walk::prepare(pb, &posture).map_err(|e| format!("the gait planner rejects the {label} posture: {e}"));
+        let plan = std::sync::Arc::new(plan);
+        for &gain in &pb.spec.simulation.gains {
+            jobs.push((label, gain, plan.clone()));
+        }
+    }
+    Ok(jobs
+        .into_par_iter()
+        .map(|(label, gain, plan)| {
+            let run = match plan.as_ref() {
+                Ok(plan) => metrics::measure(pb, plan, gain, &mut |_, _| {}).map_err(|e| e.to_string()),
+                Err(e) => Err(e.clone()),
+            };
+            let (result, metrics) = match run {
+                Ok((r, m)) => (Ok(r), Some(m)),
+                Err(e) => (Err(e), None),
+            };
+            Walk {
+                posture: label,
+                gain,
+                result,
+                metrics,
+            }
+        })
+        .collect())
+}
+
+/// Short file-name tag of a gain set: `20-290-1050`.
+pub fn gain_tag(g: [f64; 3]) -> String {
+    format!("{}-{}-{}", g[0], g[1], g[2])
+}
+
+/// The time series as CSV (the simulator's columns).
+pub fn csv(r: &WalkResult) -> String {
+    let mut s = r.columns.join(",");
+    s.push('\n');
+    for row in r.rows.chunks(r.columns.len()) {
+        let cells: Vec<String> = row.iter().map(|v| format!("{v}")).collect();
+        s.push_str(&cells.join(","));
+        s.push('\n');
+    }
+    s
+}
+
+/// Distinct gain sets of the walks, in order.
+fn gain_sets(walks: &[Walk]) -> Vec<[f64; 3]> {
+    let mut g: Vec<[f64; 3]> = Vec::new();
+    for w in walks {
+        if !g.contains(&w.gain) {
+            g.push(w.gain);
+        }
+    }
+    g
+}
+
+/// One compared quantity of the table: its name, unit scale, precision and which way is better.
+struct Column {
+    head: &'static str,
+    unit: &'static str,
+    scale: f64,
+    prec: usize,
+    higher_is_better: bool,
+    get: fn(&WalkMetrics) -> f64,
+}
+
+const COLUMNS: [Column; 5] = [
+    Column {
+        head: "DRMSI mean",
+        unit: "all samples",
+        scale: 1.0,
+        prec: 1,
+        higher_is_better: true,
+        get: |m| m.drmsi_mean,
+    },
+    Column {
+        head: "DRMSI surf.",
+        unit: "surface ct.",
+        scale: 1.0,
+        prec: 1,
+        higher_is_better: true,
+        get: |m| m.drmsi_surface_mean,
+    },
+    Column {
+        head: "head sag",
+        unit: "[mm] surf.",
+        scale: 1e3,
+        prec: 3,
+        higher_is_better: false,
+        get: |m| m.head_sag_surface_mean,
+    },
+    Column {
+        head: "waist h.",
+        unit: "[mm] surf.",
+        scale: 1e3,
+        prec: 2,
+        higher_is_better: true,
+        get: |m| m.waist_height_surface_mean,
+    },
+    Column {
+        head: "ZMP min",
+        unit: "[mm]",
+        scale: 1e3,
+        prec: 2,
+        higher_is_better: true,
+        get: |m| m.zmp_margin_min,
+    },
+];
+
+/// The final comparison table: per gain set, nominal vs optimal walks, each value with its numerical noise (the
+/// same walk at dt/2); `*` marks the better of the two where the difference exceeds the noises, `≈` where it
+/// does not (not distinguishable).
+pub fn comparison_table(walks: &[Walk]) -> String {
+    let mut s = String::new();
+    let _ = write!(s, "{:<22} {:<8}", "gain Kp = diag[..]", "posture");
+    for c in &COLUMNS {
+        let _ = write!(s, " {:>22}", c.head);
+    }
+    let _ = writeln!(s, " {:>6}", "fell");
+    let _ = write!(s, "{:<22} {:<8}", "", "");
+    for c in &COLUMNS {
+        let _ = write!(s, " {:>22}", format!("{} ± noise", c.unit));
+    }
+    let _ = writeln!(s);
+    for g in gain_sets(walks) {
+        let pair: Vec<&Walk> = walks.iter().filter(|w| w.gain == g).collect();
+        for w in &pair {
+            let _ = write!(s, "{:<22} {:<8}", walk::gain_label(g), w.posture);
+            let (Ok(r), Some(m)) = (&w.result, &w.metrics) else {
+                let why = w.result.as_ref().err().cloned().unwrap_or_default();
+                let _ = writeln!(s, " not simulated: {why}");
+                continue;
+            };
+            for c in &COLUMNS {
+                let (v, n) = ((c.get)(&m.value), (c.get)(&m.noise));
+                let others: Vec<&Measured> = pair
+                    .iter()
+                    .filter(|o| o.posture != w.posture)
+                    .filter_map(|o| o.metrics.as_ref())
+                    .collect();
+                let mark = match others.first() {
+                    None => " ",
+                    Some(o) => {
+                        let (ov, on) = ((c.get)(&o.value), (c.get)(&o.noise));
+                        if !distinguishable(v, n, ov, on) {
+                            "≈"
+                        } else if (v > ov) == c.higher_is_better {
+                            "*"
+                        } else {
+                            " "
+                        }
+                    }
+                };
+                let cell = format!("{:.p$} ± {:.1e}", c.scale * v, c.scale * n, p = c.prec);
+                let _ = write!(s, " {cell:>21}{mark}");
+            }
+            let _ = writeln!(s, " {:>6}", if r.summary.fell { "yes" } else { "no" });
+        }
+    }
+    let _ = writeln!(
+        s,
+        "* = the better of nominal and optimal for that gain set; ≈ = not distinguishable (the difference is within \
+         the two walks' dt-vs-dt/2 noise). Both walks hold the same head target."
+    );
+    s
+}
+
+/// Says plainly whether the optimal gait's DRMSI (mean over the walk) is higher than the nominal one's, beyond
+/// the numerical noise.
+pub fn verdict(walks: &[Walk]) -> String {
+    let mut lines = Vec::new();
+    for g in gain_sets(walks) {
+        let get = |p: &str| walks.iter().find(|w| w.gain == g && w.posture == p);
+        let (Some(n), Some(o)) = (get("nominal"), get("optimal")) else {
+            continue;
+        };
+        let label = walk::gain_label(g);
+        let line = match (&n.result, &o.result, &n.metrics, &o.metrics) {
+            (Ok(nr), Ok(or), Some(nm), Some(om)) => {
+                let (dn, dop) = (nm.value.drmsi_mean, om.value.drmsi_mean);
+                let noise = nm.noise.drmsi_mean + om.noise.drmsi_mean;
+                let fell = match (nr.summary.fell, or.summary.fell) {
+                    (false, false) => String::new(),
+                    (a, b) => format!(" (fell: nominal {a}, optimal {b})"),
+                };
+                if !distinguishable(dop, om.noise.drmsi_mean, dn, nm.noise.drmsi_mean) {
+                    format!(
+                        "{label}: the optimal and nominal gaits' mean DRMSI ({dop:.1} vs {dn:.1}) are not distinguishable: \
+                         the difference is within the numerical noise {noise:.1e}{fell}."
+                    )
+                } else if dop > dn {
+                    format!(
+                        "{label}: the optimal gait's mean DRMSI {dop:.1} is higher than the nominal's {dn:.1} \
+                         (difference {:.1}, numerical noise {noise:.1e}){fell}.",
+                        dop - dn
+                    )
+                } else {
+                    format!(
+                        "{label}: the optimal gait's mean DRMSI {dop:.1} is NOT higher than the nominal's {dn:.1} \
+                         (numerical noise {noise:.1e}): the walk does not keep the optimised posture{fell}."
+                    )
+                }
+            }
+            (Err(e), ..) | (_, Err(e), ..) => format!("{label}: no comparison, a walk could not be simulated: {e}"),
+            _ => format!("{label}: no comparison"),
+        };
+        lines.push(line);
+    }
+    if lines.is_empty() {
+        "no walks were simulated (simulation.gains is empty)".into()
+    } else {
+        lines.join("\n")
+    }
+}
+
+pub fn walks_json(walks: &[Walk]) -> serde_json::Value {
+    json!(walks
+        .iter()
+        .map(|w| match &w.result {
+            Ok(r) => json!({"posture": w.posture, "gain": w.gain, "csv": format!("walk_{}_{}.csv", w.posture, gain_tag(w.gain)),
+                "metrics": w.metrics.map(|m| m.value), "noise_dt_vs_half_dt": w.metrics.map(|m| m.noise), "summary": r.summary}),
+            Err(e) => json!({"posture": w.posture, "gain": w.gain, "error": e}),
+        })
+        .collect::<Vec<_>>())
+}
+
+/// Optimal DRMSI over a window of waist heights around the optimum (±0.04 m in 0.01 m steps and the optimum's
+/// own height, [`super::sweep`]); infeasible heights are left out. None when nothing is feasible or the model has
+/// a fixed base.
+pub fn waist_sweep(pb: &Problem, o: &Optimization) -> Option<SweepCurve> {
+    let index = super::sweep::variable_index(pb, "waist_height")?;
+    let h = o.optimal.waist_height;
+    let values = super::sweep::values_with(h - 0.04, h + 0.04, 9, h);
+    let points = super::sweep::sweep(pb, o, index, &values, None, &mut || {}).ok()?;
+    let feasible: Vec<_> = points.iter().filter(|p| p.drmsi.is_finite()).collect();
+    (!feasible.is_empty()).then(|| SweepCurve {
+        var: "waist height".into(),
+        values: feasible.iter().map(|p| p.value).collect(),
+        drmsi: feasible.iter().map(|p| p.drmsi).collect(),
+        optimum: Some((h, o.optimal.drmsi)),
+    })
+}
+
+pub fn report_inputs<'a>(
+    pb: &'a Problem,
+    o: &Optimization,
+    walks: &[Walk],
+    sweep: Option<SweepCurve>,
+    table_text: &str,
+    data_files: Vec<String>,
+) -> ReportInputs<'a> {
+    let contacts: Vec<Contact> = pb.spec.posture.contacts.clone();
+    let postures = vec![
+        PostureFigure {
+            label: "nominal".into(),
+            q: o.nominal.q.clone(),
+            contacts: contacts.clone(),
+            drmsi: o.nominal.drmsi,
+        },
+        PostureFigure {
+            label: "optimal".into(),
+            q: o.optimal.q.clone(),
+            contacts,
+            drmsi: o.optimal.drmsi,
+        },
+    ];
+    let mut series = Vec::new();
+    for w in walks {
+        let Ok(r) = &w.result else { continue };
+        let feet: Vec<[u8; 2]> = r.meta.iter().map(|m| [m.states[0] as u8, m.states[1] as u8]).collect();
+        let cts: Vec<Vec<Contact>> = r
+            .meta
+            .iter()
+            .map(|m| m.contacts.iter().flatten().copied().collect())
+            .collect();
+        let table = SampleTable {
+            columns: &r.columns,
+            rows: &r.rows,
+            feet: &feet,
+            contacts: &cts,
+            snapshot_dt: 0.1,
+        };
+        let label = format!("{}, {}", w.posture, walk::gain_label(w.gain));
+        if let Ok(s) = WalkSeries::from_table(&label, w.posture, w.gain, pb.spec.terrain.rise, &pb.model, &table) {
+            series.push(s);
+        }
+    }
+    let mut tables = vec![("Nominal vs optimal posture".to_string(), table_text.to_string())];
+    tables.push(("Walks".to_string(), comparison_table(walks)));
+    tables.push(("Verdict".to_string(), verdict(walks)));
+    ReportInputs {
+        problem: pb,
+        postures,
+        history: o.report.history.clone(),
+        walks: series,
+        rises: Vec::new(),
+        sweep,
+        tables,
+        problem_json: pb.json.clone(),
+        data_files,
+    }
+}

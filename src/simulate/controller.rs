@@ -200,33 +200,19 @@ pub struct Controller {
     pub head_error: [f64; 2],
     /// Base rows of g(q) − Σ J_sᵀ F_s of the last call (zero up to round-off: static consistency).
     pub base_residual: f64,
-    /// `visual_lifting`: no feed-forward on the head's ancestors (`chain_head`) nor on the ancestors of a foot
-    /// with planned load (`chain_foot`), see [`super::lifting`].
+    /// `visual_lifting`: each loaded leg soft along its squat direction, the feed-forward's component along it
+    /// removed, the swing leg squatted with the robot, see [`super::squat`].
     pub lifting_mode: bool,
-    chain_head: Vec<bool>,
-    chain_foot: [Vec<bool>; 2],
-    /// The group gains before [`super::lifting::soften`]: used on the leg of a foot without planned load (the
-    /// swing leg stays stiff).
-    pub stiff: (Vec<f64>, Vec<f64>),
+    pub squat: super::squat::Squat,
+    /// The squat softening torques of the last call (nv; 0 in tracking mode).
+    pub tau_squat: Vec<f64>,
     gdata: Data,
-}
-
-/// Actuated ancestors of body `b` (b included).
-fn chain_of(model: &Model, b: Option<usize>) -> Vec<bool> {
-    let mut m = vec![false; model.nv];
-    let mut j = b.unwrap_or(NONE);
-    while j != NONE {
-        m[j] = model.actuated[j];
-        j = model.parent[j];
-    }
-    m
 }
 
 impl Controller {
     pub fn new(model: &Model, spec: &ControlSpec, kp_head: [f64; 3], file: &str) -> Result<Self> {
         let gains = JointGains::new(model, spec, file)?;
         Ok(Controller {
-            stiff: (gains.kp.clone(), gains.kd.clone()),
             gains,
             kp_head,
             gravity_compensation: spec.feedforward == super::Feedforward::Gravity,
@@ -236,8 +222,8 @@ impl Controller {
             head_error: [0.0; 2],
             base_residual: 0.0,
             lifting_mode: spec.mode == super::ControlMode::VisualLifting,
-            chain_head: chain_of(model, model.head.map(|h| h.0)),
-            chain_foot: [0, 1].map(|s| chain_of(model, model.feet.map(|f| f[s].foot))),
+            squat: super::squat::Squat::new(model, spec.head_stiffness_target),
+            tau_squat: vec![0.0; model.nv],
             gdata: Data::new(model),
         })
     }
@@ -259,16 +245,6 @@ impl Controller {
         act.kp.copy_from_slice(&self.gains.kp);
         act.kd.copy_from_slice(&self.gains.kd);
         act.limits = self.torque_limits;
-        let load = [0, 1].map(|s| super::lifting::load_share(targets.weights[s]));
-        if self.lifting_mode {
-            for s in 0..2 {
-                let a = load[s];
-                for i in (0..n).filter(|&i| self.chain_foot[s][i]) {
-                    act.kp[i] = self.stiff.0[i] + a * (act.kp[i] - self.stiff.0[i]);
-                    act.kd[i] = self.stiff.1[i] + a * (act.kd[i] - self.stiff.1[i]);
-                }
-            }
-        }
         self.tau_g.fill(0.0);
         self.tau_h.fill(0.0);
         let feet = model.feet;
@@ -287,14 +263,31 @@ impl Controller {
                 contact_consistent(model, data, gd.tau.as_slice(), wr, targets.weights, &mut self.tau_g);
         }
         for i in 0..n {
-            if !model.actuated[i] || (self.lifting_mode && self.chain_head[i]) {
+            if !model.actuated[i] {
                 self.tau_g[i] = 0.0;
-            } else if self.lifting_mode {
-                for s in 0..2 {
-                    if self.chain_foot[s][i] {
-                        self.tau_g[i] *= 1.0 - load[s];
-                    }
-                }
+            }
+        }
+        self.tau_squat.fill(0.0);
+        if self.lifting_mode {
+            let sag = targets.q_ref[1] - q[1];
+            for s in 0..2 {
+                let a = super::lifting::load_share(targets.weights[s]);
+                let support = s == targets.support.index();
+                self.squat.apply(
+                    model,
+                    data,
+                    s,
+                    a,
+                    &self.gains.kp,
+                    &self.gains.kd,
+                    q,
+                    sag,
+                    &mut act.q_ref,
+                    targets.v_ref,
+                    &mut self.tau_g,
+                    &mut self.tau_squat,
+                    support,
+                );
             }
         }
         // Visual lifting.
@@ -326,7 +319,7 @@ impl Controller {
         }
         for i in 0..n {
             act.tau_ff[i] = if model.actuated[i] {
-                self.tau_g[i] + self.tau_h[i]
+                self.tau_g[i] + self.tau_h[i] + self.tau_squat[i]
             } else {
                 0.0
             };

@@ -21,9 +21,8 @@
 //! target by about δz ≈ F_eq / (k_PD,z + k_z), F_eq the weight carried by the compliant joints, so k_z changes
 //! the head height (and the waist height) when k_PD,z is of the order of k_z.
 
-use super::controller::{Controller, JointGains};
+use super::controller::Controller;
 use super::walk::WalkResult;
-use super::ControlSpec;
 use crate::dynamics::contact::Side;
 use crate::dynamics::{kinematics, Data, Force};
 use crate::error::{Error, Result};
@@ -94,19 +93,15 @@ pub fn head_vertical_stiffness(
     }
 }
 
-/// In `visual_lifting` mode, softens the controller's `compliant` joints for k_PD,z = `head_stiffness_target` at
-/// `q` with foot `side` in support ([`soften`]); nothing in `tracking` mode.
-pub fn prepare(
-    ctrl: &mut Controller,
-    model: &Model,
-    spec: &ControlSpec,
-    q: &[f64],
-    side: Side,
-    file: &str,
-) -> Result<()> {
-    if ctrl.lifting_mode {
-        let soft = compliant_joints(model, &spec.compliant, file)?;
-        soften(model, q, side, &soft, spec.head_stiffness_target, &mut ctrl.gains, file)?;
+/// In `visual_lifting` mode, checks that the model has the two three-joint legs the squat needs
+/// ([`super::squat`]); nothing in `tracking` mode.
+pub fn prepare(ctrl: &Controller, file: &str) -> Result<()> {
+    if ctrl.lifting_mode && !ctrl.squat.valid {
+        return Err(Error::invalid(
+            file,
+            "simulation.control.mode",
+            "visual_lifting needs two legs of three actuated joints (hip, knee, ankle) between the base and each foot",
+        ));
     }
     Ok(())
 }
@@ -128,9 +123,14 @@ impl StiffnessMeter {
             n: 0,
         }
     }
-    /// Adds k_PD,z at the kinematics in `data` with foot `side` in support and joint gains `kp`.
-    pub fn sample(&mut self, model: &Model, data: &Data, side: Side, kp: &[f64]) {
-        let k = head_vertical_stiffness(model, data, side, kp, &mut self.jx, &mut self.jz);
+    /// Adds k_PD,z at the kinematics in `data` with foot `side` in support: the diagonal group gains' in
+    /// `tracking` mode, the squat-softened chain's (the last control step's) in `visual_lifting`.
+    pub fn sample(&mut self, model: &Model, data: &Data, side: Side, ctrl: &Controller) {
+        let k = if ctrl.lifting_mode {
+            ctrl.squat.k_pd
+        } else {
+            head_vertical_stiffness(model, data, side, &ctrl.gains.kp, &mut self.jx, &mut self.jz)
+        };
         if k.is_finite() {
             self.sum += k;
             self.n += 1;
@@ -144,81 +144,6 @@ impl StiffnessMeter {
             self.sum / self.n as f64
         }
     }
-}
-
-/// The compliant joints: `names` (checked against the model) or, when empty, the knees (the joint of the parent
-/// body of each foot).
-pub fn compliant_joints(model: &Model, names: &[String], file: &str) -> Result<Vec<usize>> {
-    if names.is_empty() {
-        let feet = model.feet.map(|f| f.to_vec()).unwrap_or_default();
-        return Ok(feet
-            .iter()
-            .map(|f| model.parent[f.foot])
-            .filter(|&j| j != NONE && model.actuated[j])
-            .collect());
-    }
-    names
-        .iter()
-        .enumerate()
-        .map(|(k, n)| {
-            model.joint_index(n).filter(|&i| model.actuated[i]).ok_or_else(|| {
-                Error::invalid(
-                    file,
-                    format!("simulation.control.compliant[{k}]"),
-                    format!("unknown actuated joint {n:?}"),
-                )
-            })
-        })
-        .collect()
-}
-
-/// Scales kp (by s) and kd (by √s) of the `compliant` joints so that k_PD,z = `target` at configuration `q`
-/// with foot `side` in support, or leaves them (s = 1) when the chain is already at most that stiff (the
-/// other joints alone, or all of them, softer than the target). Returns s. Errors when the compliant joints do
-/// not move the head vertically.
-pub fn soften(
-    model: &Model,
-    q: &[f64],
-    side: Side,
-    compliant: &[usize],
-    target: f64,
-    gains: &mut JointGains,
-    file: &str,
-) -> Result<f64> {
-    let (kp, kd) = (&mut gains.kp, &mut gains.kd);
-    let n = model.nv;
-    let mut d = Data::new(model);
-    kinematics::forward_kinematics(model, &mut d, q);
-    let (mut jx, mut jz) = (vec![0.0; n], vec![0.0; n]);
-    let feet = model.feet.expect("walking model has feet");
-    head_jacobian(model, &d, feet[side.index()].foot, &mut jx, &mut jz);
-    let (mut c_stiff, mut c_soft) = (0.0, 0.0);
-    for i in 0..n {
-        if jz[i] == 0.0 {
-            continue;
-        }
-        let c = jz[i] * jz[i] / kp[i].max(1e-300);
-        if compliant.contains(&i) {
-            c_soft += c;
-        } else {
-            c_stiff += c;
-        }
-    }
-    if c_soft <= 0.0 {
-        return Err(Error::invalid(
-            file,
-            "simulation.control.compliant",
-            "the compliant joints do not move the head vertically: softening them cannot lower k_PD,z",
-        ));
-    }
-    // Never stiffen: a posture whose chain is already softer than the target (e.g. a bent trunk) keeps its gains.
-    let room = 1.0 / target - c_stiff;
-    let s = if room > 0.0 { (c_soft / room).min(1.0) } else { 1.0 };
-    for &i in compliant {
-        kp[i] *= s;
-        kd[i] *= s.sqrt();
-    }
-    Ok(s)
 }
 
 /// Means over the surface-contact samples (single support, support foot flat, other foot in the air) of a walk.

@@ -19,6 +19,7 @@ pub mod integrator;
 pub mod lifting;
 pub mod metrics;
 pub mod output;
+pub mod squat;
 pub mod walk;
 
 use crate::error::{Error, Result};
@@ -128,22 +129,14 @@ pub struct ControlSpec {
     /// Controller mode. Default `tracking` (stiff joint PD + feed-forward; the head is held by the joints and the
     /// lifting gain hardly matters). `visual_lifting`: Eq. 27 is the mechanism, see [`lifting`].
     pub mode: ControlMode,
-    /// `visual_lifting` only: the effective vertical stiffness of the joint PD at the head tip, k_PD,z = 1/C_zz
-    /// with C = J_h K⁻¹ J_hᵀ (J_h the head-tip (x, z) Jacobian over the support-chain joints with the support
-    /// foot fixed, K = diag of their kp), at the first plan sample, N/m. The kp and kd of the `compliant` joints
-    /// are scaled by the one factor that gives this k_PD,z (kd by its square root). Default 40000 N/m: the
-    /// softest round value at which the file posture of even.json still walks its whole plan without falling
-    /// (measured: 20000 falls at 3.1 s, head low; 10000 at 1.6 s: a soft knee pitches the trunk). At 40000 the
-    /// head sags ≈ 15 mm at surface contact and k_z = 1000 → 1100 lifts it ≈ 0.15 mm: k_z matters, but the
-    /// issue's ≥ 1 mm needs k_PD,z ≲ 6000 N/m, where this robot collapses. An upper bound: a posture whose
-    /// chain is already softer keeps its gains (the knees are never stiffened). Must be > 0.
+    /// `visual_lifting` only: the effective vertical stiffness of the joint PD at the head tip along the squat,
+    /// k_PD,z = 1/C_zz with C = J_h K⁻¹ J_hᵀ (J_h the head-tip (x, z) Jacobian over the support-chain joints with
+    /// the support foot fixed, K the chain's joint stiffness: the group kp, softened on the support leg along its
+    /// squat direction only, see [`squat`]), N/m, held at every control step. Default 4000 N/m: of the order of
+    /// k_z (1000–1100 N/m), so that k_z sets the sag δz ≈ F_eq/(k_PD,z + k_z): 1000 → 1100 changes it by
+    /// ≈ F_eq·100/(k_PD,z + k_z)² ≈ 2 mm with F_eq ≈ 510 N (the weight above the stance leg). An upper bound: a
+    /// chain already softer is not stiffened. Must be > 0.
     pub head_stiffness_target: f64,
-    /// `visual_lifting` only: the joints whose PD is softened, by name. Default (empty): the knees (the joint of
-    /// the parent of each foot body): in a bent-knee stance the knee is the support-chain joint with the largest
-    /// horizontal distance to the head, so the one whose compliance lets the head sag; softening the hips or the
-    /// trunk (small lever to the head) would pitch the trunk before it lowers the head, and soft ankles would
-    /// lose the ZMP. Every other joint keeps its group gains.
-    pub compliant: Vec<String>,
 }
 
 /// The controller mode (`simulation.control.mode`).
@@ -194,8 +187,7 @@ impl Default for ControlSpec {
             torque_limits: true,
             feedforward: Feedforward::InverseDynamics,
             mode: ControlMode::Tracking,
-            head_stiffness_target: 40000.0,
-            compliant: Vec::new(),
+            head_stiffness_target: 4000.0,
         }
     }
 }

@@ -391,7 +391,7 @@ pub fn run(
     let q0 = plan.samples[0].q.clone();
     let mut plant = Plant::new(model, contact, dt, &q0, &vec![0.0; n]);
     let mut ctrl = Controller::new(model, &sim.control, gain, file)?;
-    super::lifting::prepare(&mut ctrl, model, &sim.control, &q0, plan.samples[0].support, file)?;
+    super::lifting::prepare(&ctrl, file)?;
     let mut kpd = super::lifting::StiffnessMeter::new(n);
     let mut act = Actuation::passive(model);
     let mut drm = DrmCache::new(problem);
@@ -605,7 +605,7 @@ pub fn run(
                 margin_t = t;
             }
             let c = com::center_of_mass(model, &plant.data);
-            kpd.sample(model, &plant.data, ps.support, &ctrl.gains.kp);
+            kpd.sample(model, &plant.data, ps.support, &ctrl);
             let he = ctrl.head_error;
             let e = (he[0] * he[0] + he[1] * he[1]).sqrt();
             head_sq += e * e;

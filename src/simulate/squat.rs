@@ -1,0 +1,201 @@
+//! The squat direction of the `visual_lifting` mode: a joint stiffness on each loaded leg that is soft only along
+//! the one leg motion that lowers the waist (and with it the trunk, the head and the swing leg) straight down.
+//!
+//! For leg s (its three actuated joints hip, knee, ankle, foot fixed) the **squat direction** n_s ∈ R³ is the
+//! solution of J_w n = (0, 1, 0), J_w the Jacobian of the waist (x, z, pitch) with the foot fixed: the motion
+//! that raises the waist by 1 m keeping its x and pitch (the trunk and neck joints are not in n, so the trunk
+//! pitch and the head x stay too and the head rises by exactly 1 m: J_hz·n = 1). With K_s = diag(kp) of the
+//! leg's group gains, u = K_s n, c = nᵀu, the leg stiffness is
+//!
+//! `K = K_s − (1 − α) u uᵀ / c`  (so K n = α K_s n; every K_s-orthogonal direction keeps K_s),
+//!
+//! α ∈ (0, 1] chosen at every control step so that the head's vertical stiffness of the joint PD over the support
+//! chain, k_PD,z = 1/C_zz, C = J_h K⁻¹ J_hᵀ = C_s + (1 − α)/(α c) (Sherman–Morrison, C_s the diagonal chain's
+//! compliance), equals `head_stiffness_target`. The damping is treated alike with D_s = diag(kd), √α (the
+//! damping ratio along n is kept). The plant integrates the diagonal K_s, D_s implicitly; the rank-one
+//! softening is applied here as an explicit torque, blended by the leg's load share a_s:
+//!
+//! `τ_soft = −a_s (1 − α) u (uᵀ(q_ref − q))/c − a_s (1 − √α) u_d (u_dᵀ(q̇_ref − q̇))/c_d`.
+//!
+//! **Feed-forward**: the plan's torques everywhere, except that on each loaded leg their component along n is
+//! removed, `τ_ff ← τ_ff − a_s (nᵀτ_ff / c) u` (τ_ff here the plan's torques only, not Eq. 27's τ_h): then nᵀτ_ff = 0 in single support, the feed-forward does no work
+//! along the squat, and K δq = (nᵀτ_ff/c) u has the solution δq ∝ n: the weight the feed-forward no longer
+//! carries squats the robot straight down, held only by the soft PD along n and by Eq. 27's k_z δz. The rest of
+//! the feed-forward (balance about the ankle, trunk pitch, swing leg) is the plan's.
+//!
+//! **Swing leg**: its references are squatted with the robot, `q_ref ← q_ref − (1 − a_s) δ n_s`, δ the waist's
+//! sag below its planned height, so the swing foot keeps its planned clearance and lands at the sagged height.
+
+use crate::dynamics::{Data, Force};
+use crate::model::{Model, NONE};
+
+/// Per-leg state of the squat softening (allocation-free: fixed-size arrays).
+#[derive(Clone, Debug, Default)]
+pub struct Squat {
+    /// The three leg joints of each foot (ankle, knee, hip order: the foot's chain up to the base).
+    pub joints: [[usize; 3]; 2],
+    /// Whether the model has two three-joint legs (otherwise the mode cannot be used).
+    pub valid: bool,
+    /// Target k_PD,z, N/m.
+    pub target: f64,
+    /// k_PD,z along n of the last support leg, N/m (NaN before any call).
+    pub k_pd: f64,
+    /// α of each leg at the last call.
+    pub alpha: [f64; 2],
+    /// Squat direction of each leg at the last call, rad per metre of waist rise.
+    pub n: [[f64; 3]; 2],
+}
+
+fn solve3(a: [[f64; 3]; 3], b: [f64; 3]) -> Option<[f64; 3]> {
+    let det = |m: [[f64; 3]; 3]| {
+        m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+            + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+    };
+    let d = det(a);
+    if !d.is_finite() || d.abs() < 1e-12 {
+        return None;
+    }
+    let mut x = [0.0; 3];
+    for (k, xk) in x.iter_mut().enumerate() {
+        let mut m = a;
+        for r in 0..3 {
+            m[r][k] = b[r];
+        }
+        *xk = det(m) / d;
+    }
+    Some(x)
+}
+
+impl Squat {
+    pub fn new(model: &Model, target: f64) -> Squat {
+        let mut s = Squat {
+            target,
+            k_pd: f64::NAN,
+            alpha: [1.0; 2],
+            ..Squat::default()
+        };
+        let Some(feet) = model.feet else {
+            return s;
+        };
+        s.valid = true;
+        for side in 0..2 {
+            let mut chain = Vec::new();
+            let mut j = feet[side].foot;
+            while j != NONE {
+                if model.actuated[j] {
+                    chain.push(j);
+                }
+                j = model.parent[j];
+            }
+            if chain.len() == 3 {
+                s.joints[side] = [chain[0], chain[1], chain[2]];
+            } else {
+                s.valid = false;
+            }
+        }
+        s
+    }
+
+    /// Applies the softening, the feed-forward projection and the swing-leg squat for leg `side` with load share
+    /// `a` (see the module doc): modifies `q_ref` (the leg's entries), projects `tau_ff` and adds the softening torque to `tau_soft` (nv). `kp`, `kd`: the
+    /// stiff group gains; `q`: the configuration whose kinematics are in `data`; `sag`: the waist's sag below
+    /// its planned height, m.
+    #[allow(clippy::too_many_arguments)]
+    pub fn apply(
+        &mut self,
+        model: &Model,
+        data: &Data,
+        side: usize,
+        a: f64,
+        kp: &[f64],
+        kd: &[f64],
+        q: &[f64],
+        sag: f64,
+        q_ref: &mut [f64],
+        v_ref: &[f64],
+        tau_ff: &mut [f64],
+        tau_soft: &mut [f64],
+        support: bool,
+    ) {
+        if !self.valid {
+            return;
+        }
+        let js = self.joints[side];
+        let waist = (0..model.nv).rfind(|&i| !model.actuated[i]).unwrap_or(0);
+        let pw = data.origin[waist];
+        let (fx, fz, fm) = (
+            Force::at_point(pw, [1.0, 0.0]),
+            Force::at_point(pw, [0.0, 1.0]),
+            Force::new(1.0, 0.0, 0.0),
+        );
+        let mut jw = [[0.0; 3]; 3];
+        for (c, &j) in js.iter().enumerate() {
+            jw[0][c] = -data.s[j].dot(fx);
+            jw[1][c] = -data.s[j].dot(fz);
+            jw[2][c] = -data.s[j].dot(fm);
+        }
+        let Some(n) = solve3(jw, [0.0, 1.0, 0.0]) else {
+            return;
+        };
+        self.n[side] = n;
+        let u: [f64; 3] = std::array::from_fn(|k| kp[js[k]] * n[k]);
+        let ud: [f64; 3] = std::array::from_fn(|k| kd[js[k]] * n[k]);
+        let c: f64 = (0..3).map(|k| n[k] * u[k]).sum();
+        let cd: f64 = (0..3).map(|k| n[k] * ud[k]).sum();
+        if c <= 0.0 {
+            return;
+        }
+        // Compliance of the diagonal chain (this leg, trunk, neck) at the head.
+        let mut cs = 0.0;
+        if let Some((head_body, head_point)) = model.head {
+            let fh = Force::at_point(data.point_position(model, head_point), [0.0, 1.0]);
+            let mut j = head_body;
+            while j != NONE {
+                if model.actuated[j] && kp[j] > 0.0 {
+                    cs += data.s[j].dot(fh).powi(2) / kp[j];
+                }
+                j = model.parent[j];
+            }
+            for &j in &js {
+                if kp[j] > 0.0 {
+                    cs += data.s[j].dot(fh).powi(2) / kp[j];
+                }
+            }
+        }
+        let r = c * (1.0 / self.target - cs);
+        let alpha = if r > 0.0 { 1.0 / (1.0 + r) } else { 1.0 };
+        self.alpha[side] = alpha;
+        if support {
+            self.k_pd = 1.0 / (cs + (1.0 - alpha) / (alpha * c));
+        }
+        // Swing-leg squat (before the PD error is read).
+        for k in 0..3 {
+            q_ref[js[k]] -= (1.0 - a) * sag * n[k];
+        }
+        let parent_w = |j: usize| {
+            let p = model.parent[j];
+            if p == NONE {
+                0.0
+            } else {
+                data.v[p].w
+            }
+        };
+        let (mut e, mut ed, mut nff) = (0.0, 0.0, 0.0);
+        for k in 0..3 {
+            let j = js[k];
+            let qd = (data.v[j].w - parent_w(j)) / data.s[j].w;
+            e += u[k] * (q_ref[j] - q[j]);
+            ed += ud[k] * (v_ref[j] - qd);
+            nff += n[k] * tau_ff[j];
+        }
+        let (s, sd) = (a * (1.0 - alpha), a * (1.0 - alpha.sqrt()));
+        for k in 0..3 {
+            let j = js[k];
+            tau_ff[j] -= a * nff / c * u[k];
+            tau_soft[j] -= s * u[k] * e / c;
+            if cd > 0.0 {
+                tau_soft[j] -= sd * ud[k] * ed / cd;
+            }
+        }
+    }
+}

@@ -1,25 +1,13 @@
 //! The `visual_lifting` controller mode: Eq. 27 is what holds the head up.
 //!
-//! Torque law on every actuated joint i:
-//!
-//! `τ_i = kp_i (q_ref,i − q_i) + kd_i (q̇_ref,i − q̇_i) + m_i τ_ff,i + τ_h,i`, clamped to the joint's `effort`,
-//!
-//! * q_ref: the gait's joint references (the posture's, from the whole-body IK of the plan: they are not
-//!   corrected for the sag, so the PD pulls towards the posture and gravity pulls the head below it);
-//! * kp, kd: the group gains, except the `compliant` joints (default the knees), whose kp is scaled by the
-//!   one factor s that makes the effective vertical stiffness of the joint PD at the head, k_PD,z = 1/C_zz,
-//!   C = J_h K⁻¹ J_hᵀ, equal `head_stiffness_target` at the first plan sample (kd scaled by √s, which keeps
-//!   the damping ratio of each joint);
-//! * m_i = 0 on the chain from the support to the head: the ancestors of the head (trunk, neck) and of every
-//!   foot that carries planned load (weight > 0: the stance leg, both legs in double support); m_i = 1
-//!   elsewhere (the swing leg in flight and the arms keep the plan's inverse-dynamics feed-forward, so the
-//!   swing foot still reaches its footstep);
-//! * τ_h = J_hᵀ K_p δψ: the head error to a target of constant height above the support ground (the posture's
-//!   head height above the ground level of the plan) whose x advances with the walk, see [`super::controller`].
-//!
-//! With no gravity feed-forward on the chain, the weight is carried by PD deflection: the head sits below its
-//! target by about δz ≈ F_eq / (k_PD,z + k_z), F_eq the weight carried by the compliant joints, so k_z changes
-//! the head height (and the waist height) when k_PD,z is of the order of k_z.
+//! Torque law on every actuated joint: `τ = kp (q_ref − q) + kd (q̇_ref − q̇) + τ_ff' + τ_soft + τ_h`, clamped to
+//! the joint's `effort`, with the stiff group gains kp, kd (integrated implicitly by the plant), the plan's
+//! feed-forward τ_ff' with its component along each loaded leg's squat direction n removed, the explicit rank-one
+//! softening τ_soft that makes the loaded leg soft along n only (k_PD,z at the head = `head_stiffness_target`),
+//! and τ_h = J_hᵀ K_p δψ (Eq. 27, see [`super::controller`]); the swing leg's references are squatted with the
+//! robot. The details and the formulas are in [`super::squat`]. Gravity then squats the robot straight down
+//! (waist, trunk and head together, the trunk upright) until the soft PD and k_z δz carry the weight the
+//! feed-forward no longer carries: δz ≈ F_eq / (k_PD,z + k_z).
 
 use super::controller::Controller;
 use super::walk::WalkResult;
@@ -32,10 +20,10 @@ use crate::model::{Model, NONE};
 /// Planned load weight below which a leg counts as (partly) swinging, see [`load_share`].
 pub const LOAD_RAMP: f64 = 0.3;
 
-/// How much a leg with planned load weight `w` is treated as support: 0 (swing: stiff group gains, the
-/// plan's feed-forward, joint-space hip reference) … 1 (support: compliant gains, no feed-forward, the hip
-/// holding the waist pitch), a smoothstep of w / [`LOAD_RAMP`] (so the gains, references and feed-forward
-/// change continuously through the double support).
+/// How much a leg with planned load weight `w` is treated as support: 0 (swing: stiff, the plan's full
+/// feed-forward, references squatted with the robot) … 1 (support: soft along the squat direction, no
+/// feed-forward along it, the plan's references), a smoothstep of w / [`LOAD_RAMP`] (so the stiffness, the
+/// references and the feed-forward change continuously through the double support).
 pub fn load_share(w: f64) -> f64 {
     let u = (w / LOAD_RAMP).clamp(0.0, 1.0);
     u * u * (3.0 - 2.0 * u)

@@ -119,7 +119,7 @@ impl WalkMetrics {
             .collect();
         let in_window = |i: usize| {
             let ti = at(i, t);
-            ti >= PAPER_WINDOW[0] && ti <= PAPER_WINDOW[1]
+            (PAPER_WINDOW[0]..=PAPER_WINDOW[1]).contains(&ti)
         };
         WalkMetrics {
             drmsi_mean: r.summary.drmsi.all.mean,

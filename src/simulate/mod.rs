@@ -132,10 +132,11 @@ pub struct ControlSpec {
     /// `visual_lifting` only: the effective vertical stiffness of the joint PD at the head tip along the squat,
     /// k_PD,z = 1/C_zz with C = J_h K⁻¹ J_hᵀ (J_h the head-tip (x, z) Jacobian over the support-chain joints with
     /// the support foot fixed, K the chain's joint stiffness: the group kp, softened on the support leg along its
-    /// squat direction only, see [`squat`]), N/m, held at every control step. Default 4000 N/m: of the order of
-    /// k_z (1000–1100 N/m), so that k_z sets the sag δz ≈ F_eq/(k_PD,z + k_z): 1000 → 1100 changes it by
-    /// ≈ F_eq·100/(k_PD,z + k_z)² ≈ 2 mm with F_eq ≈ 510 N (the weight above the stance leg). An upper bound: a
-    /// chain already softer is not stiffened. Must be > 0.
+    /// squat direction only, see [`squat`]), N/m, held at every control step. Default 4000 N/m: the softest round
+    /// value at which the projected nominal walks all 8 steps on even and ladder (rise 0.02, 0.04) at k_z 1000–1100
+    /// (3000 N/m completes 2–3 steps on even, falls on ladder 0.02). Measured there: the head sags 66–75 mm at
+    /// surface contact, δz ≈ F_eq/(k_PD,z + k_z), and k_z 1000 → 1100 lifts the head by 0.7–1.25 mm and the waist
+    /// by 0.4–1.2 mm. An upper bound: a chain already softer is not stiffened. Must be > 0.
     pub head_stiffness_target: f64,
 }
 

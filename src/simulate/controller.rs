@@ -200,13 +200,20 @@ pub struct Controller {
     pub head_error: [f64; 2],
     /// Base rows of g(q) − Σ J_sᵀ F_s of the last call (zero up to round-off: static consistency).
     pub base_residual: f64,
+    /// `visual_lifting`: each loaded leg soft along its squat direction, the feed-forward's component along it
+    /// removed, the swing leg squatted with the robot, see [`super::squat`].
+    pub lifting_mode: bool,
+    pub squat: super::squat::Squat,
+    /// The squat softening torques of the last call (nv; 0 in tracking mode).
+    pub tau_squat: Vec<f64>,
     gdata: Data,
 }
 
 impl Controller {
     pub fn new(model: &Model, spec: &ControlSpec, kp_head: [f64; 3], file: &str) -> Result<Self> {
+        let gains = JointGains::new(model, spec, file)?;
         Ok(Controller {
-            gains: JointGains::new(model, spec, file)?,
+            gains,
             kp_head,
             gravity_compensation: spec.feedforward == super::Feedforward::Gravity,
             torque_limits: spec.torque_limits,
@@ -214,6 +221,9 @@ impl Controller {
             tau_h: vec![0.0; model.nv],
             head_error: [0.0; 2],
             base_residual: 0.0,
+            lifting_mode: spec.mode == super::ControlMode::VisualLifting,
+            squat: super::squat::Squat::new(model, spec.head_stiffness_target),
+            tau_squat: vec![0.0; model.nv],
             gdata: Data::new(model),
         })
     }
@@ -257,6 +267,29 @@ impl Controller {
                 self.tau_g[i] = 0.0;
             }
         }
+        self.tau_squat.fill(0.0);
+        if self.lifting_mode {
+            let sag = targets.q_ref[1] - q[1];
+            for s in 0..2 {
+                let a = super::lifting::load_share(targets.weights[s]);
+                let support = s == targets.support.index();
+                self.squat.apply(
+                    model,
+                    data,
+                    s,
+                    a,
+                    &self.gains.kp,
+                    &self.gains.kd,
+                    q,
+                    sag,
+                    &mut act.q_ref,
+                    targets.v_ref,
+                    &mut self.tau_g,
+                    &mut self.tau_squat,
+                    support,
+                );
+            }
+        }
         // Visual lifting.
         if let (Some((head_body, head_point)), Some(feet)) = (model.head, feet) {
             let ph = data.point_position(model, head_point);
@@ -286,7 +319,7 @@ impl Controller {
         }
         for i in 0..n {
             act.tau_ff[i] = if model.actuated[i] {
-                self.tau_g[i] + self.tau_h[i]
+                self.tau_g[i] + self.tau_h[i] + self.tau_squat[i]
             } else {
                 0.0
             };

@@ -16,8 +16,10 @@
 pub mod contact;
 pub mod controller;
 pub mod integrator;
+pub mod lifting;
 pub mod metrics;
 pub mod output;
+pub mod squat;
 pub mod walk;
 
 use crate::error::{Error, Result};
@@ -126,6 +128,40 @@ pub struct ControlSpec {
     pub torque_limits: bool,
     /// Feed-forward torque (see [`controller`]). Default `inverse_dynamics`.
     pub feedforward: Feedforward,
+    /// Controller mode. Default `tracking` (stiff joint PD + feed-forward; the head is held by the joints and the
+    /// lifting gain hardly matters). `visual_lifting`: Eq. 27 is the mechanism, see [`lifting`].
+    pub mode: ControlMode,
+    /// `visual_lifting` only: the effective vertical stiffness of the joint PD at the head tip along the squat,
+    /// k_PD,z = 1/C_zz with C = J_h K⁻¹ J_hᵀ (J_h the head-tip (x, z) Jacobian over the support-chain joints with
+    /// the support foot fixed, K the chain's joint stiffness: the group kp, softened on the support leg along its
+    /// squat direction only, see [`squat`]), N/m, held at every control step. Default 4000 N/m: the softest round
+    /// value at which the projected nominal walks all 8 steps on even and ladder (rise 0.02, 0.04) at k_z 1000–1100
+    /// (3000 N/m completes 2–3 steps on even, falls on ladder 0.02). Measured there: the head sags 66–75 mm at
+    /// surface contact, δz ≈ F_eq/(k_PD,z + k_z), and k_z 1000 → 1100 lifts the head by 0.7–1.25 mm and the waist
+    /// by 0.4–1.2 mm. An upper bound: a chain already softer is not stiffened. Must be > 0.
+    pub head_stiffness_target: f64,
+}
+
+/// The controller mode (`simulation.control.mode`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum ControlMode {
+    /// Stiff joint PD on the references plus the feed-forward on every joint, visual lifting on top. Default.
+    #[default]
+    Tracking,
+    /// Compliant joint PD on the posture's references, no feed-forward on the chain from the loaded feet to the
+    /// head, τ_h = J_hᵀ K_p δψ holds the head up (see [`lifting`]).
+    VisualLifting,
+}
+
+impl ControlMode {
+    /// The setting's spelling (`tracking`, `visual_lifting`).
+    pub fn name(self) -> &'static str {
+        match self {
+            ControlMode::Tracking => "tracking",
+            ControlMode::VisualLifting => "visual_lifting",
+        }
+    }
 }
 
 /// The controller's feed-forward torque.
@@ -153,6 +189,8 @@ impl Default for ControlSpec {
             joints: BTreeMap::new(),
             torque_limits: true,
             feedforward: Feedforward::InverseDynamics,
+            mode: ControlMode::Tracking,
+            head_stiffness_target: 4000.0,
         }
     }
 }
@@ -286,6 +324,13 @@ impl SimulationSpec {
                 "[kp, kd] with both finite and ≥ 0",
             )?;
         }
+        check(
+            file,
+            "control.head_stiffness_target",
+            fin(k.head_stiffness_target) && k.head_stiffness_target > 0.0,
+            k.head_stiffness_target,
+            "> 0 N/m",
+        )?;
         check(
             file,
             "gains",

@@ -1,0 +1,185 @@
+//! The `visual_lifting` controller mode: Eq. 27 is what holds the head up.
+//!
+//! Torque law on every actuated joint: `τ = kp (q_ref − q) + kd (q̇_ref − q̇) + τ_ff' + τ_soft + τ_h`, clamped to
+//! the joint's `effort`, with the stiff group gains kp, kd (integrated implicitly by the plant), the plan's
+//! feed-forward τ_ff' with its component along each loaded leg's squat direction n removed, the explicit rank-one
+//! softening τ_soft that makes the loaded leg soft along n only (k_PD,z at the head = `head_stiffness_target`),
+//! and τ_h = J_hᵀ K_p δψ (Eq. 27, see [`super::controller`]); the swing leg's references are squatted with the
+//! robot. The details and the formulas are in [`super::squat`]. Gravity then squats the robot straight down
+//! (waist, trunk and head together, the trunk upright) until the soft PD and k_z δz carry the weight the
+//! feed-forward no longer carries: δz ≈ F_eq / (k_PD,z + k_z).
+
+use super::controller::Controller;
+use super::walk::WalkResult;
+use crate::dynamics::contact::Side;
+use crate::dynamics::{kinematics, Data, Force};
+use crate::error::{Error, Result};
+use crate::gait::plan::Phase;
+use crate::model::{Model, NONE};
+
+/// Planned load weight below which a leg counts as (partly) swinging, see [`load_share`].
+pub const LOAD_RAMP: f64 = 0.3;
+
+/// How much a leg with planned load weight `w` is treated as support: 0 (swing: stiff, the plan's full
+/// feed-forward, references squatted with the robot) … 1 (support: soft along the squat direction, no
+/// feed-forward along it, the plan's references), a smoothstep of w / [`LOAD_RAMP`] (so the stiffness, the
+/// references and the feed-forward change continuously through the double support).
+pub fn load_share(w: f64) -> f64 {
+    let u = (w / LOAD_RAMP).clamp(0.0, 1.0);
+    u * u * (3.0 - 2.0 * u)
+}
+
+/// Head-tip (x, z) Jacobian columns over the support chain with the support body fixed, into `jx`, `jz` (nv;
+/// 0 off the chain and on unactuated dofs). `data` holds the kinematics.
+pub fn head_jacobian(model: &Model, data: &Data, support_body: usize, jx: &mut [f64], jz: &mut [f64]) {
+    jx.fill(0.0);
+    jz.fill(0.0);
+    let Some((head_body, head_point)) = model.head else {
+        return;
+    };
+    let ph = data.point_position(model, head_point);
+    let (fx, fz) = (Force::at_point(ph, [1.0, 0.0]), Force::at_point(ph, [0.0, 1.0]));
+    for (start, sign) in [(head_body, 1.0), (support_body, -1.0)] {
+        let mut j = start;
+        while j != NONE {
+            if model.actuated[j] {
+                jx[j] += sign * data.s[j].dot(fx);
+                jz[j] += sign * data.s[j].dot(fz);
+            }
+            j = model.parent[j];
+        }
+    }
+}
+
+/// k_PD,z = 1/C_zz, C = J_h K⁻¹ J_hᵀ over the support chain (support foot `side` fixed), N/m. A chain joint with
+/// kp = 0 and a nonzero column makes it 0. Allocation-free given the scratch `jx`, `jz` (nv).
+pub fn head_vertical_stiffness(
+    model: &Model,
+    data: &Data,
+    side: Side,
+    kp: &[f64],
+    jx: &mut [f64],
+    jz: &mut [f64],
+) -> f64 {
+    let Some(feet) = model.feet else {
+        return f64::NAN;
+    };
+    head_jacobian(model, data, feet[side.index()].foot, jx, jz);
+    let mut c = 0.0;
+    for i in 0..model.nv {
+        if jz[i] != 0.0 {
+            if kp[i] <= 0.0 {
+                return 0.0;
+            }
+            c += jz[i] * jz[i] / kp[i];
+        }
+    }
+    if c > 0.0 {
+        1.0 / c
+    } else {
+        f64::INFINITY
+    }
+}
+
+/// In `visual_lifting` mode, checks that the model has the two three-joint legs the squat needs
+/// ([`super::squat`]); nothing in `tracking` mode.
+pub fn prepare(ctrl: &Controller, file: &str) -> Result<()> {
+    if ctrl.lifting_mode && !ctrl.squat.valid {
+        return Err(Error::invalid(
+            file,
+            "simulation.control.mode",
+            "visual_lifting needs two legs of three actuated joints (hip, knee, ankle) between the base and each foot",
+        ));
+    }
+    Ok(())
+}
+
+/// Running mean of k_PD,z over a walk's output samples (allocation-free per sample).
+pub struct StiffnessMeter {
+    jx: Vec<f64>,
+    jz: Vec<f64>,
+    sum: f64,
+    n: usize,
+}
+
+impl StiffnessMeter {
+    pub fn new(nv: usize) -> Self {
+        StiffnessMeter {
+            jx: vec![0.0; nv],
+            jz: vec![0.0; nv],
+            sum: 0.0,
+            n: 0,
+        }
+    }
+    /// Adds k_PD,z at the kinematics in `data` with foot `side` in support: the diagonal group gains' in
+    /// `tracking` mode, the squat-softened chain's (the last control step's) in `visual_lifting`.
+    pub fn sample(&mut self, model: &Model, data: &Data, side: Side, ctrl: &Controller) {
+        let k = if ctrl.lifting_mode {
+            ctrl.squat.k_pd
+        } else {
+            head_vertical_stiffness(model, data, side, &ctrl.gains.kp, &mut self.jx, &mut self.jz)
+        };
+        if k.is_finite() {
+            self.sum += k;
+            self.n += 1;
+        }
+    }
+    /// Mean, N/m (NaN before any sample).
+    pub fn mean(&self) -> f64 {
+        if self.n == 0 {
+            f64::NAN
+        } else {
+            self.sum / self.n as f64
+        }
+    }
+}
+
+/// Means over the surface-contact samples (single support, support foot flat, other foot in the air) of a walk.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct SurfaceMeans {
+    /// |ψ_d − ψ| (head-tip position error), m.
+    pub head_error: f64,
+    /// ψ_d,z − ψ_z (positive: the head below its target), m.
+    pub head_sag: f64,
+    /// Waist (base body origin) height above the terrain under the support foot, m.
+    pub waist_height: f64,
+    pub drmsi: f64,
+    pub count: usize,
+}
+
+/// [`SurfaceMeans`] of a run (the samples the summary's `drmsi.surface_contact` is taken over).
+pub fn surface_means(model: &Model, r: &WalkResult) -> SurfaceMeans {
+    use super::contact::FootState;
+    let waist = (0..model.nv).rfind(|&i| !model.actuated[i]).unwrap_or(0);
+    let c = |n: &str| r.column(n).expect("walk column");
+    let (ex, ez, plane, d) = (c("head_err_x"), c("head_err_z"), c("zmp_plane_z"), c("drmsi"));
+    let w = r.columns.len();
+    let mut data = Data::new(model);
+    let mut q = vec![0.0; model.nv];
+    let (mut n, mut he, mut sag, mut wh, mut dr, mut nd) = (0usize, 0.0, 0.0, 0.0, 0.0, 0usize);
+    for (i, m) in r.meta.iter().enumerate() {
+        let s = m.support.index();
+        if !(m.phase == Phase::Single && m.states[s] == FootState::Surface && m.states[1 - s] == FootState::None) {
+            continue;
+        }
+        let row = &r.rows[i * w..(i + 1) * w];
+        q.copy_from_slice(&row[1..1 + model.nv]);
+        kinematics::forward_kinematics(model, &mut data, &q);
+        n += 1;
+        he += row[ex].hypot(row[ez]);
+        sag += row[ez];
+        wh += data.origin[waist][1] - row[plane];
+        if row[d].is_finite() {
+            dr += row[d];
+            nd += 1;
+        }
+    }
+    let k = n.max(1) as f64;
+    SurfaceMeans {
+        head_error: he / k,
+        head_sag: sag / k,
+        waist_height: wh / k,
+        drmsi: dr / nd.max(1) as f64,
+        count: n,
+    }
+}

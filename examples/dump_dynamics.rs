@@ -3,8 +3,10 @@
 //! `.ci/pinocchio_check.py`.
 //!
 //! ```text
-//! cargo run --release --quiet --example dump_dynamics > dyn.json
+//! cargo run --release --quiet --example dump_dynamics [MODEL] > dyn.json
 //! ```
+//!
+//! `MODEL` is `default` (the bundled humanoid, the default) or a model JSON path (e.g. an imported robot).
 //!
 //! All vectors are in our q order (= the URDF's movable-joint order, names in `joint_names`).
 
@@ -33,7 +35,14 @@ impl Rng {
 }
 
 fn main() {
-    let model = Model::default_humanoid();
+    let arg = std::env::args().nth(1).unwrap_or_else(|| "default".into());
+    let model = match Model::load(&arg) {
+        Ok(m) => m,
+        Err(e) => {
+            eprintln!("error: {e}");
+            std::process::exit(2);
+        }
+    };
     let n = model.nv;
     let neutral = model.neutral();
     let mut data = Data::new(&model);

@@ -57,6 +57,11 @@ enum Command {
     Simulate(cli::simulate::SimulateArgs),
     /// Run the file's `study` grid (gain sets × ladder rises × postures × fields) in parallel; one CSV row per run.
     Study(cli::study::StudyArgs),
+    /// Import a robot into our model format.
+    Import {
+        #[command(subcommand)]
+        format: ImportFormat,
+    },
     /// Export a model to another format.
     Export {
         #[command(subcommand)]
@@ -78,9 +83,25 @@ enum ModelAction {
 }
 
 #[derive(Subcommand)]
+enum ImportFormat {
+    /// A URDF humanoid, by exact sagittal reduction: pitch joints (axis ±y) kept, every other joint locked and
+    /// folded, bodies merged (mass, CoM, I_yy). Writes model JSON.
+    Urdf(cli::import::UrdfArgs),
+}
+
+#[derive(Subcommand)]
 enum ExportFormat {
     /// URDF (joint order = q order; planar base as base_x, base_z, base_pitch).
     Urdf {
+        #[arg(default_value = "default")]
+        model: String,
+        /// Output file (default: standard output).
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+    },
+    /// MuJoCo MJCF, ready to simulate: planar base joints, damping, armature, motors with the effort limits, a
+    /// floor and sphere geoms at every foot contact point.
+    Mjcf {
         #[arg(default_value = "default")]
         model: String,
         /// Output file (default: standard output).
@@ -107,9 +128,15 @@ fn main() -> ExitCode {
         Command::Sweep(args) => cli::solve::sweep(&args),
         Command::Simulate(args) => cli::simulate::run(&args),
         Command::Study(args) => cli::study::run(&args),
+        Command::Import {
+            format: ImportFormat::Urdf(args),
+        } => cli::import::urdf(&args),
         Command::Export {
             format: ExportFormat::Urdf { model, output },
         } => cli::export::urdf(&model, output.as_deref()),
+        Command::Export {
+            format: ExportFormat::Mjcf { model, output },
+        } => cli::export::mjcf(&model, output.as_deref()),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -10,3 +10,12 @@ pub fn urdf(model: &str, output: Option<&std::path::Path>) -> anyhow::Result<()>
         None => super::emit(&text),
     }
 }
+
+pub fn mjcf(model: &str, output: Option<&std::path::Path>) -> anyhow::Result<()> {
+    let m = Model::load(model)?;
+    let text = posture_opt::model::mjcf::to_mjcf(&m);
+    match output {
+        Some(p) => super::write_atomic(p, text.as_bytes()),
+        None => super::emit(&text),
+    }
+}

@@ -2,6 +2,7 @@
 
 pub mod analyze;
 pub mod export;
+pub mod import;
 pub mod model_show;
 pub mod progress;
 pub mod simulate;

@@ -83,6 +83,26 @@ pub struct Contact {
 }
 
 impl Contact {
+    /// Checks that the model can take this contact: it has feet, and a `toe` contact needs a toe segment (a
+    /// rigid foot without a toe joint — most robots — takes `surface`, `toe_tip` and `heel`).
+    pub fn check(&self, model: &Model, file: &str, field: &str) -> crate::Result<()> {
+        let Some(feet) = model.feet else {
+            return Err(crate::Error::invalid(file, field, "the model declares no feet"));
+        };
+        if self.kind == ContactKind::Toe && !feet[self.side.index()].has_toe() {
+            return Err(crate::Error::invalid(
+                file,
+                field,
+                format!(
+                    "contact kind `toe` needs a toe joint, and the {} foot of model {:?} has none (a rigid foot); use `surface`, `toe_tip` or `heel`",
+                    self.side.name(),
+                    model.name
+                ),
+            ));
+        }
+        Ok(())
+    }
+
     /// The constrained body and the named point used as reference (index into `model.points`).
     /// Panics if the model has no feet; callers validate that first.
     pub fn body_and_point(&self, model: &Model) -> (usize, usize) {

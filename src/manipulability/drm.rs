@@ -89,6 +89,9 @@ impl DrmWorkspace {
     /// Resolves the chain and computes structural ranks. `file` names the problem file in errors.
     pub fn new(model: &Model, settings: &IndexSettings, contacts: &[Contact], file: &str) -> Result<DrmWorkspace> {
         validate(settings, file)?;
+        for (k, c) in contacts.iter().enumerate() {
+            c.check(model, file, &format!("contacts[{k}]"))?;
+        }
         let chain = Chain::resolve(model, settings, contacts, file)?;
         let nbase = if model.floating_base { 3 } else { 0 };
         let na = model.nv - nbase;

@@ -6,6 +6,8 @@
 //! (kept in file order when that is already parent-before-child, otherwise stably sorted so).
 //! The floating base's first two bodies (`base_x_link`, `base_z_link`) are massless.
 
+pub mod import;
+pub mod mjcf;
 pub mod spec;
 pub mod urdf;
 
@@ -42,11 +44,20 @@ pub struct Point {
 #[derive(Clone, Copy, Debug)]
 pub struct Foot {
     pub foot: usize,
+    /// The toe segment, or `foot` itself for a rigid foot without a toe joint ([`Foot::has_toe`]).
     pub toe: usize,
     /// Point indices into [`Model::points`].
     pub heel: usize,
     pub ball: usize,
     pub toe_tip: usize,
+}
+
+impl Foot {
+    /// True if the foot has a toe segment (a toe joint); false for a rigid foot, whose toe tip is on the foot.
+    #[inline]
+    pub fn has_toe(&self) -> bool {
+        self.toe != self.foot
+    }
 }
 
 /// The model: read-only after construction; all workspaces live in [`crate::dynamics::Data`].
@@ -489,13 +500,19 @@ impl Model {
             for (s, (side, fs)) in [("right", &feet.right), ("left", &feet.left)].into_iter().enumerate() {
                 let f = |name: &str| format!("feet.{side}.{name}");
                 let foot = body_of(f("foot"), &fs.foot)?;
-                let toe = body_of(f("toe"), &fs.toe)?;
-                if m.parent[toe] != foot {
-                    return Err(bad(
-                        f("toe"),
-                        format!("the toe segment {:?} must be a child of the foot {:?}", fs.toe, fs.foot),
-                    ));
-                }
+                let toe = match &fs.toe {
+                    Some(t) => {
+                        let toe = body_of(f("toe"), t)?;
+                        if m.parent[toe] != foot {
+                            return Err(bad(
+                                f("toe"),
+                                format!("the toe segment {t:?} must be a child of the foot {:?}", fs.foot),
+                            ));
+                        }
+                        toe
+                    }
+                    None => foot,
+                };
                 let heel = point_of(&m, f("heel"), &fs.heel)?;
                 let ball = point_of(&m, f("ball"), &fs.ball)?;
                 let toe_tip = point_of(&m, f("toe_tip"), &fs.toe_tip)?;

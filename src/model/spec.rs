@@ -34,6 +34,58 @@ pub struct ModelSpec {
     /// The head (the prior task's link); absent for manipulators, whose task point is named in the problem.
     #[serde(default)]
     pub head: Option<HeadSpec>,
+    /// Where an imported model came from (`posture-opt import urdf`): the source file, the URDF joint behind each
+    /// of our joints with its sign, and the joints locked. Informative for people; read by the Pinocchio check.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub import: Option<ImportSpec>,
+}
+
+/// Provenance of an imported model (see `model::import`).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ImportSpec {
+    /// `urdf`.
+    pub format: String,
+    /// The source file as given on the command line.
+    pub file: String,
+    /// The URDF's robot name.
+    pub robot: String,
+    /// The URDF link that became the floating base body.
+    pub base_link: String,
+    /// Largest angle between a kept joint's axis and ±y at the reference posture, rad, and the tolerance used.
+    pub max_tilt: f64,
+    pub tilt_tolerance: f64,
+    /// Kept joints: our joint = `sign` × the URDF joint of the same name (sign −1 where the URDF axis is −y).
+    pub joints: Vec<ImportedJoint>,
+    /// Every other movable URDF joint, locked at `value` (rad or m) and folded into the fixed transforms.
+    pub locked: Vec<LockedJoint>,
+    /// Each of our bodies and the URDF links merged into it.
+    pub bodies: Vec<MergedBody>,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ImportedJoint {
+    pub name: String,
+    pub sign: f64,
+    /// Angle between the joint's axis and ±y at the reference posture, rad.
+    pub tilt: f64,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LockedJoint {
+    pub name: String,
+    pub value: f64,
+    /// Why: `not a pitch axis (tilt … rad)`, `--lock`, `prismatic`, `mimics …`.
+    pub reason: String,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MergedBody {
+    pub body: String,
+    pub links: Vec<String>,
 }
 
 fn default_gravity() -> f64 {
@@ -134,15 +186,18 @@ pub struct FeetSpec {
     pub left: FootSpec,
 }
 
-/// One foot: the foot body, its toe segment, and three named contact points.
+/// One foot: the foot body, its toe segment if it has one, and three named contact points.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FootSpec {
     /// Foot body (from the ankle).
     pub foot: String,
-    /// Toe segment body (hinged at the ball).
-    pub toe: String,
-    /// Names of points: heel (on the foot), ball (on the foot, at the toe joint) and toe tip (on the toe).
+    /// Toe segment body (hinged at the ball). Absent for a rigid foot without a toe joint (most robots): the
+    /// toe tip is then on the foot, and the contact kind `toe` (toe segment flat, foot rolling) does not exist.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub toe: Option<String>,
+    /// Names of points: heel (on the foot), ball (on the foot, at the toe joint) and toe tip (on the toe, or on
+    /// the foot without a toe).
     pub heel: String,
     pub ball: String,
     pub toe_tip: String,

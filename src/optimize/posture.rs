@@ -206,11 +206,13 @@ impl PostureProblem {
                             target: 0.0,
                             name: name("level"),
                         });
-                        eqs.push(EqRow {
-                            kind: EqKind::Pitch(f.toe),
-                            target: 0.0,
-                            name: name("toe level"),
-                        });
+                        if f.has_toe() {
+                            eqs.push(EqRow {
+                                kind: EqKind::Pitch(f.toe),
+                                target: 0.0,
+                                name: name("toe level"),
+                            });
+                        }
                     }
                     ContactKind::Toe => eqs.push(EqRow {
                         kind: EqKind::Pitch(body),

@@ -107,6 +107,9 @@ impl PostureSpec {
                 "a floating-base model needs a support contact, e.g. [{\"side\": \"right\", \"kind\": \"surface\"}]",
             ));
         }
+        for (k, c) in self.contacts.iter().enumerate() {
+            c.check(model, file, &format!("{prefix}.contacts[{k}].kind"))?;
+        }
         if self.contacts.len() > 2 {
             return Err(Error::invalid(
                 file,

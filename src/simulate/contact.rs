@@ -104,6 +104,9 @@ pub struct FootContact {
     pub slipping: bool,
     /// Sum of the normal forces of the foot's points, N.
     pub load: f64,
+    /// A rigid foot (no toe segment: every point on the foot body), where ball and toe tip together hold the
+    /// foot flat, a surface contact.
+    pub rigid: bool,
 }
 
 impl FootContact {
@@ -127,7 +130,7 @@ impl FootContact {
     }
 
     /// The matching DRM contact kind ([`ContactKind`]): surface (heel and a front point), heel, toe (ball and
-    /// toe tip: the toe segment flat, the foot rolling on it) or toe tip (toe tip, or the ball alone — the
+    /// toe tip: the toe segment flat, the foot rolling on it; on a rigid foot the foot flat, surface) or toe tip (toe tip, or the ball alone — the
     /// nearest available point contact). `None` without contact.
     pub fn kind(&self) -> Option<ContactKind> {
         if !self.any() {
@@ -137,7 +140,11 @@ impl FootContact {
         } else if self.heel {
             Some(ContactKind::Heel)
         } else if self.ball && self.toe_tip {
-            Some(ContactKind::Toe)
+            Some(if self.rigid {
+                ContactKind::Surface
+            } else {
+                ContactKind::Toe
+            })
         } else {
             Some(ContactKind::ToeTip)
         }
@@ -342,6 +349,11 @@ impl ContactModel {
     /// Contact summary of one foot at the last evaluation.
     pub fn foot(&self, side: Side) -> FootContact {
         let mut fc = FootContact::default();
+        let mut body = None;
+        fc.rigid = true;
+        for cp in self.points.iter().filter(|cp| cp.side == side) {
+            fc.rigid &= *body.get_or_insert(cp.body) == cp.body;
+        }
         for (cp, st) in self.points.iter().zip(&self.state) {
             if cp.side != side || !st.in_contact {
                 continue;

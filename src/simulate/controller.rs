@@ -103,7 +103,10 @@ pub fn joint_groups(model: &Model) -> Vec<&'static str> {
         .map(|i| {
             if !model.actuated[i] {
                 "base"
-            } else if model.feet.is_some_and(|f| f.iter().any(|ft| ft.toe == i)) {
+            } else if model
+                .feet
+                .is_some_and(|f| f.iter().any(|ft| ft.has_toe() && ft.toe == i))
+            {
                 "toe"
             } else if leg[i] {
                 "leg"

@@ -1,0 +1,160 @@
+#!/usr/bin/env python3
+"""Cross-check of an imported robot against Pinocchio's locked-joint reduction of the ORIGINAL URDF.
+
+    python3 .ci/pinocchio_import_check.py ROBOT.urdf MODEL.json [MODEL.json ...]
+
+MODEL.json is the output of `posture-opt import urdf ROBOT.urdf -o MODEL.json`; its `import` section names the
+kept joints with their signs and the locked joints with their values.
+
+1. `cargo run --release --quiet --example dump_dynamics MODEL.json` -> our M (CRBA), bias h + g (RNEA, q̈ = 0),
+   q̈ (ABA) and CoM at 20 deterministic random states, in our q order [base_x, base_z, base_pitch, kept joints].
+2. Pinocchio: `buildModelFromUrdf(ROBOT.urdf, root)` with the planar base as the root joint, a composite
+   PX · PZ · RY at the URDF's root link (the same three motions as our base_x, base_z, base_pitch), then
+   `buildReducedModel` locking every joint of the `import.locked` list at its value (mimic joints are ordinary
+   joints for Pinocchio here: they are locked at multiplier·master + offset as we do).
+3. Our joint k = sign_k × Pinocchio's joint of the same name, so M_ours = D M_pin D, h_ours = D h_pin with
+   D = diag(1, 1, 1, signs); the CoM's x and z compare directly. The errors are infinity-norm relative errors
+   of the whole quantity (max |ours − pin| / max |pin|); the check fails above 1e-9.
+"""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+REL_TOL = 1e-9
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def cargo(*args):
+    cmd = ["cargo", "run", "--release", "--quiet", *args]
+    res = subprocess.run(cmd, cwd=ROOT, stdout=subprocess.PIPE, text=True)
+    if res.returncode != 0:
+        sys.exit(f"`{' '.join(cmd)}` failed with exit status {res.returncode}")
+    return res.stdout
+
+
+def planar_root():
+    root = pin.JointModelComposite()
+    root.addJoint(pin.JointModelPX())
+    root.addJoint(pin.JointModelPZ())
+    root.addJoint(pin.JointModelRY())
+    return root
+
+
+def reduced_model(urdf, imp):
+    full = pin.buildModelFromUrdf(str(urdf), planar_root())
+    q_ref = pin.neutral(full)
+    lock_ids = []
+    for lj in imp["locked"]:
+        jid = full.getJointId(lj["name"])
+        if jid >= full.njoints:
+            sys.exit(f"locked joint {lj['name']!r} is not in Pinocchio's model")
+        j = full.joints[jid]
+        if j.nq == 1:
+            q_ref[j.idx_q] = lj["value"]
+        elif j.nq == 2:  # continuous: (cos, sin)
+            q_ref[j.idx_q] = np.cos(lj["value"])
+            q_ref[j.idx_q + 1] = np.sin(lj["value"])
+        else:
+            sys.exit(f"locked joint {lj['name']!r} has nq = {j.nq}")
+        lock_ids.append(jid)
+    return pin.buildReducedModel(full, lock_ids, q_ref)
+
+
+def check(urdf, model_json):
+    spec = json.loads(Path(model_json).read_text())
+    imp = spec.get("import")
+    if imp is None:
+        sys.exit(f"{model_json}: no `import` section (not made by `posture-opt import urdf`)")
+    dump = json.loads(cargo("--example", "dump_dynamics", str(Path(model_json).resolve())))
+    names = dump["joint_names"]
+    nv = len(names)
+    model = reduced_model(urdf, imp)
+    data = model.createData()
+    if not np.allclose(model.gravity.linear, [0.0, 0.0, -dump["gravity"]], rtol=0, atol=1e-12):
+        sys.exit(f"gravity differs: pinocchio {model.gravity.linear}, ours (0, 0, -{dump['gravity']})")
+    sign = {j["name"]: j["sign"] for j in imp["joints"]}
+    if model.nv != nv:
+        sys.exit(f"size mismatch: ours nv = {nv}, Pinocchio's reduced model nv = {model.nv} ({list(model.names)})")
+    # Index maps: our dof k -> Pinocchio's q and v indices, with sign.
+    iq, iv, sg, kind = [], [], [], []
+    root = model.joints[1]
+    for k, n in enumerate(names):
+        if k < 3:
+            iq.append(root.idx_q + k)
+            iv.append(root.idx_v + k)
+            sg.append(1.0)
+            kind.append(1)
+            continue
+        jid = model.getJointId(n)
+        if jid >= model.njoints:
+            sys.exit(f"our joint {n!r} is not in Pinocchio's reduced model")
+        j = model.joints[jid]
+        iq.append(j.idx_q)
+        iv.append(j.idx_v)
+        sg.append(sign[n])
+        kind.append(j.nq)
+    iv = np.array(iv)
+    sg = np.array(sg)
+
+    def to_pin_q(q):
+        out = pin.neutral(model)
+        for k in range(nv):
+            if kind[k] == 2:
+                out[iq[k]] = np.cos(sg[k] * q[k])
+                out[iq[k] + 1] = np.sin(sg[k] * q[k])
+            else:
+                out[iq[k]] = sg[k] * q[k]
+        return out
+
+    def to_pin_v(v):
+        out = np.zeros(model.nv)
+        out[iv] = sg * np.asarray(v, dtype=float)
+        return out
+
+    worst = {"M": 0.0, "bias": 0.0, "CoM": 0.0, "M*qdd": 0.0}
+    scale = {"M": 0.0, "bias": 0.0, "CoM": 0.0, "M*qdd": 0.0}
+    D = np.diag(sg)
+    for st in dump["states"]:
+        q, qd, tau = to_pin_q(st["q"]), to_pin_v(st["qd"]), to_pin_v(st["tau"])
+        m_pin = np.array(pin.crba(model, data, q), copy=True)
+        m_pin = np.triu(m_pin) + np.triu(m_pin, 1).T
+        m_ref = D @ m_pin[np.ix_(iv, iv)] @ D
+        b_ref = sg * np.array(pin.rnea(model, data, q, qd, np.zeros(model.nv)))[iv]
+        a_pin = np.array(pin.aba(model, data, q, qd, tau))
+        c_ref = np.array(pin.centerOfMass(model, data, q))[[0, 2]]
+        ours_mqdd = m_ref @ np.asarray(st["qdd"])
+        ref_mqdd = m_ref @ (sg * a_pin[iv])
+        for key, ours, ref in [("M", st["M"], m_ref), ("bias", st["bias"], b_ref), ("CoM", st["com"], c_ref),
+                               ("M*qdd", ours_mqdd, ref_mqdd)]:
+            ours, ref = np.asarray(ours, dtype=float), np.asarray(ref, dtype=float)
+            a = float(np.max(np.abs(ours - ref)))
+            r = a / max(float(np.max(np.abs(ref))), 1e-300)
+            worst[key] = max(worst[key], r)
+            scale[key] = max(scale[key], a)
+    print(f"{spec['name']} ({urdf}): Pinocchio {pin.__version__}, reduced model nv = {model.nv} "
+          f"({len(imp['locked'])} joints locked), {len(dump['states'])} random states")
+    ok = True
+    for key in ["M", "bias", "M*qdd", "CoM"]:
+        flag = "ok" if worst[key] <= REL_TOL else "FAIL"
+        ok &= worst[key] <= REL_TOL
+        print(f"  {key:<6} max rel err {worst[key]:.3e}  max abs err {scale[key]:.3e}  {flag}")
+    return ok
+
+
+def main():
+    if len(sys.argv) < 3:
+        sys.exit(__doc__)
+    urdf = Path(sys.argv[1]).resolve()
+    ok = all([check(urdf, m) for m in sys.argv[2:]])
+    if not ok:
+        sys.exit(1)
+    print("OK: the imported model equals Pinocchio's locked-joint reduction.")
+
+
+if __name__ == "__main__":
+    main()

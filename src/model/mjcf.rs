@@ -1,0 +1,6 @@
+//! MJCF export (MuJoCo).
+use super::Model;
+
+pub fn to_mjcf(_model: &Model) -> String {
+    String::new()
+}

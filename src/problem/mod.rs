@@ -1,6 +1,7 @@
 //! Problem files: the robot (model), a posture and the index settings. Later sections (terrain, gait, solver)
 //! extend this struct; unknown fields are rejected with the list of allowed ones.
 
+pub mod derived;
 pub mod posture;
 
 use crate::error::{from_json_str, read_file, Error, Result};
@@ -58,6 +59,9 @@ pub struct Problem {
     pub overrides: Vec<String>,
     /// The problem JSON after overrides (echoed in reports).
     pub json: serde_json::Value,
+    /// Gait and simulation defaults scaled to the model's size (`path = value`; empty for the bundled
+    /// humanoid), see [`derived`].
+    pub derived: Vec<String>,
 }
 
 impl Problem {
@@ -87,7 +91,7 @@ impl Problem {
     /// Parses problem JSON; `dir` resolves a relative model path.
     pub fn from_json(file: &str, text: &str, dir: Option<&Path>) -> Result<Problem> {
         let json: serde_json::Value = from_json_str(file, text)?;
-        let spec: ProblemSpec = from_json_str(file, text)?;
+        let mut spec: ProblemSpec = from_json_str(file, text)?;
         if spec.name.is_empty() || spec.name.contains(['/', '\\']) {
             return Err(Error::invalid(
                 file,
@@ -111,6 +115,7 @@ impl Problem {
             }
             Model::load(&p.display().to_string())?
         };
+        let derived = derived::apply(&model, &json, &mut spec);
         spec.posture.validate(&model, file, "posture")?;
         crate::manipulability::drm::validate(&spec.index, file)?;
         spec.terrain.validate(file)?;
@@ -123,6 +128,7 @@ impl Problem {
             model,
             overrides: Vec::new(),
             json,
+            derived,
         })
     }
 }

@@ -1,0 +1,168 @@
+//! Model-derived defaults of the gait and simulation sections, so that a problem file for a new robot (e.g. one
+//! imported from its URDF) walks without tuning.
+//!
+//! The defaults of [`GaitSpec`](crate::gait::GaitSpec) and [`SimulationSpec`](crate::simulate::SimulationSpec)
+//! were tuned on the bundled humanoid (the reference robot: leg length L₀, mass M₀). For another robot every
+//! size-dependent default is scaled, *only where the problem file (after `--set`) does not give the field*:
+//!
+//! | field | scaled by |
+//! |---|---|
+//! | `gait.step_length`, `gait.step_range`, `gait.swing_clearance`, `gait.edge_margin` | s_L = L / L₀ |
+//! | `gait.step_period`, `gait.initial_stand`, `gait.final_stand`, `gait.preview.horizon` | s_T = √s_L (Froude: same dimensionless speed) |
+//! | `simulation.control.{leg,toe,trunk,neck,arm}` k_p | s_M·s_L (torque per radian ∝ m g L) |
+//! | the same k_d | s_M·s_L·s_T |
+//! | `simulation.contact.{stiffness,damping,tangential_stiffness,tangential_damping}` | s_M (same sinking under the weight) |
+//!
+//! with s_M = M / M₀. L is the leg length: the hip joint's height above the sole with the robot standing
+//! straight (the highest joint between the base and a foot, at [`Model::neutral`]); M the total mass. The CoM
+//! height of the cart-table model is the chosen posture's own (in the gait plan), and the torque limits are the
+//! model's `effort` (from the URDF's `<limit effort>` for an imported robot). For the bundled humanoid s_L = s_M
+//! = 1 exactly, so its defaults are unchanged.
+
+use crate::model::{Model, NONE};
+use serde_json::Value;
+use std::sync::OnceLock;
+
+/// Leg length of a biped: hip joint height above the lowest foot contact point at the neutral configuration, m.
+/// `None` without feet or a floating base.
+pub fn leg_length(model: &Model) -> Option<f64> {
+    let feet = model.feet?;
+    if !model.floating_base {
+        return None;
+    }
+    let q = model.neutral();
+    let mut d = crate::dynamics::Data::new(model);
+    crate::dynamics::kinematics::forward_kinematics(model, &mut d, &q);
+    let sole = model
+        .contact_point_indices()
+        .map(|p| d.point_position(model, p)[1])
+        .fold(f64::INFINITY, f64::min);
+    // The hip: the topmost actuated joint on the path from the foot to the base.
+    let mut b = feet[0].foot;
+    let mut hip = NONE;
+    while b != NONE && model.actuated[b] {
+        hip = b;
+        b = model.parent[b];
+    }
+    if hip == NONE {
+        return None;
+    }
+    let p = model.parent[hip];
+    let o = model.joint_origin[hip];
+    let hz = d.body_point(p, o)[1];
+    let l = hz - sole;
+    (l.is_finite() && l > 0.0).then_some(l)
+}
+
+/// Leg length and mass of the bundled humanoid (the reference the defaults were tuned on).
+fn reference() -> (f64, f64) {
+    static REF: OnceLock<(f64, f64)> = OnceLock::new();
+    *REF.get_or_init(|| {
+        let m = Model::default_humanoid();
+        (leg_length(&m).expect("the default humanoid has legs"), m.total_mass())
+    })
+}
+
+/// Scale factors (s_L, s_M, s_T) of a model relative to the bundled humanoid; `None` for a model without legs.
+pub fn scales(model: &Model) -> Option<(f64, f64, f64)> {
+    let l = leg_length(model)?;
+    let (l0, m0) = reference();
+    let sl = l / l0;
+    Some((sl, model.total_mass() / m0, sl.sqrt()))
+}
+
+fn given(json: &Value, path: &[&str]) -> bool {
+    let mut v = json;
+    for k in path {
+        match v.get(k) {
+            Some(x) => v = x,
+            None => return false,
+        }
+    }
+    true
+}
+
+/// Applies the scaled defaults to `spec` for every field absent from `json` (the problem document after
+/// overrides). Returns `path = value` lines of what was derived (empty for the bundled humanoid's scale).
+pub fn apply(model: &Model, json: &Value, spec: &mut super::ProblemSpec) -> Vec<String> {
+    let Some((sl, sm, st)) = scales(model) else {
+        return Vec::new();
+    };
+    let mut out = Vec::new();
+    if sl == 1.0 && sm == 1.0 {
+        return out;
+    }
+    let g = crate::gait::GaitSpec::default();
+    let mut set = |path: &[&str], f: &mut dyn FnMut() -> String| {
+        if !given(json, path) {
+            let v = f();
+            out.push(format!("{} = {v}", path.join(".")));
+        }
+    };
+    let gait = &mut spec.gait;
+    set(&["gait", "step_length"], &mut || {
+        gait.step_length = g.step_length * sl;
+        format!("{:.4} m", gait.step_length)
+    });
+    set(&["gait", "step_range"], &mut || {
+        gait.step_range = [g.step_range[0] * sl, g.step_range[1] * sl];
+        format!("[{:.4}, {:.4}] m", gait.step_range[0], gait.step_range[1])
+    });
+    set(&["gait", "swing_clearance"], &mut || {
+        gait.swing_clearance = g.swing_clearance * sl;
+        format!("{:.4} m", gait.swing_clearance)
+    });
+    set(&["gait", "edge_margin"], &mut || {
+        gait.edge_margin = g.edge_margin * sl;
+        format!("{:.4} m", gait.edge_margin)
+    });
+    set(&["gait", "step_period"], &mut || {
+        gait.step_period = g.step_period * st;
+        format!("{:.4} s", gait.step_period)
+    });
+    set(&["gait", "initial_stand"], &mut || {
+        gait.initial_stand = g.initial_stand * st;
+        format!("{:.4} s", gait.initial_stand)
+    });
+    set(&["gait", "final_stand"], &mut || {
+        gait.final_stand = g.final_stand * st;
+        format!("{:.4} s", gait.final_stand)
+    });
+    set(&["gait", "preview", "horizon"], &mut || {
+        gait.preview.horizon = g.preview.horizon * st;
+        format!("{:.4} s", gait.preview.horizon)
+    });
+    let c0 = crate::simulate::ControlSpec::default();
+    let ctrl = &mut spec.simulation.control;
+    let scale_pd = |pd: [f64; 2]| [pd[0] * sm * sl, pd[1] * sm * sl * st];
+    for (name, slot, d) in [
+        ("leg", &mut ctrl.leg, c0.leg),
+        ("toe", &mut ctrl.toe, c0.toe),
+        ("trunk", &mut ctrl.trunk, c0.trunk),
+        ("neck", &mut ctrl.neck, c0.neck),
+        ("arm", &mut ctrl.arm, c0.arm),
+    ] {
+        set(&["simulation", "control", name], &mut || {
+            *slot = scale_pd(d);
+            format!("[{:.1}, {:.2}]", slot[0], slot[1])
+        });
+    }
+    let k0 = crate::simulate::ContactSpec::default();
+    let con = &mut spec.simulation.contact;
+    for (name, slot, d) in [
+        ("stiffness", &mut con.stiffness, k0.stiffness),
+        ("damping", &mut con.damping, k0.damping),
+        (
+            "tangential_stiffness",
+            &mut con.tangential_stiffness,
+            k0.tangential_stiffness,
+        ),
+        ("tangential_damping", &mut con.tangential_damping, k0.tangential_damping),
+    ] {
+        set(&["simulation", "contact", name], &mut || {
+            *slot = d * sm;
+            format!("{:.1}", *slot)
+        });
+    }
+    out
+}

@@ -1,8 +1,13 @@
 //! URDF export of a planar model, loadable by Pinocchio, MuJoCo and ROS tools.
 //!
 //! * Movable joints appear in q order. A floating base becomes `base_x` (prismatic x) → `base_x_link` →
-//!   `base_z` (prismatic z) → `base_z_link` → `base_pitch` (revolute y) → root body, the two links massless.
-//!   URDF cannot mark joints unactuated: the base joints get effort 0.
+//!   `base_z` (prismatic z) → `base_z_link` → `base_pitch` (revolute y) → root body. The two base links carry
+//!   [`BASE_LINK_MASS`] kg and as much inertia: MuJoCo rejects moving bodies without mass, and this is far below
+//!   what any dynamics comparison resolves (it adds 2e-10 kg to the x and 1e-10 kg to the z entry of M, about
+//!   1e-12 relative for the humanoid). URDF cannot mark joints unactuated: the base joints get effort 0.
+//! * A `<mujoco><compiler …/></mujoco>` element makes the file load in MuJoCo unchanged: `fusestatic="false"`
+//!   keeps the named points (foot contact points, tips) as bodies, i.e. frames; `discardvisual="false"`,
+//!   `strippath="false"`; no mass or inertia bounds are needed. Pinocchio and urdfdom ignore the element.
 //! * Revolute joints rotate about +y (`axis 0 1 0`); a positive angle turns +z towards +x, as in the model.
 //! * Every named point (link tips `<body>_tip`, foot contact points, …) is a massless link of the same name on a
 //!   fixed joint `<point>_frame`, after all movable joints.
@@ -11,6 +16,9 @@
 
 use super::{JointKind, Model, NONE};
 use std::fmt::Write;
+
+/// Mass (kg) and inertia (kg·m²) of the two planar-base links `base_x_link`, `base_z_link` in the URDF.
+pub const BASE_LINK_MASS: f64 = 1e-10;
 
 /// Renders the model as URDF XML.
 pub fn to_urdf(model: &Model) -> String {
@@ -23,12 +31,22 @@ pub fn to_urdf(model: &Model) -> String {
         model.source
     );
     let _ = writeln!(s, r#"<robot name="{}">"#, xml(&model.name));
+    let _ = writeln!(
+        s,
+        r#"  <mujoco>
+    <compiler angle="radian" fusestatic="false" discardvisual="false" strippath="false"/>
+  </mujoco>"#
+    );
     let _ = writeln!(s, r#"  <link name="world"/>"#);
     for i in 0..model.nv {
         let name = xml(&model.body_name[i]);
-        if model.mass[i] > 0.0 {
+        let (mass, iy) = if model.real_body[i] {
+            (model.mass[i], model.inertia[i])
+        } else {
+            (BASE_LINK_MASS, BASE_LINK_MASS)
+        };
+        if mass > 0.0 {
             let c = model.com[i];
-            let iy = model.inertia[i];
             let _ = writeln!(
                 s,
                 r#"  <link name="{name}">
@@ -38,7 +56,7 @@ pub fn to_urdf(model: &Model) -> String {
       <inertia ixx="{iy}" ixy="0" ixz="0" iyy="{iy}" iyz="0" izz="{iy}"/>
     </inertial>
   </link>"#,
-                c[0], c[1], model.mass[i]
+                c[0], c[1], mass
             );
         } else {
             let _ = writeln!(s, r#"  <link name="{name}"/>"#);

@@ -117,6 +117,9 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
             format!(", --set {}", pb.overrides.join(" --set "))
         }
     );
+    if !pb.derived.is_empty() {
+        let _ = writeln!(text, "defaults scaled to the model's size: {}", pb.derived.join(", "));
+    }
     let _ = writeln!(
         text,
         "{:<18} {:>6} {:>8} {:>11} {:>11} {:>11} {:>11} {:>9}",

@@ -165,8 +165,22 @@ impl Figure {
     }
 }
 
+/// A left limb: a body between the base and the left foot (any naming), or one named like a left limb
+/// (`l_…`, `left…`, `…_left…`, or `L` + a capital as in `LShoulder`).
 fn is_left(model: &Model, b: usize) -> bool {
-    model.body_name[b].starts_with("l_") || model.body_name[b].starts_with("left")
+    if let Some(f) = model.feet {
+        let left = f[1];
+        if model.is_ancestor(b, left.toe) && model.actuated[b] {
+            return true;
+        }
+    }
+    let n = &model.body_name[b];
+    let lower = n.to_lowercase();
+    let mut c = n.chars();
+    lower.starts_with("l_")
+        || lower.starts_with("left")
+        || lower.contains("_left")
+        || (c.next() == Some('L') && c.next().is_some_and(|x| x.is_ascii_uppercase()))
 }
 
 /// Stick figure at `q`: for every real body a segment from its origin (joint) to its tip, from its parent's origin

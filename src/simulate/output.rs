@@ -117,6 +117,7 @@ pub fn summary_json(problem: &Problem, posture: &str, plan: &GaitPlan, runs: &[W
         "problem": problem.spec.name,
         "file": problem.file,
         "overrides": problem.overrides,
+        "derived_defaults": problem.derived,
         "model": model.name,
         "posture": posture,
         "q_order": model.joint_name,

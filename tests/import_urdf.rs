@@ -73,15 +73,12 @@ fn talos_reduction_keeps_the_pitch_joints_mass_and_com() {
     let info = imp.spec.import.as_ref().unwrap();
     assert_eq!(info.max_tilt, 0.0);
     assert!(info.joints.iter().all(|j| j.sign == 1.0));
-    // Every other movable joint is locked at 0 (the gripper's mimic joints at multiplier·0 + offset = 0).
+    // Every other movable joint is locked at 0 (this file's gripper mimic joints are `fixed`).
     assert!(info
         .locked
         .iter()
         .any(|l| l.name == "leg_left_6_joint" && l.value == 0.0));
-    assert!(info
-        .locked
-        .iter()
-        .any(|l| l.reason.starts_with("mimics gripper_left_joint")));
+    assert_eq!(info.locked.len(), 20);
     // Mass and CoM: the whole URDF, composed independently at the reference posture.
     let (c, m) = urdf_com(&talos_urdf());
     assert!(
@@ -224,7 +221,11 @@ fn joint_types_signs_and_limits() {
     assert!((m.inertia[2] - 0.06).abs() < 1e-12);
     // Thigh: origin at the hip, CoM 0.2 below it.
     let t = m.body_index("l_thigh").unwrap();
-    assert_eq!(m.com[t], [0.0, -0.2]);
+    assert!(
+        m.com[t][0].abs() < 1e-15 && (m.com[t][1] + 0.2).abs() < 1e-15,
+        "{:?}",
+        m.com[t]
+    );
     // Foot sole from the box: heel −0.07, toe +0.13, 0.06 below the ankle.
     let f = m.feet.unwrap()[1];
     assert!((m.points[f.heel].local[0] + 0.07).abs() < 1e-12);
@@ -408,11 +409,13 @@ fn exports_load_ready_for_mujoco() {
         let u = to_urdf(&m);
         assert!(u.contains(r#"<compiler angle="radian" fusestatic="false""#));
         let robot = urdf_rs::read_from_string(&u).unwrap();
-        assert!(robot
+        let base: Vec<_> = robot
             .links
             .iter()
-            .filter(|l| l.name.starts_with("base_"))
-            .all(|l| l.inertial.mass.value > 0.0));
+            .filter(|l| l.name == "base_x_link" || l.name == "base_z_link")
+            .collect();
+        assert_eq!(base.len(), 2);
+        assert!(base.iter().all(|l| l.inertial.mass.value > 0.0));
         let x = to_mjcf(&m);
         assert_eq!(x.matches("<motor ").count(), m.n_actuated());
         assert_eq!(x.matches(r#"type="sphere""#).count(), 6);

@@ -29,6 +29,17 @@ fn urdf_round_trips_through_urdf_rs() {
     assert!((total - 64.2).abs() < 1e-9, "URDF total mass {total}");
     for i in 0..model.nv {
         let link = robot.links.iter().find(|l| l.name == model.body_name[i]).unwrap();
+        if !model.real_body[i] {
+            // The planar-base links carry a token mass and inertia so that MuJoCo accepts them as moving bodies.
+            assert_eq!(
+                link.inertial.mass.value,
+                posture_opt::model::urdf::BASE_LINK_MASS,
+                "{}",
+                link.name
+            );
+            assert_eq!(link.inertial.inertia.iyy, posture_opt::model::urdf::BASE_LINK_MASS);
+            continue;
+        }
         assert!(
             (link.inertial.mass.value - model.mass[i]).abs() < 1e-12,
             "{}",

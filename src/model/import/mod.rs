@@ -413,7 +413,7 @@ pub fn import_urdf_str(file: &str, text: &str, opts: &ImportOptions) -> Result<I
             Some(k) => format!("moved by joint {:?}", robot.joints[k].name),
             None => "the floating base".to_string(),
         };
-        if !(b.mass > 0.0) {
+        if !(b.mass.is_finite() && b.mass > 0.0) {
             let fix = match b.joint {
                 Some(k) => format!(
                     "; lock joint {:?} (--lock {}=0) or give one of its links an <inertial>",
@@ -430,7 +430,7 @@ pub fn import_urdf_str(file: &str, text: &str, opts: &ImportOptions) -> Result<I
                 ),
             ));
         }
-        if !(b.inertia_yy > 0.0) {
+        if !(b.inertia_yy.is_finite() && b.inertia_yy > 0.0) {
             return Err(bad(
                 &format!("link {}", b.name),
                 format!(

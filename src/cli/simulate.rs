@@ -119,6 +119,9 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
             format!(", --set {}", pb.overrides.join(" --set "))
         }
     );
+    if !pb.derived.is_empty() {
+        let _ = writeln!(text, "defaults scaled to the model's size: {}", pb.derived.join(", "));
+    }
     let _ = writeln!(
         text,
         "control mode {}; k_PD,z = effective vertical stiffness of the joint PD at the head (mean over the walk), \

@@ -3,6 +3,7 @@
 
 pub mod bounds;
 mod overrides;
+pub mod derived;
 pub mod posture;
 
 use crate::error::{from_json_str, read_file, Error, Result};
@@ -64,6 +65,9 @@ pub struct Problem {
     pub overrides: Vec<String>,
     /// The problem JSON after overrides (echoed in reports).
     pub json: serde_json::Value,
+    /// Gait and simulation defaults scaled to the model's size (`path = value`; empty for the bundled
+    /// humanoid), see [`derived`].
+    pub derived: Vec<String>,
 }
 
 impl Problem {
@@ -91,7 +95,7 @@ impl Problem {
     /// Parses problem JSON; `dir` resolves a relative model path.
     pub fn from_json(file: &str, text: &str, dir: Option<&Path>) -> Result<Problem> {
         let json: serde_json::Value = from_json_str(file, text)?;
-        let spec: ProblemSpec = from_json_str(file, text)?;
+        let mut spec: ProblemSpec = from_json_str(file, text)?;
         bounds::check_name(file, &spec.name)?;
         let model = if spec.model == crate::model::DEFAULT_MODEL_NAME {
             Model::load(&spec.model)?
@@ -119,6 +123,7 @@ impl Problem {
                 ),
             ));
         }
+        let derived = derived::apply(&model, &json, &mut spec);
         spec.posture.validate(&model, file, "posture")?;
         crate::manipulability::drm::validate(&spec.index, file)?;
         spec.terrain.validate(file)?;
@@ -132,6 +137,7 @@ impl Problem {
             model,
             overrides: Vec::new(),
             json,
+            derived,
         })
     }
 }

@@ -1,7 +1,7 @@
 //! posture-opt: humanoid walking-posture design by the dynamic reconfiguration manipulability shape index
 //! (DRMSI) of Shen, Li, Tian, Izawa, Minami and Matsuno.
 //!
-//! Modules follow the data flow of DESIGN.md §5: [`model`] → [`dynamics`] → (later) manipulability, optimize,
+//! Modules follow the data flow [`model`] → [`dynamics`] → (later) manipulability, optimize,
 //! gait, simulate, report. Conventions: SI units; world frame x forward, z up, rotations about +y (a positive
 //! angle turns +z towards +x); q = [base x, base z, base pitch, actuated joints] for a floating base.
 

@@ -1,4 +1,4 @@
-//! Contact constraints and the contact-consistent inverse inertia (DESIGN.md §4).
+//! Contact constraints and the contact-consistent inverse inertia.
 //!
 //! A contact state is a list of foot contacts. Each contact constrains body-fixed quantities to rest:
 //!

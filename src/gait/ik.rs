@@ -15,7 +15,7 @@
 //! from a straight knee). The head task is implied: with the waist height, waist pitch and trunk/neck angles
 //! of the posture, the head tip sits exactly at the posture's head height above the ground (the IK reports that
 //! residual too). Solving the head height as a separate task would be singular whenever the trunk is straight
-//! (the head is then at the top of its reach; see DESIGN.md §4). The head's x follows from the CoM task; the
+//! (the head is then at the top of its reach). The head's x follows from the CoM task; the
 //! desired head position of visual lifting is the head position of the IK solution.
 //!
 //! Method: Gauss–Newton with Levenberg–Marquardt damping, `Δq = Jᵀ(JJᵀ + λI)⁻¹(−r)`; actuated joints are clamped

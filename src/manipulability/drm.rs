@@ -1,5 +1,5 @@
 //! Dynamic reconfiguration manipulability (Eqs. 7–25) for any contact state, through the contact-consistent
-//! inverse inertia (DESIGN.md §4):
+//! inverse inertia:
 //!
 //! ```text
 //! B_j = J_j M_c⁻¹ Sᵀ [T]          link-tip acceleration per actuated torque (T = diag τ_max if normalised)

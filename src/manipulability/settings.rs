@@ -1,5 +1,5 @@
 //! The problem file's `index` section: which links, the prior task, scale, rank mode, tolerance, weights.
-//! Every default is the paper's choice (DESIGN.md §4).
+//! Every default is the paper's choice.
 
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;

@@ -1,4 +1,4 @@
-//! Reporting layer (issue 6, DESIGN.md §5 `report/`): PNG figures and an animated GIF drawn with plotters'
+//! Reporting layer (`report/`): PNG figures and an animated GIF drawn with plotters'
 //! pure-Rust bitmap path (DejaVu Sans registered through ab_glyph, so nothing needs fontconfig or system fonts),
 //! and `report.html` tying them together with the summary tables, the problem file and links to the data files.
 //!

@@ -1,4 +1,4 @@
-//! URDF import by exact sagittal reduction (DESIGN.md §8): a 3-D humanoid restricted to motion in its sagittal
+//! URDF import by exact sagittal reduction: a 3-D humanoid restricted to motion in its sagittal
 //! (x–z) plane is a planar model of our kind.
 //!
 //! **The reduction.** The reference posture has every joint at 0, except the joints locked at a given value. At
@@ -587,7 +587,7 @@ pub fn import_urdf_str(file: &str, text: &str, opts: &ImportOptions) -> Result<I
     // --- The spec ---------------------------------------------------------------------------------------------
     let mut assumptions = vec![
         format!(
-            "Sagittal reduction of URDF robot {:?} ({file}) at the reference posture (every joint 0 except the locked values): joints whose axis is ±y within {:.1e} rad kept as pitch joints, every other joint locked and folded (M_r = Sᵀ M S, DESIGN.md §8).",
+            "Sagittal reduction of URDF robot {:?} ({file}) at the reference posture (every joint 0 except the locked values): joints whose axis is ±y within {:.1e} rad kept as pitch joints, every other joint locked and folded (M_r = Sᵀ M S).",
             robot.name, opts.tilt_tolerance
         ),
         "Body frames are aligned with the world at the reference posture with their origin at the joint; CoM projected on the sagittal plane; inertia = I_yy about the merged CoM in world orientation.".to_string(),

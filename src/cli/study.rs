@@ -156,5 +156,7 @@ fn merge(m: &MergeArgs) -> Result<()> {
 }
 
 fn write_outputs(pb: &Problem, runs: &[Run], records: &[RunRecord], out: &Path, csv_only: bool) -> Result<String> {
-    Ok(posture_opt::scenario::study::write_outputs(pb, runs, records, out, csv_only)?)
+    Ok(posture_opt::scenario::study::write_outputs(
+        pb, runs, records, out, csv_only,
+    )?)
 }

@@ -6,9 +6,9 @@
 //! (kept in file order when that is already parent-before-child, otherwise stably sorted so).
 //! The floating base's first two bodies (`base_x_link`, `base_z_link`) are massless.
 
-pub mod plausible;
 pub mod import;
 pub mod mjcf;
+pub mod plausible;
 pub mod spec;
 pub mod urdf;
 

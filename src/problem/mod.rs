@@ -2,8 +2,8 @@
 //! extend this struct; unknown fields are rejected with the list of allowed ones.
 
 pub mod bounds;
-mod overrides;
 pub mod derived;
+mod overrides;
 pub mod posture;
 
 use crate::error::{from_json_str, read_file, Error, Result};

@@ -3,7 +3,7 @@
 
 pub mod files;
 pub mod solve;
-pub mod study;
 pub mod staging;
+pub mod study;
 pub mod sweep;
 pub mod walks;

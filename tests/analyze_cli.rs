@@ -102,7 +102,12 @@ fn analyze_json_is_complete_and_consistent() {
     assert!(out.status.success());
     let table = String::from_utf8_lossy(&out.stdout);
     let line = table.lines().find(|l| l.starts_with("DRMSI = ")).unwrap();
-    let printed: f64 = line["DRMSI = ".len()..].trim().parse().unwrap();
+    let printed: f64 = line["DRMSI = ".len()..]
+        .trim()
+        .trim_end_matches("(static posture)")
+        .trim()
+        .parse()
+        .unwrap();
     let out = bin()
         .args(["analyze", "problems/standing.json", "--json"])
         .output()

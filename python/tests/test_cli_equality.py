@@ -126,8 +126,11 @@ def test_solve_optimum_equals_cli(ladder_report):
 
 def test_report_writes_the_cli_files(ladder_report):
     base, r = ladder_report
-    cli_files = sorted(p.relative_to(base / "cli") for p in (base / "cli").rglob("*") if p.is_file())
-    py_files = sorted(p.relative_to(base / "py") for p in (base / "py").rglob("*") if p.is_file())
+    # Dot files (.manifest, .lock) belong to the CLI's atomic output-set machinery, not to the report.
+    def listed(d):
+        return sorted(p.relative_to(d) for p in d.rglob("*") if p.is_file() and not p.name.startswith("."))
+
+    cli_files, py_files = listed(base / "cli"), listed(base / "py")
     assert py_files == cli_files and len(cli_files) > 5
     assert sorted(Path(f).relative_to(base / "py") for f in r["files"]) == py_files
     for f in cli_files:

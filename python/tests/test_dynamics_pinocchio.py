@@ -44,7 +44,8 @@ def rel_err(ours, ref):
 def test_model_sizes(models):
     ours, pm, _, _ = models
     assert ours.nq == pm.nq == 21 and pm.njoints - 1 == 21
-    assert abs(ours.total_mass - sum(i.mass for i in pm.inertias)) < 1e-12
+    # The exported URDF gives the two planar-base links 1e-10 kg each (MuJoCo refuses massless moving bodies).
+    assert abs(ours.total_mass - sum(i.mass for i in pm.inertias)) < 3e-10
 
 
 def test_dynamics_equal_pinocchio(models):

@@ -14,7 +14,8 @@ LADDER = str(Path(__file__).resolve().parents[2] / "problems/ladder.json")
 
 
 def test_solve_in_thread_leaves_interpreter_responsive():
-    pb = po.Problem.load(LADDER)
+    # 120 starts: with the exact gradient an 8-start solve can finish in under 0.3 s.
+    pb = po.Problem.load(LADDER, overrides={"optimize.solver.starts": 120})
     result = {}
     t = threading.Thread(target=lambda: result.setdefault("s", pb.solve()))
     t0 = time.perf_counter()
@@ -33,9 +34,9 @@ def test_solve_in_thread_leaves_interpreter_responsive():
 
 
 def test_ctrl_c_interrupts_solve():
-    # 24 starts instead of 8: a solve of several seconds, so the interrupt lands well inside it even on a loaded
-    # machine.
-    pb = po.Problem.load(LADDER, overrides={"optimize.solver.starts": 24})
+    # 400 starts instead of 8: a solve of several seconds (with the exact gradient), so the interrupt lands well
+    # inside it even on a loaded machine.
+    pb = po.Problem.load(LADDER, overrides={"optimize.solver.starts": 400})
     sent = []
 
     def ctrl_c():
@@ -48,6 +49,7 @@ def test_ctrl_c_interrupts_solve():
     try:
         pb.solve()
         raised = None
+        timer.cancel()  # a solve that ended first must not leave an interrupt pending for the test runner
     except KeyboardInterrupt:
         raised = time.perf_counter()
     timer.join()

@@ -83,17 +83,9 @@ pub struct Measured {
     pub noise: WalkMetrics,
 }
 
+/// Mean over the finite values (NaN when there are none).
 fn mean(v: impl Iterator<Item = f64>) -> f64 {
-    let (mut n, mut s) = (0usize, 0.0);
-    for x in v.filter(|x| x.is_finite()) {
-        n += 1;
-        s += x;
-    }
-    if n == 0 {
-        f64::NAN
-    } else {
-        s / n as f64
-    }
+    walk::Stat::of(v).mean
 }
 
 impl WalkMetrics {

@@ -107,7 +107,8 @@ pub struct Stat {
 }
 
 impl Stat {
-    fn of(v: impl Iterator<Item = f64>) -> Stat {
+    /// Mean, min and max over the finite values (NaN and count 0 when there are none).
+    pub(crate) fn of(v: impl Iterator<Item = f64>) -> Stat {
         let (mut n, mut s, mut lo, mut hi) = (0usize, 0.0, f64::INFINITY, f64::NEG_INFINITY);
         for x in v.filter(|x| x.is_finite()) {
             n += 1;

@@ -44,7 +44,7 @@ fn main() {
         }
     };
     let n = model.nv;
-    let neutral = model.neutral();
+    let neutral = posture_opt::dynamics::neutral(&model);
     let mut data = Data::new(&model);
     let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
     let mut states = Vec::with_capacity(N_STATES);

@@ -1,5 +1,8 @@
-//! A JSON document walker that rejects duplicate keys (serde_json keeps the last one silently). Used by
-//! [`crate::error::from_json_str`] before the typed parse, so the error carries the key's path, line and column.
+//! A JSON document walker that rejects duplicate keys (serde_json keeps the last one silently). The library's
+//! JSON reader runs it before the typed parse, so the error carries the key's path, line and column.
+//!
+//! A leaf module: it depends on serde only (its errors are the deserialiser's own, `D::Error`), so the error
+//! module can use it without a cycle.
 
 use serde::de::{Deserialize, Deserializer, Error as _, MapAccess, SeqAccess, Visitor};
 use std::collections::HashSet;

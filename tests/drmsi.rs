@@ -283,7 +283,7 @@ fn straight_trunk_is_singular_and_structural_volume_vanishes_continuously() {
     let model = Model::default_humanoid();
     let contacts = vec![contact(Side::Right, ContactKind::Surface)];
     let posture = |eps: f64| {
-        let mut q = model.neutral();
+        let mut q = posture_opt::dynamics::neutral(&model);
         for (name, v) in [
             ("r_hip", -0.3),
             ("r_knee", 0.6),

@@ -242,7 +242,7 @@ fn passive_motion_conserves_energy() {
 fn com_matches_hand_sum_of_table1() {
     let model = Model::default_humanoid();
     let mut d = Data::new(&model);
-    let q = model.neutral();
+    let q = posture_opt::dynamics::neutral(&model);
     assert!(
         (q[1] - 0.85).abs() < 1e-12,
         "waist (hip) height when standing = 0.07 + 0.40 + 0.38"
@@ -279,7 +279,7 @@ fn com_matches_hand_sum_of_table1() {
         (c[0] - cx).abs() < 1e-12 && (c[1] - cz).abs() < 1e-12,
         "CoM {c:?} vs hand sum [{cx}, {cz}]"
     );
-    assert!((model.standing_height() - 1.70).abs() < 1e-12);
+    assert!((posture_opt::dynamics::standing_height(&model) - 1.70).abs() < 1e-12);
 }
 
 /// CoM Jacobian against central differences of the CoM.

@@ -416,7 +416,7 @@ fn exports_load_ready_for_mujoco() {
             .collect();
         assert_eq!(base.len(), 2);
         assert!(base.iter().all(|l| l.inertial.mass.value > 0.0));
-        let x = to_mjcf(&m);
+        let x = to_mjcf(&m, &posture_opt::dynamics::neutral(&m));
         assert_eq!(x.matches("<motor ").count(), m.n_actuated());
         assert_eq!(x.matches(r#"type="sphere""#).count(), 6);
         assert!(x.contains(r#"<geom name="floor" type="plane""#));

@@ -12,7 +12,7 @@ use posture_opt::gait::preview::PreviewController;
 use posture_opt::gait::swing::EDGE_CLEARANCE;
 use posture_opt::gait::GaitSpec;
 use posture_opt::problem::Problem;
-use posture_opt::simulate::contact::TerrainGeometry;
+use posture_opt::terrain::TerrainGeometry;
 use posture_opt::simulate::controller::{Controller, Targets};
 use posture_opt::simulate::integrator::Actuation;
 use posture_opt::simulate::{walk, SimulationSpec};

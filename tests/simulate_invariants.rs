@@ -32,7 +32,7 @@ fn frictionless() -> Model {
 fn aba_with_armature_solves_the_augmented_joint_space_equation() {
     let model = Model::default_humanoid();
     let n = model.nv;
-    let mut q = model.neutral();
+    let mut q = posture_opt::dynamics::neutral(&model);
     for (i, x) in q.iter_mut().enumerate() {
         *x += 0.3 * ((i as f64) * 1.7).sin();
     }
@@ -76,7 +76,7 @@ fn passive_frictionless_flight_conserves_energy() {
     let model = frictionless();
     let n = model.nv;
     let sim = SimulationSpec::default();
-    let mut q = model.neutral();
+    let mut q = posture_opt::dynamics::neutral(&model);
     q[1] += 2.0;
     for i in 3..n {
         q[i] = 0.5 * (model.lower[i] + model.upper[i]) + 0.2 * ((i as f64) * 0.7).sin();

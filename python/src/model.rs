@@ -60,6 +60,7 @@ impl PyModel {
     #[staticmethod]
     fn load(path: std::path::PathBuf) -> PyResult<Self> {
         let m = Model::load(&path.display().to_string()).py_err()?;
+        posture_opt::dynamics::check_standing(&m).py_err()?;
         Ok(PyModel::new(Arc::new(m)))
     }
 
@@ -139,7 +140,7 @@ impl PyModel {
 
     /// Every joint at zero, a floating base raised so that the lowest foot point touches z = 0.
     fn neutral<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        array1(py, &self.model.neutral())
+        array1(py, &posture_opt::dynamics::neutral(&self.model))
     }
 
     /// Joint-space inertia matrix M(q) (CRBA), nv × nv, kg·m² / kg / kg·m.

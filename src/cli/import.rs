@@ -87,7 +87,10 @@ pub fn urdf(a: &UrdfArgs) -> anyhow::Result<()> {
             z: v[2],
         });
     }
-    let imported = import_urdf(&a.urdf, &opts)?;
+    let mut imported = import_urdf(&a.urdf, &opts)?;
+    posture_opt::dynamics::check_standing(&imported.model)?;
+    let summary = imported.summary(posture_opt::dynamics::standing_height(&imported.model));
+    imported.report.push(summary);
     let text = serde_json::to_string_pretty(&imported.spec).context("serialising the model")? + "\n";
     if !a.quiet {
         for line in &imported.report {

@@ -7,8 +7,9 @@ use std::fmt::Write as _;
 pub fn run(model: &str, as_json: bool) -> anyhow::Result<()> {
     let mut o = String::new();
     let m = Model::load(model)?;
+    posture_opt::dynamics::check_standing(&m)?;
     let mass = m.total_mass();
-    let height = m.standing_height();
+    let height = posture_opt::dynamics::standing_height(&m);
     if as_json {
         let bodies: Vec<_> = (0..m.nv)
             .filter(|&i| m.real_body[i])

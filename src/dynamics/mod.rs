@@ -8,7 +8,9 @@
 
 pub mod aba;
 pub mod com;
+pub mod configuration;
 pub mod contact;
+pub mod contact_consistent;
 pub mod crba;
 pub mod derivatives;
 pub mod jacobian;
@@ -20,6 +22,7 @@ pub mod zmp;
 
 use crate::model::Model;
 use nalgebra::{DMatrix, DVector};
+pub use configuration::{check_standing, neutral, standing_height};
 pub use spatial::{Force, Inertia, Motion, Sym3};
 
 /// Mutable workspace for one model. Fields are filled by the functions of the sibling modules; each function's

@@ -9,7 +9,7 @@
 use super::GaitSpec;
 use crate::dynamics::contact::Side;
 use crate::error::{Error, Result};
-use crate::simulate::contact::TerrainGeometry;
+use crate::terrain::TerrainGeometry;
 
 /// Sole extent relative to the ankle (foot frame origin) along x at zero pitch, m, and the ankle height above the
 /// sole, m.

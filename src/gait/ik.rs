@@ -23,8 +23,7 @@
 
 use super::IkSpec;
 use crate::dynamics::{com, jacobian, kinematics, Data};
-use crate::model::Model;
-use crate::simulate::controller::joint_groups;
+use crate::model::{joint_groups, JointGroup, Model};
 use nalgebra::{DMatrix, DVector};
 
 /// Task targets (world frame).
@@ -87,10 +86,15 @@ impl Ik {
     pub fn new(model: &Model, spec: &IkSpec, q_post: &[f64]) -> Ik {
         let groups = joint_groups(model);
         let free: Vec<usize> = (0..model.nv)
-            .filter(|&i| matches!(groups[i], "base" | "leg" | "trunk" | "neck"))
+            .filter(|&i| {
+                matches!(
+                    groups[i],
+                    JointGroup::Base | JointGroup::Leg | JointGroup::Trunk | JointGroup::Neck
+                )
+            })
             .collect();
         let posture_joints: Vec<usize> = (0..model.nv)
-            .filter(|&i| matches!(groups[i], "trunk" | "neck"))
+            .filter(|&i| matches!(groups[i], JointGroup::Trunk | JointGroup::Neck))
             .collect();
         let feet = model.feet.expect("IK needs feet");
         let head = model.head.expect("IK needs a head");

@@ -18,8 +18,8 @@ use crate::dynamics::{com, kinematics, zmp, Data};
 use crate::error::{Error, Result};
 use crate::model::Model;
 use crate::problem::PostureSpec;
-use crate::simulate::contact::TerrainGeometry;
-use crate::simulate::controller::contact_consistent;
+use crate::terrain::TerrainGeometry;
+use crate::dynamics::contact_consistent::contact_consistent;
 use crate::terrain::TerrainSpec;
 
 /// Gait phase.
@@ -115,7 +115,7 @@ pub struct PlanSample {
     pub zmp_multibody: f64,
     /// Feed-forward joint torques of the planned motion (nv, 0 on base joints): contact-consistent inverse
     /// dynamics (RNEA at the references with the ground wrench shared by the feet with the planned weights, see
-    /// [`crate::simulate::controller::contact_consistent`]) plus the viscous friction D q̇_ref.
+    /// [`crate::dynamics::contact_consistent::contact_consistent`]) plus the viscous friction D q̇_ref.
     pub tau: Vec<f64>,
     /// Desired head-tip position (that of the IK solution), m.
     pub head: [f64; 2],

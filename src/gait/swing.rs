@@ -17,7 +17,7 @@
 //! it twice). It is tabulated on 1000 phases at construction; [`Swing::at`] interpolates.
 
 use super::footsteps::FootGeometry;
-use crate::simulate::contact::TerrainGeometry;
+use crate::terrain::TerrainGeometry;
 
 /// Quintic smoothstep on [0, 1] (clamped outside): 10t³ − 15t⁴ + 6t⁵.
 pub fn smoothstep(t: f64) -> f64 {

@@ -454,7 +454,7 @@ fn sv2(u: &[f64], v: &mut [f64], with_angle: bool) -> ([f64; 2], f64) {
 /// A deterministic posture away from singularities: every actuated joint at an irrational-looking fraction of
 /// its range, the base pitched slightly.
 pub fn generic_posture(model: &Model) -> Vec<f64> {
-    let mut q = model.neutral();
+    let mut q = crate::dynamics::neutral(model);
     for i in 0..model.nv {
         if model.actuated[i] {
             let (lo, hi) = (model.lower[i], model.upper[i]);

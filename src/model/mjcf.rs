@@ -16,8 +16,9 @@
 //!   (heel, ball, toe tip), its centre raised by the radius so that the sphere touches the floor where the
 //!   point does; friction 0.8 as the simulator's default. Robot geoms (contype 2, conaffinity 1) collide with
 //!   the floor (contype 1, conaffinity 1) and not with each other.
-//! * Every named point is a `<site>` of the same name; a keyframe `stand` holds [`Model::neutral`] (standing
-//!   straight, lowest contact point on the floor).
+//! * Every named point is a `<site>` of the same name; a keyframe `stand` holds the configuration passed in
+//!   (the neutral one, `dynamics::neutral`, for `export mjcf`: standing straight, lowest contact point on the
+//!   floor).
 //! * `<option timestep="0.001" integrator="implicitfast">`, gravity (0, 0, −g).
 
 use super::{JointKind, Model, NONE};
@@ -28,8 +29,8 @@ pub const ARMATURE: f64 = 0.01;
 /// Radius of the contact spheres at the foot points, m.
 pub const CONTACT_RADIUS: f64 = 0.005;
 
-/// Renders the model as MJCF XML.
-pub fn to_mjcf(model: &Model) -> String {
+/// Renders the model as MJCF XML, with `stand` (nv entries, q order = MuJoCo's qpos) as the keyframe `stand`.
+pub fn to_mjcf(model: &Model, stand: &[f64]) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
@@ -77,8 +78,7 @@ pub fn to_mjcf(model: &Model) -> String {
         }
     }
     s.push_str("  </actuator>\n");
-    let q = model.neutral();
-    let qs: Vec<String> = q.iter().map(|v| format!("{v}")).collect();
+    let qs: Vec<String> = stand.iter().map(|v| format!("{v}")).collect();
     let _ = writeln!(
         s,
         "  <keyframe>\n    <key name=\"stand\" qpos=\"{}\"/>\n  </keyframe>",

@@ -6,19 +6,30 @@
 //!   efforts ≤ [`MAX_EFFORT`] N·m, damping ≤ [`MAX_DAMPING`] N·m·s/rad, gravity ≤ [`MAX_GRAVITY`] m/s².
 //! * Every named point, tip, centre of mass and child-joint origin within [`reach`] of its body's frame origin:
 //!   max(3 × length, 0.3 m).
-//! * A biped: every foot contact point below its hip at the neutral posture, and a positive standing height.
+//!
+//! The geometry of a biped at its neutral posture (feet below the hips, a positive standing height) needs
+//! forward kinematics and is checked one layer up, by `dynamics::configuration::check_standing`.
 
-use super::{Model, ModelSpec};
+use super::ModelSpec;
 use crate::error::{Error, Result};
 
+/// Most bodies in a model file.
 pub const MAX_BODIES: usize = 256;
+/// Most joints in a model file.
 pub const MAX_JOINTS: usize = 256;
+/// Most named points in a model file.
 pub const MAX_POINTS: usize = 1024;
+/// Largest body mass, kg.
 pub const MAX_MASS: f64 = 1e5;
+/// Largest body rotational inertia, kg·m².
 pub const MAX_INERTIA: f64 = 1e5;
+/// Largest link length, m.
 pub const MAX_LENGTH: f64 = 100.0;
+/// Largest joint effort (torque) limit, N·m.
 pub const MAX_EFFORT: f64 = 1e7;
+/// Largest joint viscous friction, N·m·s/rad.
 pub const MAX_DAMPING: f64 = 1e7;
+/// Largest gravity magnitude, m/s².
 pub const MAX_GRAVITY: f64 = 1000.0;
 
 /// How far from its body's frame origin a point of the body may lie, m: max(3 × length, 0.3).
@@ -87,50 +98,6 @@ pub fn check_spec(file: &str, spec: &ModelSpec) -> Result<()> {
     }
     for (k, p) in spec.points.iter().enumerate() {
         near(format!("points[{k}].position"), &p.body, p.position)?;
-    }
-    Ok(())
-}
-
-/// Geometry of a built biped: feet below the hips, a positive standing height.
-pub fn check_model(file: &str, m: &Model) -> Result<()> {
-    let Some(feet) = m.feet else { return Ok(()) };
-    if !m.floating_base {
-        return Ok(());
-    }
-    let q = m.neutral();
-    let mut d = crate::dynamics::Data::new(m);
-    crate::dynamics::kinematics::forward_kinematics(m, &mut d, &q);
-    let root = (0..m.nv).rfind(|&i| !m.actuated[i]).unwrap_or(0);
-    for (side, ft) in ["right", "left"].iter().zip(feet.iter()) {
-        let chain: Vec<usize> = std::iter::once(ft.foot)
-            .chain(m.ancestors_of(ft.foot).iter().copied())
-            .collect();
-        let Some(&hip) = chain.iter().find(|&&i| m.parent[i] == root) else {
-            continue;
-        };
-        let hip_z = d.origin[hip][1];
-        for p in [ft.heel, ft.ball, ft.toe_tip] {
-            let z = d.point_position(m, p)[1];
-            if !z.is_finite() || z >= hip_z {
-                return Err(Error::invalid(
-                    file,
-                    format!("feet.{side}"),
-                    format!(
-                        "contact point {:?} is at z = {z:.3} m, not below the hip joint {:?} (z = {hip_z:.3} m) in \
-                         the neutral posture; a foot must hang below its hip",
-                        m.points[p].name, m.joint_name[hip]
-                    ),
-                ));
-            }
-        }
-    }
-    let h = m.standing_height();
-    if !(h.is_finite() && h > 0.0) {
-        return Err(Error::invalid(
-            file,
-            "head",
-            format!("the standing height (head tip above the lowest foot point) must be > 0 m (got {h:.3})"),
-        ));
     }
     Ok(())
 }

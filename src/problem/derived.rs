@@ -30,7 +30,7 @@ pub fn leg_length(model: &Model) -> Option<f64> {
     if !model.floating_base {
         return None;
     }
-    let q = model.neutral();
+    let q = crate::dynamics::neutral(model);
     let mut d = crate::dynamics::Data::new(model);
     crate::dynamics::kinematics::forward_kinematics(model, &mut d, &q);
     let sole = model

@@ -113,6 +113,7 @@ impl Problem {
             }
             Model::load(&p.display().to_string())?
         };
+        crate::dynamics::check_standing(&model)?;
         if model.feet.is_some() && model.gravity <= 0.0 {
             return Err(Error::invalid(
                 &model.source,

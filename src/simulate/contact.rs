@@ -22,13 +22,16 @@ use super::ContactSpec;
 use crate::dynamics::contact::{Contact, ContactKind, Side};
 use crate::dynamics::{kinematics, Data, Force};
 use crate::model::Model;
-use crate::terrain::{TerrainKind, TerrainSpec};
+use crate::terrain::{TerrainGeometry, TerrainSpec};
 
 /// Which point of a foot.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum PointRole {
+    /// The heel, on the foot body.
     Heel,
+    /// The ball, on the foot body at the toe joint.
     Ball,
+    /// The toe tip, on the toe segment (or on the foot of a rigid foot).
     ToeTip,
 }
 
@@ -37,17 +40,24 @@ pub enum PointRole {
 pub struct ContactPoint {
     /// Index into `model.points`.
     pub point: usize,
+    /// The body (dof index) carrying it.
     pub body: usize,
+    /// `[x, z]` in the body frame, m.
     pub local: [f64; 2],
+    /// The foot it belongs to.
     pub side: Side,
+    /// Which point of the foot.
     pub role: PointRole,
+    /// The model's point name.
     pub name: String,
 }
 
 /// State and result of one contact point at the last evaluation (world frame).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct PointState {
+    /// World position `[x, z]`, m.
     pub position: [f64; 2],
+    /// World velocity `[ẋ, ż]`, m/s.
     pub velocity: [f64; 2],
     /// Penetration depth, m (≤ 0 when outside the terrain).
     pub depth: f64,
@@ -55,12 +65,13 @@ pub struct PointState {
     pub normal: [f64; 2],
     /// Contact force on the robot, N (world x, z).
     pub force: [f64; 2],
-    /// Normal force N ≥ 0 and signed tangential force along the tangent `(n_z, −n_x)`.
+    /// Normal force N ≥ 0, N.
     pub normal_force: f64,
+    /// Signed tangential force along the tangent `(n_z, −n_x)`, N.
     pub tangential_force: f64,
     /// Tangential speed, m/s.
     pub tangential_speed: f64,
-    /// N > 0.
+    /// The normal force is positive (N > 0).
     pub in_contact: bool,
     /// In contact and sliding faster than `slip_speed`.
     pub slipping: bool,
@@ -75,15 +86,21 @@ pub struct PointState {
 /// Contact state of one foot.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum FootState {
+    /// No point in contact.
     #[default]
     None,
+    /// The heel only.
     Heel,
+    /// The ball and/or toe tip without the heel.
     Toe,
+    /// The heel and a front point.
     Surface,
+    /// Any point of the foot in contact and slipping.
     Slip,
 }
 
 impl FootState {
+    /// The state's name in outputs: `none`, `heel`, `toe`, `surface`, `slip`.
     pub fn name(self) -> &'static str {
         match self {
             FootState::None => "none",
@@ -98,9 +115,13 @@ impl FootState {
 /// Geometric contact kind of a foot (what the DRMSI contact state uses), independent of slipping.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct FootContact {
+    /// The heel is in contact.
     pub heel: bool,
+    /// The ball is in contact.
     pub ball: bool,
+    /// The toe tip is in contact.
     pub toe_tip: bool,
+    /// A point of the foot in contact slips.
     pub slipping: bool,
     /// Sum of the normal forces of the foot's points, N.
     pub load: f64,
@@ -110,6 +131,7 @@ pub struct FootContact {
 }
 
 impl FootContact {
+    /// Some point of the foot is in contact.
     pub fn any(&self) -> bool {
         self.heel || self.ball || self.toe_tip
     }
@@ -151,96 +173,16 @@ impl FootContact {
     }
 }
 
-/// A riser of the terrain: vertical face at `x` between the levels left and right of it.
-#[derive(Clone, Copy, Debug)]
-struct Edge {
-    x: f64,
-    h_left: f64,
-    h_right: f64,
-}
-
-/// Terrain geometry for contact: heights and riser faces, precomputed (no allocation per query).
-#[derive(Clone, Debug)]
-pub struct TerrainGeometry {
-    pub spec: TerrainSpec,
-    edges: Vec<Edge>,
-}
-
-impl TerrainGeometry {
-    pub fn new(spec: &TerrainSpec) -> Self {
-        let edges = if spec.kind == TerrainKind::Flat {
-            Vec::new()
-        } else {
-            spec.edges()
-                .into_iter()
-                .map(|x| Edge {
-                    x,
-                    h_left: spec.height(x - 1e-9),
-                    h_right: spec.height(x + 1e-9),
-                })
-                .filter(|e| e.h_left != e.h_right)
-                .collect()
-        };
-        TerrainGeometry {
-            spec: spec.clone(),
-            edges,
-        }
-    }
-
-    /// Surface height at x, m.
-    #[inline]
-    pub fn height(&self, x: f64) -> f64 {
-        self.spec.height(x)
-    }
-
-    /// Maximum terrain height over [x0, x1], m.
-    pub fn max_height(&self, x0: f64, x1: f64) -> f64 {
-        let (a, b) = if x0 <= x1 { (x0, x1) } else { (x1, x0) };
-        let mut h = self.height(a).max(self.height(b));
-        for e in &self.edges {
-            if e.x >= a && e.x <= b {
-                h = h.max(e.h_left).max(e.h_right);
-            }
-        }
-        h
-    }
-
-    /// x of every riser, m.
-    pub fn edge_positions(&self) -> impl Iterator<Item = f64> + '_ {
-        self.edges.iter().map(|e| e.x)
-    }
-
-    /// Penetration depth (> 0 inside the terrain) and outward normal of the nearest surface.
-    pub fn penetration(&self, p: [f64; 2]) -> (f64, [f64; 2]) {
-        let h = self.height(p[0]);
-        let mut depth = h - p[1];
-        let mut normal = [0.0, 1.0];
-        if depth <= 0.0 {
-            return (depth, normal);
-        }
-        for e in &self.edges {
-            // The point is inside the high side of this riser, above the low side's level: the riser face may
-            // be nearer than the tread above.
-            let (high_right, h_low) = (e.h_right > e.h_left, e.h_left.min(e.h_right));
-            let on_high_side = if high_right { p[0] >= e.x } else { p[0] < e.x };
-            if on_high_side && p[1] > h_low {
-                let lateral = (p[0] - e.x).abs();
-                if lateral < depth {
-                    depth = lateral;
-                    normal = if high_right { [-1.0, 0.0] } else { [1.0, 0.0] };
-                }
-            }
-        }
-        (depth, normal)
-    }
-}
-
 /// The contact model: points, parameters, terrain and per-point state.
 #[derive(Clone, Debug)]
 pub struct ContactModel {
+    /// The foot contact points: right heel, ball, toe tip, then the left ones.
     pub points: Vec<ContactPoint>,
+    /// Per point of `points`, the last evaluation.
     pub state: Vec<PointState>,
+    /// Contact law parameters.
     pub spec: ContactSpec,
+    /// The terrain the points are tested against.
     pub terrain: TerrainGeometry,
 }
 

@@ -26,17 +26,18 @@
 use super::integrator::Actuation;
 use super::ControlSpec;
 use crate::dynamics::contact::Side;
+use crate::dynamics::contact_consistent::contact_consistent;
 use crate::dynamics::{rnea, Data, Force};
 use crate::error::{Error, Result};
-use crate::model::{Model, NONE};
+use crate::model::{joint_groups, JointGroup, Model, NONE};
 
 /// Joint PD gains per dof (0 on base joints), from the `simulation.control` groups and overrides.
 #[derive(Clone, Debug)]
 pub struct JointGains {
     pub kp: Vec<f64>,
     pub kd: Vec<f64>,
-    /// Group name of each dof (`base`, `leg`, `toe`, `trunk`, `neck`, `arm`).
-    pub group: Vec<&'static str>,
+    /// Group of each dof (base, leg, toe, trunk, neck, arm).
+    pub group: Vec<JointGroup>,
 }
 
 impl JointGains {
@@ -47,12 +48,12 @@ impl JointGains {
         let mut kd = vec![0.0; n];
         for i in 0..n {
             let pd = match group[i] {
-                "base" => [0.0, 0.0],
-                "toe" => spec.toe,
-                "leg" => spec.leg,
-                "neck" => spec.neck,
-                "trunk" => spec.trunk,
-                _ => spec.arm,
+                JointGroup::Base => [0.0, 0.0],
+                JointGroup::Toe => spec.toe,
+                JointGroup::Leg => spec.leg,
+                JointGroup::Neck => spec.neck,
+                JointGroup::Trunk => spec.trunk,
+                JointGroup::Arm => spec.arm,
             };
             kp[i] = pd[0];
             kd[i] = pd[1];
@@ -74,101 +75,6 @@ impl JointGains {
         }
         Ok(JointGains { kp, kd, group })
     }
-}
-
-/// Group of every dof: `base` (unactuated), `toe` (toe joints), `leg` (actuated ancestors of the feet), `neck`
-/// (the head's joint), `trunk` (the other actuated ancestors of the head), `arm` (everything else).
-pub fn joint_groups(model: &Model) -> Vec<&'static str> {
-    let n = model.nv;
-    let mut leg = vec![false; n];
-    if let Some(feet) = model.feet {
-        for f in feet {
-            let mut b = f.foot;
-            while b != NONE {
-                leg[b] = true;
-                b = model.parent[b];
-            }
-        }
-    }
-    let mut trunk = vec![false; n];
-    let head = model.head.map(|h| h.0);
-    if let Some(h) = head {
-        let mut b = model.parent[h];
-        while b != NONE {
-            trunk[b] = true;
-            b = model.parent[b];
-        }
-    }
-    (0..n)
-        .map(|i| {
-            if !model.actuated[i] {
-                "base"
-            } else if model
-                .feet
-                .is_some_and(|f| f.iter().any(|ft| ft.has_toe() && ft.toe == i))
-            {
-                "toe"
-            } else if leg[i] {
-                "leg"
-            } else if Some(i) == head {
-                "neck"
-            } else if trunk[i] {
-                "trunk"
-            } else {
-                "arm"
-            }
-        })
-        .collect()
-}
-
-/// Contact-consistent joint torques for a required ground wrench: `τ = τ_rnea − Σ_s J_sᵀ F_s`, where the ground
-/// wrench `w` (world, moment about the origin: what the contacts must supply, e.g. the root force of RNEA) is
-/// shared by the feet with `weights` (Σ = 1); foot s carries the force `w_s·(w.x, w.z)` at a point of its sole,
-/// the foot centres (mid heel–toe tip, at the current kinematics in `data`) shifted by one common offset so that
-/// the moments add up to `w.n`. Writes `out` (nv; base rows are left as computed, ≈ 0) and returns the largest
-/// |base row| (the static/dynamic consistency residual).
-pub fn contact_consistent(
-    model: &Model,
-    data: &Data,
-    tau_rnea: &[f64],
-    w: Force,
-    weights: [f64; 2],
-    out: &mut [f64],
-) -> f64 {
-    out.copy_from_slice(tau_rnea);
-    let Some(feet) = model.feet else {
-        return 0.0;
-    };
-    let mut c = [[0.0; 2]; 2];
-    for s in 0..2 {
-        let h = data.point_position(model, feet[s].heel);
-        let t = data.point_position(model, feet[s].toe_tip);
-        c[s] = [0.5 * (h[0] + t[0]), 0.5 * (h[1] + t[1])];
-    }
-    let mut shift = 0.0;
-    if w.z.abs() > 1e-12 {
-        let mut acc = 0.0;
-        for s in 0..2 {
-            acc += weights[s] * (c[s][1] * w.x - c[s][0] * w.z);
-        }
-        shift = (acc - w.n) / w.z;
-    }
-    for s in 0..2 {
-        if weights[s] == 0.0 {
-            continue;
-        }
-        let p = [c[s][0] + shift, c[s][1]];
-        let f = Force::at_point(p, [weights[s] * w.x, weights[s] * w.z]);
-        let mut j = feet[s].foot;
-        while j != NONE {
-            out[j] -= data.s[j].dot(f);
-            j = model.parent[j];
-        }
-    }
-    (0..model.nv)
-        .filter(|&i| !model.actuated[i])
-        .map(|i| out[i].abs())
-        .fold(0.0, f64::max)
 }
 
 /// What the gait asks for at one instant.

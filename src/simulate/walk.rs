@@ -406,7 +406,7 @@ pub fn run(
     let (head_body, head_point) = model.head.expect("walking model has a head");
     let trunk_body = model.parent[head_body];
     let waist = (0..n).rfind(|&i| !model.actuated[i]).unwrap_or(0);
-    let standing = model.standing_height();
+    let standing = crate::dynamics::standing_height(model);
     let pitch_limit = sim.fall.trunk_pitch_deg.to_radians();
     // Buffers (reserved up front: no allocation in the loop).
     let mut rows: Vec<f64> = Vec::with_capacity(nsamples * width);

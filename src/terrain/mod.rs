@@ -4,14 +4,20 @@
 //! risers of height `rise`, each tread `tread` long, then `steps_down` risers down; beyond, the last level
 //! continues. Edges are vertical (risers).
 
+mod geometry;
+
 use crate::error::{Error, Result};
+pub use geometry::TerrainGeometry;
 use serde::{Deserialize, Serialize};
 
+/// The terrain's shape.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum TerrainKind {
+    /// Level ground at z = 0 everywhere.
     #[default]
     Flat,
+    /// Steps up then down (the paper's Fig. 11), see the module docs.
     Ladder,
 }
 
@@ -19,6 +25,7 @@ pub enum TerrainKind {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct TerrainSpec {
+    /// `flat` (default) or `ladder`.
     #[serde(rename = "type")]
     pub kind: TerrainKind,
     /// Height of each riser δh, m (≥ 0; the paper uses 0.02 and 0.04). Default 0.04.
@@ -27,8 +34,9 @@ pub struct TerrainSpec {
     pub tread: f64,
     /// x of the first riser, m. Default 0.35.
     pub start: f64,
-    /// Risers going up, then going down, each in [0, 1000]. Defaults 3 and 3.
+    /// Risers going up, each in [0, 1000]. Default 3.
     pub steps_up: usize,
+    /// Risers going down after them, each in [0, 1000]. Default 3.
     pub steps_down: usize,
 }
 
@@ -46,6 +54,8 @@ impl Default for TerrainSpec {
 }
 
 impl TerrainSpec {
+    /// Checks the values: rise in [0, 0.5] m, tread > 0 m, start finite (errors name `terrain.<field>` in
+    /// `file`, exit 2). The step counts are bounded where the problem file is read.
     pub fn validate(&self, file: &str) -> Result<()> {
         if !(self.rise.is_finite() && self.rise >= 0.0 && self.rise <= 0.5) {
             return Err(Error::invalid(

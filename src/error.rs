@@ -1,5 +1,10 @@
 //! Library errors. Every input error names the file, the field (a JSON path such as `bodies[3].mass`) and what is
 //! allowed; the binary maps each kind to a distinct exit code (see [`Error::exit_code`]).
+//!
+//! Exit codes of the `posture-opt` binary: 0 success; 1 an I/O failure, or an error that is not one of the
+//! library's (raised by the command line itself); 2 invalid input (a parse or validation error; clap's argument
+//! errors also exit 2); 3 an infeasible problem; 4 a numerical failure, or a panic (an internal error, reported
+//! as a bug).
 
 use std::fmt;
 
@@ -8,27 +13,41 @@ use std::fmt;
 pub enum Error {
     /// A file could not be read or written.
     #[error("{file}: {err}")]
-    Io { file: String, err: std::io::Error },
+    Io {
+        /// The path read or written.
+        file: String,
+        /// The operating system's error.
+        err: std::io::Error,
+    },
     /// Malformed JSON, a wrong type, an unknown field or a missing one.
     #[error("{file}: {field}: {message}")]
     Parse {
+        /// The input's name (a path, `command line`, …).
         file: String,
+        /// JSON path of the offending field, or `(top level)`.
         field: String,
+        /// What is wrong and what is expected.
         message: String,
     },
     /// Well-formed input whose value is not allowed (negative mass, unknown body name, a cycle, …).
     #[error("{file}: {field}: {message}")]
     Invalid {
+        /// The input's name (a path, `command line`, …).
         file: String,
+        /// JSON path of the offending field (or the command-line flag).
         field: String,
+        /// The value found and what is allowed.
         message: String,
     },
     /// A well-formed problem whose constraints cannot all hold (an unreachable head target, a ZMP margin wider
     /// than the support polygon, …): the constraint named, with its violation.
     #[error("{file}: the posture problem is infeasible: {constraint} (violated by {violation:.3e}); nothing written")]
     Infeasible {
+        /// The problem file.
         file: String,
+        /// The constraint that cannot hold.
         constraint: String,
+        /// Its violation at the best point found, in the constraint's unit.
         violation: f64,
     },
     /// A numerical failure the caller could not have prevented by validating input (singular matrix, …).
@@ -37,6 +56,7 @@ pub enum Error {
 }
 
 impl Error {
+    /// An [`Error::Invalid`] on `field` of `file`.
     pub fn invalid(file: impl fmt::Display, field: impl fmt::Display, message: impl fmt::Display) -> Self {
         Error::Invalid {
             file: file.to_string(),
@@ -46,7 +66,7 @@ impl Error {
     }
 
     /// Process exit code for this error: 1 for I/O failures, 2 for bad input (parse or validation), 3 for an
-    /// infeasible problem, 4 for numerical failures.
+    /// infeasible problem, 4 for numerical failures (the binary's other codes are in the module docs).
     pub fn exit_code(&self) -> i32 {
         match self {
             Error::Parse { .. } | Error::Invalid { .. } => 2,
@@ -57,6 +77,7 @@ impl Error {
     }
 }
 
+/// The library's result type.
 pub type Result<T> = std::result::Result<T, Error>;
 
 /// Parses JSON text into `T`, reporting the JSON path of the first offending field.

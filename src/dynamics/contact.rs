@@ -19,26 +19,32 @@ use crate::model::Model;
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 
+/// A foot of a biped.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum Side {
+    /// The right foot (`model.feet[0]`).
     Right,
+    /// The left foot (`model.feet[1]`).
     Left,
 }
 
 impl Side {
+    /// Index into `model.feet` and every per-foot pair: right 0, left 1.
     pub fn index(self) -> usize {
         match self {
             Side::Right => 0,
             Side::Left => 1,
         }
     }
+    /// The other foot.
     pub fn other(self) -> Side {
         match self {
             Side::Right => Side::Left,
             Side::Left => Side::Right,
         }
     }
+    /// `right` or `left`.
     pub fn name(self) -> &'static str {
         match self {
             Side::Right => "right",
@@ -47,12 +53,17 @@ impl Side {
     }
 }
 
+/// How a foot touches the ground (the module table gives the constrained body, point and rows).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum ContactKind {
+    /// The sole flat on the ground (3 rows).
     Surface,
+    /// The toe segment flat, the foot rolling about the toe joint (3 rows; Fig. 4(b)).
     Toe,
+    /// The toe tip alone, a point contact (2 rows).
     ToeTip,
+    /// The heel alone, a point contact (2 rows).
     Heel,
 }
 
@@ -64,6 +75,7 @@ impl ContactKind {
             ContactKind::ToeTip | ContactKind::Heel => 2,
         }
     }
+    /// `surface`, `toe`, `toe_tip` or `heel`.
     pub fn name(self) -> &'static str {
         match self {
             ContactKind::Surface => "surface",
@@ -78,7 +90,9 @@ impl ContactKind {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Contact {
+    /// Which foot.
     pub side: Side,
+    /// How it touches.
     pub kind: ContactKind,
 }
 

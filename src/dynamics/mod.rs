@@ -66,6 +66,7 @@ pub struct Data {
 }
 
 impl Data {
+    /// A workspace sized for `model` (every entry zero, rotations identity). The only allocation of this module.
     pub fn new(model: &Model) -> Data {
         let n = model.nv;
         Data {

@@ -32,26 +32,35 @@ pub fn rotate(cs: (f64, f64), p: [f64; 2]) -> [f64; 2] {
 /// Planar spatial motion vector `(ω, v_Ox, v_Oz)`, world frame, reference point at the origin.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Motion {
+    /// Angular velocity about +y, rad/s.
     pub w: f64,
+    /// Linear velocity x of the body point at the origin, m/s.
     pub x: f64,
+    /// Linear velocity z of the body point at the origin, m/s.
     pub z: f64,
 }
 
 /// Planar spatial force vector `(n_O, f_x, f_z)`, world frame, moment about +y through the origin.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Force {
+    /// Moment about +y through the world origin, N·m.
     pub n: f64,
+    /// Force x, N.
     pub x: f64,
+    /// Force z, N.
     pub z: f64,
 }
 
 impl Motion {
+    /// The zero motion.
     pub const ZERO: Motion = Motion { w: 0.0, x: 0.0, z: 0.0 };
 
+    /// `(ω, v_Ox, v_Oz)`.
     #[inline]
     pub fn new(w: f64, x: f64, z: f64) -> Self {
         Motion { w, x, z }
     }
+    /// `k·self`.
     #[inline]
     pub fn scale(self, k: f64) -> Motion {
         Motion::new(self.w * k, self.x * k, self.z * k)
@@ -85,8 +94,10 @@ impl Motion {
 }
 
 impl Force {
+    /// The zero force.
     pub const ZERO: Force = Force { n: 0.0, x: 0.0, z: 0.0 };
 
+    /// `(n_O, f_x, f_z)`.
     #[inline]
     pub fn new(n: f64, x: f64, z: f64) -> Self {
         Force { n, x, z }
@@ -96,6 +107,7 @@ impl Force {
     pub fn at_point(p: [f64; 2], f: [f64; 2]) -> Self {
         Force::new(cross_rf(p, f), f[0], f[1])
     }
+    /// Axpy: `self + k·o`.
     #[inline]
     pub fn add_scaled(self, o: Force, k: f64) -> Force {
         Force::new(self.n + k * o.n, self.x + k * o.x, self.z + k * o.z)
@@ -112,13 +124,18 @@ impl Force {
 /// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Inertia {
+    /// Mass, kg.
     pub m: f64,
+    /// First moment x, m·c_x, kg·m.
     pub hx: f64,
+    /// First moment z, m·c_z, kg·m.
     pub hz: f64,
+    /// Rotational inertia about +y through the world origin, kg·m².
     pub io: f64,
 }
 
 impl Inertia {
+    /// The zero inertia (a massless body).
     pub const ZERO: Inertia = Inertia {
         m: 0.0,
         hx: 0.0,
@@ -150,6 +167,7 @@ impl Inertia {
     pub fn kinetic_energy(self, v: Motion) -> f64 {
         0.5 * v.dot(self.momentum(v))
     }
+    /// The inertia as the symmetric 3×3 matrix of the type docs.
     #[inline]
     pub fn to_sym(self) -> Sym3 {
         Sym3 {
@@ -161,10 +179,12 @@ impl Inertia {
 /// Symmetric 3×3 matrix (articulated-body inertia), upper triangle `[a00, a01, a02, a11, a12, a22]`.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Sym3 {
+    /// Upper triangle, row by row: `[a00, a01, a02, a11, a12, a22]`.
     pub a: [f64; 6],
 }
 
 impl Sym3 {
+    /// The matrix times a motion, `A·v` (a force).
     #[inline]
     pub fn momentum(&self, v: Motion) -> Force {
         let a = &self.a;
@@ -174,6 +194,7 @@ impl Sym3 {
             a[2] * v.w + a[4] * v.x + a[5] * v.z,
         )
     }
+    /// `self += o`.
     #[inline]
     pub fn add_assign(&mut self, o: &Sym3) {
         for k in 0..6 {

@@ -13,6 +13,7 @@ pub mod mjcf;
 pub mod plausible;
 pub mod spec;
 pub mod urdf;
+mod validate;
 
 use crate::error::Result;
 pub use groups::{joint_groups, JointGroup};

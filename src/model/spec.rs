@@ -26,7 +26,9 @@ pub struct ModelSpec {
     pub gravity: f64,
     /// How the tree is attached to the world.
     pub base: BaseSpec,
+    /// The bodies (links), each with its mass properties; names unique.
     pub bodies: Vec<BodySpec>,
+    /// The joints, one per body except a floating root; each names its parent and child body.
     pub joints: Vec<JointSpec>,
     /// Named points (frames) on bodies: contact points, the head tip, markers.
     #[serde(default)]
@@ -55,8 +57,9 @@ pub struct ImportSpec {
     pub robot: String,
     /// The URDF link that became the floating base body.
     pub base_link: String,
-    /// Largest angle between a kept joint's axis and ±y at the reference posture, rad, and the tolerance used.
+    /// Largest angle between a kept joint's axis and ±y at the reference posture, rad.
     pub max_tilt: f64,
+    /// The tolerance used for that angle (`--tilt-tolerance`), rad.
     pub tilt_tolerance: f64,
     /// Kept joints: our joint = `sign` × the URDF joint of the same name (sign −1 where the URDF axis is −y).
     pub joints: Vec<ImportedJoint>,
@@ -66,28 +69,37 @@ pub struct ImportSpec {
     pub bodies: Vec<MergedBody>,
 }
 
+/// A URDF joint kept as one of our joints.
 #[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ImportedJoint {
+    /// The joint's name (in the URDF and here).
     pub name: String,
+    /// Our angle = `sign` × the URDF angle: 1, or −1 where the URDF axis is −y.
     pub sign: f64,
     /// Angle between the joint's axis and ±y at the reference posture, rad.
     pub tilt: f64,
 }
 
+/// A movable URDF joint held at a value and folded into the fixed transforms.
 #[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct LockedJoint {
+    /// The URDF joint's name.
     pub name: String,
+    /// Its value, rad (m for a prismatic joint).
     pub value: f64,
     /// Why: `not a pitch axis (tilt … rad)`, `--lock`, `prismatic`, `mimics …`.
     pub reason: String,
 }
 
+/// One of our bodies and the URDF links rigidly attached in it.
 #[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct MergedBody {
+    /// Our body's name.
     pub body: String,
+    /// The URDF links merged into it.
     pub links: Vec<String>,
 }
 
@@ -100,13 +112,17 @@ fn default_gravity() -> f64 {
 #[derive(Clone, Copy, Debug, Serialize, Deserialize, schemars::JsonSchema, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
 pub enum BaseKind {
+    /// Three planar base joints at the front of q.
     Floating,
+    /// Attached to the world by joints naming `world` as parent.
     Fixed,
 }
 
+/// The `base` section.
 #[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct BaseSpec {
+    /// `floating` or `fixed`.
     #[serde(rename = "type")]
     pub kind: BaseKind,
     /// Root body of a floating base (ignored for a fixed base).
@@ -114,9 +130,11 @@ pub struct BaseSpec {
     pub body: Option<String>,
 }
 
+/// One body (link).
 #[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct BodySpec {
+    /// Unique name (not `world`, `base_x_link` or `base_z_link`).
     pub name: String,
     /// The paper's link length l_i, m (> 0). For a body whose extent is not sagittal (the waist's hip width) it
     /// is informative only; the geometry comes from `tip` and the joint origins.
@@ -129,6 +147,7 @@ pub struct BodySpec {
     pub inertia: f64,
     /// The link tip `[x, z]` in the body frame, m: where its ellipse is drawn and its URDF frame `<name>_tip` sits.
     pub tip: [f64; 2],
+    /// Free text (e.g. where the numbers come from).
     #[serde(default)]
     pub note: String,
 }
@@ -137,7 +156,9 @@ pub struct BodySpec {
 #[derive(Clone, Copy, Debug, Serialize, Deserialize, schemars::JsonSchema, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
 pub enum JointType {
+    /// Rotation about +y, rad.
     Revolute,
+    /// Translation along `axis`, m.
     Prismatic,
 }
 
@@ -145,15 +166,18 @@ fn default_joint_type() -> JointType {
     JointType::Revolute
 }
 
+/// One joint.
 #[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct JointSpec {
+    /// Unique name (not `base_x`, `base_z` or `base_pitch` with a floating base).
     pub name: String,
     /// `revolute` (about +y, rad) or `prismatic` (along `axis`, m). Default `revolute`.
     #[serde(rename = "type", default = "default_joint_type")]
     pub kind: JointType,
     /// Parent body name, or `world` for a fixed-base model.
     pub parent: String,
+    /// Child body name (the body this joint moves).
     pub child: String,
     /// Joint location `[x, z]` in the parent body's frame, m.
     pub origin: [f64; 2],
@@ -166,26 +190,33 @@ pub struct JointSpec {
     /// Viscous friction d_i, N·m·s/rad (≥ 0). Default 0.
     #[serde(default)]
     pub damping: f64,
-    /// Position limits, rad (or m), `lower ≤ upper`.
+    /// Lower position limit, rad (or m), `lower ≤ upper`.
     pub lower: f64,
+    /// Upper position limit, rad (or m).
     pub upper: f64,
     /// Torque limit, N·m (> 0).
     pub effort: f64,
 }
 
+/// A named point (frame) on a body.
 #[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PointSpec {
+    /// Unique name, not a body's or joint's, not `<body>_tip`.
     pub name: String,
+    /// The body carrying it.
     pub body: String,
     /// `[x, z]` in the body frame, m.
     pub position: [f64; 2],
 }
 
+/// The `feet` section.
 #[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct FeetSpec {
+    /// The right foot.
     pub right: FootSpec,
+    /// The left foot.
     pub left: FootSpec,
 }
 
@@ -199,16 +230,19 @@ pub struct FootSpec {
     /// toe tip is then on the foot, and the contact kind `toe` (toe segment flat, foot rolling) does not exist.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub toe: Option<String>,
-    /// Names of points: heel (on the foot), ball (on the foot, at the toe joint) and toe tip (on the toe, or on
-    /// the foot without a toe).
+    /// Name of the heel point (on the foot).
     pub heel: String,
+    /// Name of the ball point (on the foot, at the toe joint).
     pub ball: String,
+    /// Name of the toe-tip point (on the toe, or on the foot without a toe).
     pub toe_tip: String,
 }
 
+/// The `head` section.
 #[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct HeadSpec {
+    /// The head body.
     pub body: String,
     /// Name of the head-tip point (the prior task's point).
     pub point: String,

@@ -19,8 +19,15 @@ use std::fmt::Write;
 
 /// Mass (kg) and inertia (kg·m²) of the two planar-base links `base_x_link`, `base_z_link` in the URDF.
 pub const BASE_LINK_MASS: f64 = 1e-10;
+/// Position limits ± of the base joints in the URDF (m for `base_x`, `base_z`; rad for `base_pitch`). The model's
+/// base joints are unlimited, but URDF requires a `<limit>` on prismatic and revolute joints: a bound no walk
+/// reaches stands in for ±∞.
+pub const BASE_JOINT_LIMIT: f64 = 1000.0;
+/// The `velocity` of every joint's `<limit>` (m/s or rad/s): URDF requires one; the model has none, and no tool
+/// we target enforces it.
+pub const VELOCITY_LIMIT: f64 = 100.0;
 
-/// Renders the model as URDF XML.
+/// Renders the model as URDF XML (see the module docs for the layout).
 pub fn to_urdf(model: &Model) -> String {
     let mut s = String::new();
     let _ = writeln!(s, r#"<?xml version="1.0"?>"#);
@@ -76,7 +83,7 @@ pub fn to_urdf(model: &Model) -> String {
         let (lo, hi, eff) = if model.actuated[i] {
             (model.lower[i], model.upper[i], model.effort[i])
         } else {
-            (-1000.0, 1000.0, 0.0)
+            (-BASE_JOINT_LIMIT, BASE_JOINT_LIMIT, 0.0)
         };
         let _ = writeln!(
             s,
@@ -85,7 +92,7 @@ pub fn to_urdf(model: &Model) -> String {
     <child link="{}"/>
     <origin xyz="{} 0 {}" rpy="0 0 0"/>
     <axis xyz="{} {} {}"/>
-    <limit lower="{lo}" upper="{hi}" effort="{eff}" velocity="100"/>
+    <limit lower="{lo}" upper="{hi}" effort="{eff}" velocity="{VELOCITY_LIMIT}"/>
     <dynamics damping="{}" friction="0"/>
   </joint>"#,
             xml(&model.joint_name[i]),

@@ -21,11 +21,23 @@ use super::{origin_iso, ImportOptions, Tree};
 use crate::error::{Error, Result};
 use nalgebra::{Point3, Vector3};
 
+/// A link is on a side when its origin is farther than this from the sagittal plane (|y| > …), m.
+const SIDE_OFFSET: f64 = 1e-3;
+/// Sole points: collision points within this height of the lowest one, m.
+const SOLE_BAND: f64 = 0.005;
+/// Shortest heel-to-toe span accepted as a sole, m.
+const MIN_SOLE_SPAN: f64 = 0.02;
+/// Marker frames count when at least this far below the ankle, m.
+const MARKER_BELOW_ANKLE: f64 = 0.01;
+
 /// `--sole HEEL_X,TOE_X,Z`: m, world-aligned, from the ankle (the foot body's joint).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SoleOption {
+    /// Heel x from the ankle, m.
     pub heel_x: f64,
+    /// Toe-tip x from the ankle, m.
     pub toe_x: f64,
+    /// Sole z relative to the ankle, m.
     pub z: f64,
 }
 
@@ -125,7 +137,7 @@ pub(crate) fn find_feet(file: &str, tree: &Tree, opts: &ImportOptions) -> Result
             Some(name) => lookup(file, tree, &field, name)?,
             None => (0..tree.robot.links.len())
                 .filter(|&l| tree.body_of_link[l].is_some_and(|b| b != 0))
-                .filter(|&l| sign * tree.pose[l].unwrap().translation.vector[1] > 1e-3)
+                .filter(|&l| sign * tree.pose[l].unwrap().translation.vector[1] > SIDE_OFFSET)
                 .min_by(|&a, &b| lowest(a).total_cmp(&lowest(b)))
                 .ok_or_else(|| {
                     Error::invalid(
@@ -168,7 +180,7 @@ pub(crate) fn sole(
         .collect();
     if !pts.is_empty() {
         let z = pts.iter().map(|p| p[2]).fold(f64::INFINITY, f64::min);
-        let bottom: Vec<&Vector3<f64>> = pts.iter().filter(|p| p[2] <= z + 0.005).collect();
+        let bottom: Vec<&Vector3<f64>> = pts.iter().filter(|p| p[2] <= z + SOLE_BAND).collect();
         let span = |v: &[&Vector3<f64>]| {
             (
                 v.iter().map(|p| p[0]).fold(f64::INFINITY, f64::min),
@@ -176,7 +188,7 @@ pub(crate) fn sole(
             )
         };
         let (mut h, mut t) = span(&bottom);
-        if t - h < 0.02 {
+        if t - h < MIN_SOLE_SPAN {
             let all: Vec<&Vector3<f64>> = pts.iter().collect();
             (h, t) = span(&all);
         }
@@ -191,7 +203,7 @@ pub(crate) fn sole(
                     .count()
             })
             .sum();
-        if t - h >= 0.02 {
+        if t - h >= MIN_SOLE_SPAN {
             return Ok(Sole {
                 heel_x: h,
                 toe_x: t,
@@ -209,7 +221,7 @@ pub(crate) fn sole(
             let link = &tree.robot.links[l];
             link.inertial.mass.value == 0.0
                 && link.collision.is_empty()
-                && tree.pose[l].unwrap().translation.vector[2] < ankle[2] - 0.01
+                && tree.pose[l].unwrap().translation.vector[2] < ankle[2] - MARKER_BELOW_ANKLE
         })
         .collect();
     if !markers.is_empty() {
@@ -218,9 +230,9 @@ pub(crate) fn sole(
             .map(|&l| tree.pose[l].unwrap().translation.vector)
             .collect();
         let z = pts.iter().map(|p| p[2]).fold(f64::INFINITY, f64::min);
-        let xs = pts.iter().filter(|p| p[2] <= z + 0.005).map(|p| p[0]);
+        let xs = pts.iter().filter(|p| p[2] <= z + SOLE_BAND).map(|p| p[0]);
         let (h, t) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)));
-        if t - h >= 0.02 && opt.is_none() {
+        if t - h >= MIN_SOLE_SPAN && opt.is_none() {
             let names: Vec<&str> = markers.iter().map(|&l| tree.link_name(l)).collect();
             return Ok(Sole {
                 heel_x: h,

@@ -143,31 +143,61 @@ pub fn solve_rows_in_place(model: &Model, data: &Data, x: &mut [f64], r: usize) 
     }
 }
 
-/// In-place Cholesky `G = L Lᵀ` of the leading k×k block of a small dense SPD matrix (lower triangle overwritten
-/// with L). False if it is not positive definite. Used for contact Gram matrices (k ≤ 6).
+/// Largest Gram matrix factorised on the stack: two contacts of 3 rows each.
+pub const MAX_STACK_GRAM: usize = 6;
+
+/// In-place Cholesky `G = L Lᵀ` of the leading k×k block of a small dense SPD matrix (only its lower triangle is
+/// read; the lower triangle is overwritten with L, the upper one left as it is). False if it is not positive
+/// definite (`g` is then left unchanged). Used for contact Gram matrices (k ≤ [`MAX_STACK_GRAM`]): the block is
+/// copied into a fixed-size (stack) matrix and factorised by `nalgebra::Cholesky`, which allocates nothing; a
+/// larger k falls back to a heap copy.
 pub fn dense_cholesky_in_place(g: &mut nalgebra::DMatrix<f64>, k: usize) -> bool {
-    for j in 0..k {
-        let mut d = g[(j, j)];
-        for p in 0..j {
-            d -= g[(j, p)] * g[(j, p)];
-        }
-        if d.is_nan() || d <= 0.0 {
-            return false;
-        }
-        let d = d.sqrt();
-        g[(j, j)] = d;
-        for i in j + 1..k {
-            let mut s = g[(i, j)];
-            for p in 0..j {
-                s -= g[(i, p)] * g[(j, p)];
+    match k {
+        0 => true,
+        1 => stack_cholesky::<1>(g),
+        2 => stack_cholesky::<2>(g),
+        3 => stack_cholesky::<3>(g),
+        4 => stack_cholesky::<4>(g),
+        5 => stack_cholesky::<5>(g),
+        6 => stack_cholesky::<6>(g),
+        _ => match g.view((0, 0), (k, k)).clone_owned().cholesky() {
+            Some(c) => {
+                write_lower(g, c.l_dirty());
+                true
             }
-            g[(i, j)] = s / d;
+            None => false,
+        },
+    }
+}
+
+/// [`dense_cholesky_in_place`] for a K×K block, on the stack.
+fn stack_cholesky<const K: usize>(g: &mut nalgebra::DMatrix<f64>) -> bool {
+    let a = nalgebra::SMatrix::<f64, K, K>::from_fn(|i, j| if i >= j { g[(i, j)] } else { 0.0 });
+    match a.cholesky() {
+        Some(c) => {
+            write_lower(g, c.l_dirty());
+            true
+        }
+        None => false,
+    }
+}
+
+/// Copies the lower triangle (with the diagonal) of the square `l` into the leading block of `g`.
+fn write_lower<R: nalgebra::Dim, S: nalgebra::storage::Storage<f64, R, R>>(
+    g: &mut nalgebra::DMatrix<f64>,
+    l: &nalgebra::Matrix<f64, R, R, S>,
+) {
+    for j in 0..l.ncols() {
+        for i in j..l.nrows() {
+            g[(i, j)] = l[(i, j)];
         }
     }
-    true
 }
 
 /// Solves `L Lᵀ x = b` in place (first k entries of `b`) with the factor of [`dense_cholesky_in_place`].
+/// Hand-written on purpose: nalgebra's `Cholesky::solve` sums each back-substitution row as one dot product
+/// before subtracting it, which rounds differently from this row-by-row subtraction, and every output of the
+/// library (DRMSI values, optimised postures, walks) is reproduced bit for bit.
 pub fn dense_cholesky_solve(l: &nalgebra::DMatrix<f64>, k: usize, b: &mut [f64]) {
     for i in 0..k {
         let mut s = b[i];

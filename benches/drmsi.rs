@@ -4,7 +4,7 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use posture_opt::dynamics::contact::{Contact, ContactKind, Side};
 use posture_opt::manipulability::{DrmWorkspace, IndexSettings};
-use posture_opt::problem::posture::place_on_ground;
+use posture_opt::posture::place_on_ground;
 use posture_opt::Model;
 use std::hint::black_box;
 
@@ -62,7 +62,7 @@ fn bench(c: &mut Criterion) {
 fn bench_problem(c: &mut Criterion) {
     let pb = posture_opt::problem::Problem::load(std::path::Path::new("problems/ladder.json")).unwrap();
     let mut ws = DrmWorkspace::new(&pb.model, &pb.spec.index, &pb.spec.posture.contacts, &pb.file).unwrap();
-    let q = posture_opt::optimize::nominal(&pb).unwrap().0.to_q(&pb.model);
+    let q = posture_opt::optimize::nominal(&pb.optimize_inputs()).unwrap().0.to_q(&pb.model);
     c.bench_function("drmsi_ladder_nominal_with_dme_geometry", |b| {
         b.iter(|| black_box(ws.evaluate(&pb.model, black_box(&q)).unwrap()))
     });

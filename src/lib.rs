@@ -12,6 +12,7 @@ pub mod json_keys;
 pub mod manipulability;
 pub mod model;
 pub mod optimize;
+pub mod posture;
 pub mod problem;
 pub mod report;
 pub mod scenario;

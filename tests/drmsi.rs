@@ -6,7 +6,7 @@ use nalgebra::{DMatrix, Matrix2, Vector2, Vector3};
 use posture_opt::dynamics::contact::{Contact, ContactKind, Side};
 use posture_opt::dynamics::{crba, jacobian, kinematics, Data};
 use posture_opt::manipulability::{DrmWorkspace, IndexSettings, PriorTask, RankMode, TaskComponent};
-use posture_opt::problem::posture::place_on_ground;
+use posture_opt::posture::place_on_ground;
 use posture_opt::Model;
 
 const S: f64 = 100.0;

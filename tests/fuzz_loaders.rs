@@ -118,7 +118,7 @@ fn load_and_analyze(text: &str, dir: &Path) {
     let Ok(pb) = Problem::from_json("fuzz.json", text, Some(dir)) else {
         return;
     };
-    let Ok((spec, _)) = posture_opt::optimize::nominal(&pb) else {
+    let Ok((spec, _)) = posture_opt::optimize::nominal(&pb.optimize_inputs()) else {
         return;
     };
     let q = spec.to_q(&pb.model);

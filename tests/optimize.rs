@@ -198,8 +198,8 @@ fn load(name: &str) -> Problem {
 fn projection_lands_on_the_constraint_manifold() {
     for name in ["even", "ladder"] {
         let pb = load(name);
-        let q0 = posture_opt::optimize::nominal_q(&pb);
-        let p = PostureProblem::new(&pb, &q0, None).unwrap();
+        let q0 = posture_opt::optimize::nominal_q(&pb.optimize_inputs());
+        let p = PostureProblem::new(&pb.optimize_inputs(), &q0, None).unwrap();
         let x0 = p.x_of(&q0);
         let mut rng = 0x1234_5678_9abc_def1u64;
         for _ in 0..20 {
@@ -233,8 +233,8 @@ fn projection_lands_on_the_constraint_manifold() {
 #[test]
 fn drmsi_gradient_matches_finite_differences() {
     let pb = load("even");
-    let q0 = posture_opt::optimize::nominal_q(&pb);
-    let p = PostureProblem::new(&pb, &q0, None).unwrap();
+    let q0 = posture_opt::optimize::nominal_q(&pb.optimize_inputs());
+    let p = PostureProblem::new(&pb.optimize_inputs(), &q0, None).unwrap();
     let mut rng = 99u64;
     for _ in 0..10 {
         let x: Vec<f64> = p
@@ -273,8 +273,8 @@ fn drmsi_gradient_matches_finite_differences() {
 fn both_solvers_agree_on_bundled_problems() {
     for name in ["even", "ladder"] {
         let pb = load(name);
-        let sqp = optimize(&pb, Some(Method::Sqp), None).unwrap();
-        let nm = optimize(&pb, Some(Method::NelderMead), None).unwrap();
+        let sqp = optimize(&pb.optimize_inputs(), Some(Method::Sqp), None).unwrap();
+        let nm = optimize(&pb.optimize_inputs(), Some(Method::NelderMead), None).unwrap();
         for o in [&sqp, &nm] {
             assert!(
                 matches!(o.report.status, SolverStatus::Converged | SolverStatus::MaxIterations),
@@ -318,7 +318,7 @@ fn both_solvers_agree_on_bundled_problems() {
             ],
         )
         .unwrap();
-        let ms = optimize(&other, Some(Method::Sqp), None).unwrap();
+        let ms = optimize(&other.optimize_inputs(), Some(Method::Sqp), None).unwrap();
         for (label, d, _) in &ms.starts {
             assert!(
                 d.is_nan() || *d <= sqp.optimal.drmsi * (1.0 + 1e-6),
@@ -332,7 +332,7 @@ fn both_solvers_agree_on_bundled_problems() {
 #[test]
 fn unreachable_head_is_infeasible_and_named() {
     let pb = Problem::load_with(Path::new("problems/even.json"), &["optimize.head.height=2.5".into()]).unwrap();
-    let o = optimize(&pb, None, None).unwrap();
+    let o = optimize(&pb.optimize_inputs(), None, None).unwrap();
     match &o.report.status {
         SolverStatus::Infeasible { constraint, violation } => {
             assert!(constraint.contains("head height"), "{constraint}");
@@ -345,7 +345,7 @@ fn unreachable_head_is_infeasible_and_named() {
 #[test]
 fn zmp_margin_wider_than_the_foot_is_infeasible() {
     let pb = Problem::load_with(Path::new("problems/standing.json"), &["optimize.zmp.margin=0.2".into()]).unwrap();
-    let o = optimize(&pb, None, None).unwrap();
+    let o = optimize(&pb.optimize_inputs(), None, None).unwrap();
     match &o.report.status {
         SolverStatus::Infeasible { constraint, .. } => assert!(constraint.contains("zmp margin"), "{constraint}"),
         s => panic!("expected infeasible, got {s:?}"),
@@ -401,7 +401,7 @@ fn sweep_writes_one_feasible_row_per_value() {
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let text = std::fs::read_to_string(&csv).unwrap();
     let all: Vec<Vec<&str>> = text.lines().skip(1).map(|l| l.split(',').collect()).collect();
-    let free = optimize(&load("even"), Some(Method::Sqp), None).unwrap();
+    let free = optimize(&load("even").optimize_inputs(), Some(Method::Sqp), None).unwrap();
     let h = free.optimal.waist_height;
     // The grid's three values, plus the free optimum's own height when it lies inside the range.
     let rows: Vec<&Vec<&str>> = all
@@ -445,7 +445,7 @@ fn sweep_finds_the_solve_optimum_at_its_waist_height() {
         .output()
         .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let free = optimize(&load("ladder"), Some(Method::Sqp), None).unwrap().optimal;
+    let free = optimize(&load("ladder").optimize_inputs(), Some(Method::Sqp), None).unwrap().optimal;
     let text = std::fs::read_to_string(&csv).unwrap();
     let row: Vec<f64> = text
         .lines()

@@ -27,7 +27,7 @@ pub struct Solved {
 }
 
 pub fn solve(pb: &Problem) -> Solved {
-    let o = optimize(pb, None, None).expect("ladder optimises");
+    let o = optimize(&pb.optimize_inputs(), None, None).expect("ladder optimises");
     Solved {
         nominal: o.nominal,
         optimal: o.optimal,

@@ -11,8 +11,8 @@ fn ladder_optimum_is_the_same_with_exact_and_finite_difference_gradients() {
     assert_eq!(pb.spec.optimize.solver.gradient, GradientKind::Analytic, "the default");
     let mut fd = pb.clone();
     fd.spec.optimize.solver.gradient = GradientKind::FiniteDifference;
-    let a = optimize(&pb, Some(Method::Sqp), None).unwrap();
-    let f = optimize(&fd, Some(Method::Sqp), None).unwrap();
+    let a = optimize(&pb.optimize_inputs(), Some(Method::Sqp), None).unwrap();
+    let f = optimize(&fd.optimize_inputs(), Some(Method::Sqp), None).unwrap();
     let (da, df) = (a.optimal.drmsi, f.optimal.drmsi);
     println!(
         "optimal DRMSI: analytic {da:.6} ({} evaluations), finite differences {df:.6} ({} evaluations)",

@@ -4,7 +4,7 @@
 //! terrains × postures × k_z with the dt-vs-dt/2 noise of `simulate::metrics::measure`.
 
 use posture_opt::dynamics::{kinematics, Data};
-use posture_opt::problem::posture::posture_from_q;
+use posture_opt::posture::posture_from_q;
 use posture_opt::problem::{PostureSpec, Problem};
 use posture_opt::simulate::controller::{Controller, Targets};
 use posture_opt::simulate::integrator::{Actuation, Plant};
@@ -32,7 +32,7 @@ fn walk_measured(pb: &Problem, posture: &PostureSpec, kz: f64) -> (WalkResult, M
 fn squat_direction_is_vertical_soft_to_the_target_and_free_of_feedforward() {
     let pb = load("even.json", &[VL, "simulation.control.head_stiffness_target=5000"]);
     let model = &pb.model;
-    let (nominal, _) = posture_opt::optimize::nominal(&pb).unwrap();
+    let (nominal, _) = posture_opt::optimize::nominal(&pb.optimize_inputs()).unwrap();
     let plan = walk::prepare(&pb, &nominal).unwrap();
     let spec = &pb.spec.simulation.control;
     assert_eq!(spec.mode, ControlMode::VisualLifting);
@@ -128,7 +128,7 @@ fn squat_direction_is_vertical_soft_to_the_target_and_free_of_feedforward() {
 #[test]
 fn the_robot_squats_and_k_z_lifts_it() {
     let track = load("even.json", &[]);
-    let (nominal, _) = posture_opt::optimize::nominal(&track).unwrap();
+    let (nominal, _) = posture_opt::optimize::nominal(&track.optimize_inputs()).unwrap();
     let (t, _) = walk_measured(&track, &nominal, 1000.0);
     assert_eq!(t.summary.control_mode, ControlMode::Tracking);
     let tm = metrics::WalkMetrics::of(&t);
@@ -187,8 +187,8 @@ fn acceptance_matrix() {
         ("ladder0.04", "ladder.json", vec![VL, "terrain.rise=0.04"]),
     ] {
         let pb = load(file, &set);
-        let (nominal, _) = posture_opt::optimize::nominal(&pb).unwrap();
-        let o = posture_opt::optimize::optimize(&pb, None, None).unwrap();
+        let (nominal, _) = posture_opt::optimize::nominal(&pb.optimize_inputs()).unwrap();
+        let o = posture_opt::optimize::optimize(&pb.optimize_inputs(), None, None).unwrap();
         let optimal = posture_from_q(&pb.model, &o.optimal.q, &pb.spec.posture.contacts);
         for (pname, posture) in [("nominal", &nominal), ("optimal", &optimal)] {
             let mut rows = Vec::new();
@@ -259,10 +259,10 @@ fn probe() {
     set.extend(extra.split(',').filter(|s| !s.is_empty()));
     let pb = load(&file, &set);
     let posture = if std::env::var("VL_POSTURE").as_deref() == Ok("optimal") {
-        let o = posture_opt::optimize::optimize(&pb, None, None).unwrap();
+        let o = posture_opt::optimize::optimize(&pb.optimize_inputs(), None, None).unwrap();
         posture_from_q(&pb.model, &o.optimal.q, &pb.spec.posture.contacts)
     } else {
-        posture_opt::optimize::nominal(&pb).unwrap().0
+        posture_opt::optimize::nominal(&pb.optimize_inputs()).unwrap().0
     };
     println!("{}", serde_json::to_string(&posture).unwrap());
     for kz in [1000.0, 1100.0] {

@@ -7,7 +7,7 @@ use posture_opt::dynamics::contact::Contact;
 use posture_opt::manipulability::drm::LinkDrm;
 use posture_opt::manipulability::ellipse::Ellipse;
 use posture_opt::manipulability::TaskComponent;
-use posture_opt::problem::posture::posture_from_q;
+use posture_opt::posture::posture_from_q;
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;

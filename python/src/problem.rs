@@ -49,7 +49,7 @@ impl PyProblem {
     pub fn nominal(&self) -> PyResult<PostureSpec> {
         let mut n = self.nominal.lock().unwrap_or_else(|p| p.into_inner());
         if n.is_none() {
-            *n = Some(posture_opt::optimize::nominal(&self.pb).py_err()?.0);
+            *n = Some(posture_opt::optimize::nominal(&self.pb.optimize_inputs()).py_err()?.0);
         }
         Ok(n.clone().unwrap_or_default())
     }

@@ -4,7 +4,7 @@ use crate::convert::{array1, json_to_py};
 use crate::errors::IntoPy;
 use crate::problem::{PostureArg, PyProblem};
 use posture_opt::gait::plan::GaitPlan;
-use posture_opt::problem::posture::posture_from_q;
+use posture_opt::posture::posture_from_q;
 use posture_opt::problem::Problem;
 use posture_opt::simulate::{output, walk};
 use pyo3::prelude::*;

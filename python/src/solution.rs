@@ -143,7 +143,7 @@ pub fn check_status(pb: &Problem, o: &Optimization) -> PyResult<()> {
 /// Runs the optimisation on a worker thread (GIL released, Ctrl-C honoured).
 pub fn optimize_bg(py: Python<'_>, pb: &Arc<Problem>, method: Option<Method>) -> PyResult<Optimization> {
     let pb2 = Arc::clone(pb);
-    let o = crate::background::run(py, move |_| optimize(&pb2, method, None).py_err())?;
+    let o = crate::background::run(py, move |_| optimize(&pb2.optimize_inputs(), method, None).py_err())?;
     check_status(pb, &o)?;
     Ok(o)
 }

@@ -37,7 +37,7 @@ pub fn run(args: &crate::ProblemArgs, posture: PostureChoice, as_json: bool) -> 
     let model = &pb.model;
     let (spec, described) = match &posture {
         PostureChoice::Nominal => (
-            posture_opt::optimize::nominal(&pb)?.0,
+            posture_opt::optimize::nominal(&pb.optimize_inputs())?.0,
             "nominal (the file's posture projected onto the constraints: feet on the terrain, head at its target)"
                 .to_string(),
         ),
@@ -46,7 +46,7 @@ pub fn run(args: &crate::ProblemArgs, posture: PostureChoice, as_json: bool) -> 
             "the file's posture as written (unprojected: head not at its target)".to_string(),
         ),
         PostureChoice::Optimal => (
-            posture_opt::optimize::optimal_posture(&pb)?,
+            posture_opt::optimize::optimal_posture(&pb.optimize_inputs())?,
             "optimal (the optimiser's optimum)".to_string(),
         ),
         PostureChoice::Path(p) => {

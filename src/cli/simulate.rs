@@ -57,9 +57,9 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         None => pb.spec.simulation.gains.clone(),
     };
     let posture: PostureSpec = match args.posture.as_str() {
-        "nominal" => posture_opt::optimize::nominal(&pb)?.0,
+        "nominal" => posture_opt::optimize::nominal(&pb.optimize_inputs())?.0,
         "file" => pb.spec.posture.clone(),
-        "optimal" => posture_opt::optimize::optimal_posture(&pb).context("--posture optimal")?,
+        "optimal" => posture_opt::optimize::optimal_posture(&pb.optimize_inputs()).context("--posture optimal")?,
         file => {
             let p = PostureSpec::load(std::path::Path::new(file))?;
             p.validate(&pb.model, file, "(posture file)")?;

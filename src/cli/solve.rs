@@ -111,7 +111,7 @@ pub fn sweep(args: &SweepArgs) -> Result<()> {
     }
     // The free optimum first: every point is warm-started from it, as solve's sweep figure is.
     let progress = Progress::start(&format!("optimising {}", pb.spec.name), args.quiet);
-    let free = optimize(&pb, args.method, None)?;
+    let free = optimize(&pb.optimize_inputs(), args.method, None)?;
     progress.finish();
     if let SolverStatus::Infeasible { constraint, violation } = &free.report.status {
         return Err(posture_opt::Error::Infeasible {

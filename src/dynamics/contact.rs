@@ -132,81 +132,107 @@ pub fn constraint_jacobian(model: &Model, data: &Data, contacts: &[Contact], out
     r
 }
 
-/// Workspace for `M_c⁻¹ = M⁻¹ − M⁻¹J_cᵀ (J_c M⁻¹ J_cᵀ)⁻¹ J_c M⁻¹`. Allocated once for at most `max_rows`
-/// constraint rows; [`ConstrainedInertia::compute`] then allocates nothing.
+/// The contact-consistent inverse inertia applied to stacked Jacobian rows, without forming M⁻¹ or M_c⁻¹:
+/// with `Y = M⁻¹ J_cᵀ` and `G = J_c M⁻¹ J_cᵀ` (k × k, Cholesky-factored in place),
+///
+/// ```text
+/// M_c⁻¹ J_rᵀ = M⁻¹ J_rᵀ − Y G⁻¹ (J_c M⁻¹ J_rᵀ),   M_c⁻¹ = M⁻¹ − M⁻¹J_cᵀ (J_c M⁻¹ J_cᵀ)⁻¹ J_c M⁻¹
+/// ```
+///
+/// for every non-contact row r (the paper's constrained dynamics behind Eqs. 9–13, generalised to any contact
+/// state). Sized once for `k` contact rows and `c0` other rows; [`ConstrainedInertia::correct`] then allocates
+/// nothing.
 #[derive(Clone, Debug)]
 pub struct ConstrainedInertia {
-    /// M⁻¹ (n×n).
-    pub minv: DMatrix<f64>,
-    /// J_c in its first `rows` rows (max_rows × n).
-    pub jc: DMatrix<f64>,
-    /// The result M_c⁻¹ (n×n), symmetric positive semi-definite with null space spanned by J_cᵀ's range ⟂ …
-    pub mcinv: DMatrix<f64>,
-    /// J_c M⁻¹ (max_rows × n).
-    y: DMatrix<f64>,
-    /// (J_c M⁻¹ J_cᵀ)⁻¹ J_c M⁻¹ (max_rows × n).
-    x: DMatrix<f64>,
+    /// Cholesky factor of G = J_c M⁻¹ J_cᵀ (lower triangle of the leading k × k block).
     g: DMatrix<f64>,
-    pub rows: usize,
+    /// Scratch column of length k.
+    h: Vec<f64>,
+    /// G⁻¹ J_c M⁻¹ J_rᵀ for each non-contact row r (k × c0): the correction's coefficients.
+    hc: DMatrix<f64>,
+    /// Contact rows k.
+    rows: usize,
 }
 
 impl ConstrainedInertia {
-    pub fn new(model: &Model, max_rows: usize) -> Self {
-        let n = model.nv;
+    /// A workspace for `rows` contact rows (k, 0 for none) and `cols` non-contact rows (c0).
+    pub fn new(rows: usize, cols: usize) -> Self {
         ConstrainedInertia {
-            minv: DMatrix::zeros(n, n),
-            jc: DMatrix::zeros(max_rows.max(1), n),
-            mcinv: DMatrix::zeros(n, n),
-            y: DMatrix::zeros(max_rows.max(1), n),
-            x: DMatrix::zeros(max_rows.max(1), n),
-            g: DMatrix::zeros(max_rows.max(1), max_rows.max(1)),
-            rows: 0,
+            g: DMatrix::zeros(rows.max(1), rows.max(1)),
+            h: vec![0.0; rows.max(1)],
+            hc: DMatrix::zeros(rows.max(1), cols),
+            rows,
         }
     }
 
-    /// Computes M_c⁻¹ at the configuration whose kinematics and M (CRBA) are in `data`. Returns false if M is not
-    /// positive definite or J_c M⁻¹ J_cᵀ is singular (redundant contacts).
-    pub fn compute(&mut self, model: &Model, data: &mut Data, contacts: &[Contact]) -> bool {
-        if !ltdl::factor(model, data) {
-            return false;
-        }
-        ltdl::inverse(model, data, &mut self.minv);
-        let k = constraint_jacobian(model, data, contacts, &mut self.jc);
-        self.rows = k;
-        self.mcinv.as_mut_slice().copy_from_slice(self.minv.as_slice());
+    /// Turns the columns `0..c0` of `wt` (n × (c0 + k), column-major: M⁻¹ J_rᵀ for the non-contact rows, then
+    /// Y = M⁻¹ J_cᵀ) into M_c⁻¹ J_rᵀ in place; `jt` holds Jᵀ in the same column order. Returns false if G is not
+    /// positive definite (redundant contacts at this posture). A no-op without contacts.
+    pub fn correct(&mut self, jt: &[f64], wt: &mut [f64], n: usize, c0: usize) -> bool {
+        let k = self.rows;
         if k == 0 {
             return true;
         }
-        let n = model.nv;
-        let jc = self.jc.rows(0, k);
-        // Z = J_c M⁻¹ (k×n), G = Z J_cᵀ (k×k), X = G⁻¹ Z, M_c⁻¹ = M⁻¹ − Zᵀ X.
-        let mut z = self.y.rows_mut(0, k);
-        z.gemm(1.0, &jc, &self.minv, 0.0);
-        for r in 0..k {
-            for c in 0..k {
-                let mut acc = 0.0;
-                for i in 0..n {
-                    acc += z[(r, i)] * jc[(c, i)];
-                }
-                self.g[(r, c)] = acc;
+        for a in 0..k {
+            for b in 0..k {
+                self.g[(a, b)] = Self::dot(&jt[(c0 + a) * n..(c0 + a + 1) * n], &wt[(c0 + b) * n..(c0 + b + 1) * n]);
             }
         }
         if !ltdl::dense_cholesky_in_place(&mut self.g, k) {
             return false;
         }
-        let mut x = self.x.rows_mut(0, k);
-        x.copy_from(&z);
-        let mut col = [0.0; 6];
-        for c in 0..n {
-            for r in 0..k {
-                col[r] = x[(r, c)];
+        let (head, tail) = wt.split_at_mut(c0 * n);
+        for col in 0..c0 {
+            let wc = &mut head[col * n..(col + 1) * n];
+            for a in 0..k {
+                self.h[a] = Self::dot(&jt[(c0 + a) * n..(c0 + a + 1) * n], wc);
             }
-            ltdl::dense_cholesky_solve(&self.g, k, &mut col[..k]);
-            for r in 0..k {
-                x[(r, c)] = col[r];
+            ltdl::dense_cholesky_solve(&self.g, k, &mut self.h[..k]);
+            for a in 0..k {
+                let ha = self.h[a];
+                self.hc[(a, col)] = ha;
+                let ya = &tail[a * n..(a + 1) * n];
+                for i in 0..n {
+                    wc[i] -= ha * ya[i];
+                }
             }
         }
-        self.mcinv.gemm_tr(-1.0, &z, &x, 1.0);
         true
+    }
+
+    /// Number of contact rows k.
+    pub fn rows(&self) -> usize {
+        self.rows
+    }
+
+    /// The Cholesky factor of G = J_c M⁻¹ J_cᵀ at the last [`ConstrainedInertia::correct`] (k × k block).
+    pub fn factor(&self) -> &DMatrix<f64> {
+        &self.g
+    }
+
+    /// G⁻¹ J_c M⁻¹ J_rᵀ (k × c0) at the last [`ConstrainedInertia::correct`]: entry (a, r) is the coefficient of
+    /// contact column a in row r's correction.
+    pub fn coefficients(&self) -> &DMatrix<f64> {
+        &self.hc
+    }
+
+    /// Dot product with four independent accumulators (breaks the add-latency chain; these vectors are ~20 long).
+    #[inline]
+    fn dot(a: &[f64], b: &[f64]) -> f64 {
+        let n = a.len().min(b.len());
+        let (a, b) = (&a[..n], &b[..n]);
+        let mut acc = [0.0; 4];
+        let mut ca = a.chunks_exact(4);
+        let mut cb = b.chunks_exact(4);
+        for (x, y) in (&mut ca).zip(&mut cb) {
+            for k in 0..4 {
+                acc[k] += x[k] * y[k];
+            }
+        }
+        let mut tail = 0.0;
+        for (x, y) in ca.remainder().iter().zip(cb.remainder()) {
+            tail += x * y;
+        }
+        (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
     }
 }

@@ -15,12 +15,14 @@
 //! to round-off of σ₁, as the numeric rank test needs.
 
 use super::chain::Chain;
+use super::kernels::{axpy, dot, sv2, write_point_rows};
+/// A generic posture (see [`super::generic_posture`]), also reachable here.
+pub use super::kernels::generic_posture;
 use super::settings::{unit_ball_volume, IndexSettings, RankMode, TaskComponent, VolumeConstant};
-use crate::dynamics::contact::{constraint_rows, Contact};
+use crate::dynamics::contact::{constraint_rows, ConstrainedInertia, Contact};
 use crate::dynamics::{crba, ltdl, Data};
 use crate::error::{Error, Result};
 use crate::model::Model;
-use crate::model::NONE;
 use nalgebra::{DMatrix, DVector};
 
 /// Result for one link (or the task link).
@@ -64,12 +66,9 @@ pub struct DrmWorkspace {
     /// Columns: M⁻¹ Jᵀ, then (after the contact correction) M_c⁻¹ Jᵀ; rows `nbase..` of a column are
     /// Bᵀ's column (Sᵀ selects the actuated joints), scaled by the torque limits when normalising.
     pub(super) wt: DMatrix<f64>,
-    /// Contact Gram matrix J_c M⁻¹ J_cᵀ (Cholesky factor) and scratch.
-    pub(super) g: DMatrix<f64>,
-    pub(super) h: DVector<f64>,
-    /// G⁻¹ J_c M⁻¹ J_rᵀ for each link/task row r (k × (2·links + task rows)): the contact correction's
-    /// coefficients, kept for the gradient.
-    pub(super) hc: DMatrix<f64>,
+    /// The contact correction M⁻¹ Jᵀ → M_c⁻¹ Jᵀ: the Cholesky factor of G = J_c M⁻¹ J_cᵀ and the coefficients
+    /// G⁻¹ J_c M⁻¹ J_rᵀ of each link/task row r, kept for the gradient.
+    pub(super) ci: ConstrainedInertia,
     /// Gradient scratch (see [`super::gradient`]).
     pub(super) grad: super::gradient::GradScratch,
     /// Orthonormal basis of the task's row space (na × ≤3) and its rank.
@@ -91,9 +90,10 @@ pub struct DrmWorkspace {
 }
 
 impl DrmWorkspace {
-    /// Resolves the chain and computes structural ranks. `file` names the problem file in errors.
+    /// Resolves the chain and computes structural ranks (one evaluation at a generic posture). `settings` must
+    /// have passed [`IndexSettings::validate`]; `file` names the problem file in errors. Users that need the same
+    /// contact state repeatedly take it from a [`super::DrmCache`] instead.
     pub fn new(model: &Model, settings: &IndexSettings, contacts: &[Contact], file: &str) -> Result<DrmWorkspace> {
-        validate(settings, file)?;
         for (k, c) in contacts.iter().enumerate() {
             c.check(model, file, &format!("contacts[{k}]"))?;
         }
@@ -119,9 +119,7 @@ impl DrmWorkspace {
             w: DMatrix::zeros(cols, model.nv),
             jt: DMatrix::zeros(model.nv, cols),
             wt: DMatrix::zeros(model.nv, cols),
-            g: DMatrix::zeros(ncontact.max(1), ncontact.max(1)),
-            h: DVector::zeros(ncontact.max(1)),
-            hc: DMatrix::zeros(ncontact.max(1), cols - ncontact),
+            ci: ConstrainedInertia::new(ncontact, cols - ncontact),
             grad: super::gradient::GradScratch::new(model.nv, na, cols, ncontact),
             q: DMatrix::zeros(na, 3),
             task_rank: 0,
@@ -210,33 +208,8 @@ impl DrmWorkspace {
         self.w.transpose_to(&mut self.wt);
         self.jr.transpose_to(&mut self.jt);
         // Contact correction: M_c⁻¹ Jᵀ = M⁻¹ Jᵀ − Y G⁻¹ (J_c M⁻¹ Jᵀ), Y = M⁻¹ J_cᵀ, G = J_c M⁻¹ J_cᵀ.
-        let k = self.ncontact;
-        if k > 0 {
-            let (jt, wt) = (self.jt.as_slice(), self.wt.as_mut_slice());
-            for a in 0..k {
-                for b in 0..k {
-                    self.g[(a, b)] = dot(&jt[(c0 + a) * n..(c0 + a + 1) * n], &wt[(c0 + b) * n..(c0 + b + 1) * n]);
-                }
-            }
-            if !ltdl::dense_cholesky_in_place(&mut self.g, k) {
-                return Err("the contact constraints are redundant at this posture".into());
-            }
-            let (head, tail) = wt.split_at_mut(c0 * n);
-            for col in 0..c0 {
-                let wc = &mut head[col * n..(col + 1) * n];
-                for a in 0..k {
-                    self.h[a] = dot(&jt[(c0 + a) * n..(c0 + a + 1) * n], wc);
-                }
-                ltdl::dense_cholesky_solve(&self.g, k, self.h.as_mut_slice());
-                for a in 0..k {
-                    let ha = self.h[a];
-                    self.hc[(a, col)] = ha;
-                    let ya = &tail[a * n..(a + 1) * n];
-                    for i in 0..n {
-                        wc[i] -= ha * ya[i];
-                    }
-                }
-            }
+        if !self.ci.correct(self.jt.as_slice(), self.wt.as_mut_slice(), n, c0) {
+            return Err("the contact constraints are redundant at this posture".into());
         }
         let na = n - self.nbase;
         let nb = self.nbase;
@@ -369,119 +342,3 @@ impl DrmWorkspace {
     }
 }
 
-/// Writes the Jacobian rows of a body-fixed point into rows `rows = [x, z, pitch]` of `jr` (already zeroed);
-/// `None` skips a component.
-pub(super) fn write_point_rows(
-    model: &Model,
-    data: &Data,
-    body: usize,
-    local: [f64; 2],
-    jr: &mut DMatrix<f64>,
-    rows: [Option<usize>; 3],
-) {
-    let p = data.body_point(body, local);
-    let mut j = body;
-    while j != NONE {
-        let s = data.s[j];
-        let v = s.point_velocity(p);
-        for (slot, val) in [v[0], v[1], s.w].into_iter().enumerate() {
-            if let Some(r) = rows[slot] {
-                jr[(r, j)] = val;
-            }
-        }
-        j = model.parent[j];
-    }
-}
-
-/// Dot product with four independent accumulators (breaks the add-latency chain; these vectors are ~20 long).
-#[inline]
-pub(super) fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let n = a.len().min(b.len());
-    let (a, b) = (&a[..n], &b[..n]);
-    let mut acc = [0.0; 4];
-    let mut ca = a.chunks_exact(4);
-    let mut cb = b.chunks_exact(4);
-    for (x, y) in (&mut ca).zip(&mut cb) {
-        for k in 0..4 {
-            acc[k] += x[k] * y[k];
-        }
-    }
-    let mut tail = 0.0;
-    for (x, y) in ca.remainder().iter().zip(cb.remainder()) {
-        tail += x * y;
-    }
-    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
-}
-
-/// `y += a x`.
-#[inline]
-pub(super) fn axpy(a: f64, x: &[f64], y: &mut [f64]) {
-    for (yi, xi) in y.iter_mut().zip(x) {
-        *yi += a * xi;
-    }
-}
-
-/// Singular values (descending) and major-axis angle of the 2×n matrix with rows `u`, `v`, via thin QR.
-/// Overwrites `v`. The angle (an atan2) is computed only if `with_angle`.
-fn sv2(u: &[f64], v: &mut [f64], with_angle: bool) -> ([f64; 2], f64) {
-    let r11 = dot(u, u).sqrt();
-    if r11 == 0.0 {
-        let n = dot(v, v).sqrt();
-        return ([n, 0.0], std::f64::consts::FRAC_PI_2);
-    }
-    let mut r12 = 0.0;
-    for _ in 0..2 {
-        let d = dot(u, v) / r11;
-        axpy(-d / r11, u, v);
-        r12 += d;
-    }
-    let r22 = dot(v, v).sqrt();
-    // G = Λ Λᵀ = Rᵀ R with R = [[r11, r12], [0, r22]].
-    let (g11, g12, g22) = (r11 * r11, r11 * r12, r12 * r12 + r22 * r22);
-    let f = g11 + g22;
-    let det = (r11 * r22).abs();
-    let disc = ((g11 - g22) * (g11 - g22) + 4.0 * g12 * g12).sqrt();
-    let s1 = ((f + disc) / 2.0).sqrt();
-    let s2 = if s1 > 0.0 { det / s1 } else { 0.0 };
-    let angle = if with_angle {
-        0.5 * (2.0 * g12).atan2(g11 - g22)
-    } else {
-        0.0
-    };
-    ([s1, s2], angle)
-}
-
-/// A deterministic posture away from singularities: every actuated joint at an irrational-looking fraction of
-/// its range, the base pitched slightly.
-pub fn generic_posture(model: &Model) -> Vec<f64> {
-    let mut q = model.neutral();
-    for i in 0..model.nv {
-        if model.actuated[i] {
-            let (lo, hi) = (model.lower[i], model.upper[i]);
-            let t = 0.5 + 0.35 * ((i as f64) * 2.399_963 + 0.7).sin();
-            q[i] = lo + t * (hi - lo);
-        } else if model.floating_base && i == 2 {
-            q[i] = 0.137;
-        }
-    }
-    q
-}
-
-/// Checks the numeric settings; `file` names the problem file.
-pub fn validate(s: &IndexSettings, file: &str) -> Result<()> {
-    if !(s.scale.is_finite() && s.scale > 0.0) {
-        return Err(Error::invalid(
-            file,
-            "index.scale",
-            format!("must be finite and > 0 (got {})", s.scale),
-        ));
-    }
-    if !(s.tolerance.is_finite() && (0.0..1.0).contains(&s.tolerance)) {
-        return Err(Error::invalid(
-            file,
-            "index.tolerance",
-            format!("must be ≥ 0 and < 1 (got {})", s.tolerance),
-        ));
-    }
-    Ok(())
-}

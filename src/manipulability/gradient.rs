@@ -26,7 +26,8 @@
 //!
 //! Cost: one more multi-right-hand-side solve with M's sparse factor and the two recursions, ≈ 3–4 evaluations.
 
-use super::drm::{axpy, dot, DrmWorkspace};
+use super::drm::DrmWorkspace;
+use super::kernels::{axpy, dot};
 use super::settings::{unit_ball_volume, TaskComponent, VolumeConstant};
 use crate::dynamics::derivatives::{inertia_derivative_contract, point_jacobian_derivative_contract};
 use crate::dynamics::{ltdl, Motion};
@@ -234,7 +235,7 @@ impl DrmWorkspace {
                 for a in 0..k {
                     gs.tmp[a] = dot(&jt[(c0 + a) * n..(c0 + a + 1) * n], fr);
                 }
-                ltdl::dense_cholesky_solve(&self.g, k, gs.tmp.as_mut_slice());
+                ltdl::dense_cholesky_solve(self.ci.factor(), k, gs.tmp.as_mut_slice());
                 for a in 0..k {
                     gs.hp[(a, r)] = gs.tmp[a];
                     axpy(-gs.tmp[a], &wt[(c0 + a) * n..(c0 + a + 1) * n], fr);
@@ -246,7 +247,7 @@ impl DrmWorkspace {
         for a in 0..k {
             let ja = &mut jb[(c0 + a) * n..(c0 + a + 1) * n];
             for r in 0..c0 {
-                axpy(-self.hc[(a, r)], &fs[r * n..(r + 1) * n], ja);
+                axpy(-self.ci.coefficients()[(a, r)], &fs[r * n..(r + 1) * n], ja);
                 axpy(-gs.hp[(a, r)], &mw[r * n..(r + 1) * n], ja);
             }
         }

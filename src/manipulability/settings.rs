@@ -1,6 +1,7 @@
 //! The problem file's `index` section: which links, the prior task, scale, rank mode, tolerance, weights.
 //! Every default is the paper's choice.
 
+use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
@@ -100,6 +101,28 @@ impl Default for IndexSettings {
             include_task_link: false,
             normalize_torques: false,
         }
+    }
+}
+
+impl IndexSettings {
+    /// Checks the numeric settings (the scale s > 0, the rank tolerance in [0, 1)); `file` names the problem
+    /// file. Called once, where the problem is loaded; the workspaces assume it passed.
+    pub fn validate(&self, file: &str) -> Result<()> {
+        if !(self.scale.is_finite() && self.scale > 0.0) {
+            return Err(Error::invalid(
+                file,
+                "index.scale",
+                format!("must be finite and > 0 (got {})", self.scale),
+            ));
+        }
+        if !(self.tolerance.is_finite() && (0.0..1.0).contains(&self.tolerance)) {
+            return Err(Error::invalid(
+                file,
+                "index.tolerance",
+                format!("must be ≥ 0 and < 1 (got {})", self.tolerance),
+            ));
+        }
+        Ok(())
     }
 }
 

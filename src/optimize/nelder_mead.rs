@@ -10,6 +10,14 @@ use argmin::solver::neldermead::NelderMead;
 use nalgebra::DMatrix;
 use std::cell::RefCell;
 
+/// Iterations per restart per `max_iterations` (the budget is max(this × max_iterations, [`NM_ITERS_PER_DIM`] ×
+/// tangent dimension) per restart, over [`super::solver::NM_RESTARTS`] restarts).
+pub const NM_ITERS_PER_MAX: u64 = 5;
+/// Minimum iterations per restart per dimension of the equality constraints' tangent space.
+pub const NM_ITERS_PER_DIM: u64 = 60;
+/// Edge of the first simplex in tangent coordinates, rad or m; halved at each restart.
+pub const NM_INITIAL_SIZE: f64 = 0.1;
+
 /// Orthonormal basis (columns) of the null space of the equality Jacobian at x (identity without equalities).
 fn tangent_basis(p: &dyn ConstrainedProblem, x: &[f64]) -> DMatrix<f64> {
     let n = p.dim();
@@ -106,7 +114,7 @@ pub fn solve(p: &dyn ConstrainedProblem, x0: &[f64], s: &SolverSettings) -> Solv
     }];
     let mut iterations = 0;
     let mut status = SolverStatus::MaxIterations;
-    let mut size = 0.1;
+    let mut size = NM_INITIAL_SIZE;
     let mut last_best = f64::INFINITY;
     for restart in 0..s.nm_restarts {
         // Re-centre on the best point; tangent basis there; simplex y = 0 and y = size·e_k.
@@ -127,7 +135,7 @@ pub fn solve(p: &dyn ConstrainedProblem, x0: &[f64], s: &SolverSettings) -> Solv
                 break;
             }
         };
-        let iters = (s.max_iterations as u64 * 5).max(60 * d as u64);
+        let iters = (s.max_iterations as u64 * NM_ITERS_PER_MAX).max(NM_ITERS_PER_DIM * d as u64);
         let res = Executor::new(Borrowed(&pen), solver)
             .configure(|st| st.max_iters(iters))
             .run();

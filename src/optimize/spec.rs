@@ -129,8 +129,8 @@ pub struct Seed {
 #[serde(default, deny_unknown_fields)]
 pub struct SolverSpec {
     pub method: Method,
-    /// Iteration limit (SQP iterations; Nelder–Mead iterations per restart), in [1, 100000]. Default 200 (SQP), NM
-    /// uses 25×.
+    /// Iteration limit, in [1, 100000]. Default 200. SQP: iterations. Nelder–Mead: each of its 8 restarts runs
+    /// max(5 × this, 60 × free variables) iterations.
     pub max_iterations: usize,
     /// Stop when the step is below this (∞-norm, rad or m). Default 1e-7.
     pub step_tolerance: f64,

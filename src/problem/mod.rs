@@ -4,12 +4,12 @@
 pub mod bounds;
 pub mod derived;
 mod overrides;
-pub mod posture;
+mod inputs_optimize;
 
 use crate::error::{from_json_str, read_file, Error, Result};
 use crate::manipulability::IndexSettings;
 use crate::model::Model;
-pub use posture::{BasePose, PostureSpec};
+pub use crate::posture::{BasePose, PostureSpec};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -125,7 +125,8 @@ impl Problem {
         }
         let derived = derived::apply(&model, &json, &mut spec);
         spec.posture.validate(&model, file, "posture")?;
-        crate::manipulability::drm::validate(&spec.index, file)?;
+        spec.index.validate(file)?;
+        spec.optimize.validate(&model, file)?;
         spec.terrain.validate(file)?;
         spec.study.validate(file)?;
         spec.gait.validate(file)?;

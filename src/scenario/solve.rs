@@ -29,7 +29,7 @@ pub struct Solved {
 /// indicators). An infeasible posture problem is [`Error::Infeasible`].
 pub fn solve(pb: &Problem, method: Option<Method>, stage: &mut dyn FnMut(&str)) -> Result<Solved> {
     stage(&format!("optimising {}", pb.spec.name));
-    let o = optimize(pb, method, None)?;
+    let o = optimize(&pb.optimize_inputs(), method, None)?;
     if let SolverStatus::Infeasible { constraint, violation } = &o.report.status {
         return Err(Error::Infeasible {
             file: pb.file.clone(),
@@ -81,7 +81,7 @@ impl Solved {
             ("nominal_posture.json", &self.optimization.nominal.q),
             ("optimal_posture.json", &self.optimization.optimal.q),
         ] {
-            let posture = crate::problem::posture::posture_from_q(&pb.model, q, contacts);
+            let posture = crate::posture::posture_from_q(&pb.model, q, contacts);
             let body = serde_json::to_string_pretty(&posture).map_err(|e| Error::Numerical(e.to_string()))?;
             let path = out.join(name);
             super::files::write_atomic(&path, body.as_bytes())?;

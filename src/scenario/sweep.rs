@@ -69,7 +69,7 @@ pub fn sweep(
     });
     let mut out = Vec::with_capacity(values.len());
     for &v in values {
-        let o = optimize(&quick, method, Some((index, v)))?;
+        let o = optimize(&quick.optimize_inputs(), method, Some((index, v)))?;
         let feasible = !matches!(o.report.status, SolverStatus::Infeasible { .. });
         out.push(SweepPoint {
             value: v,

@@ -3,7 +3,7 @@
 
 use crate::dynamics::contact::Contact;
 use crate::optimize::Optimization;
-use crate::problem::posture::posture_from_q;
+use crate::posture::posture_from_q;
 use crate::problem::Problem;
 use crate::report::{PostureFigure, ReportInputs, SampleTable, SweepCurve, Table, WalkSeries};
 use crate::simulate::metrics::{self, distinguishable, Measured, WalkMetrics};

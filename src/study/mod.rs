@@ -6,7 +6,7 @@ pub mod shard;
 
 use crate::error::{Error, Result};
 use crate::optimize::optimize;
-use crate::problem::posture::posture_from_q;
+use crate::posture::posture_from_q;
 use crate::problem::{PostureSpec, Problem};
 use crate::simulate::metrics::{self, Measured, WalkMetrics, FIELDS};
 use crate::simulate::walk::{self, WalkResult};
@@ -166,13 +166,13 @@ pub fn expand(spec: &StudySpec, default_gains: &[[f64; 3]]) -> Vec<Run> {
 /// the constraints, as `simulate --posture nominal`) or the optimiser's optimum for `optimal`.
 fn posture_of(pb: &Problem, which: &str) -> std::result::Result<(PostureSpec, f64), String> {
     if which == "optimal" {
-        let o = optimize(pb, None, None).map_err(|e| e.to_string())?;
+        let o = optimize(&pb.optimize_inputs(), None, None).map_err(|e| e.to_string())?;
         Ok((
             posture_from_q(&pb.model, &o.optimal.q, &pb.spec.posture.contacts),
             o.optimal.drmsi,
         ))
     } else {
-        let (posture, point) = crate::optimize::nominal(pb).map_err(|e| e.to_string())?;
+        let (posture, point) = crate::optimize::nominal(&pb.optimize_inputs()).map_err(|e| e.to_string())?;
         Ok((posture, point.drmsi))
     }
 }

@@ -14,10 +14,24 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("solve");
     g.sample_size(10);
     g.bench_function("ladder_sqp", |b| {
-        b.iter(|| black_box(optimize(&pb.optimize_inputs(), Some(Method::Sqp), None).unwrap().optimal.drmsi))
+        b.iter(|| {
+            black_box(
+                optimize(&pb.optimize_inputs(), Some(Method::Sqp), None)
+                    .unwrap()
+                    .optimal
+                    .drmsi,
+            )
+        })
     });
     g.bench_function("ladder_sqp_finite_difference_gradient", |b| {
-        b.iter(|| black_box(optimize(&fd.optimize_inputs(), Some(Method::Sqp), None).unwrap().optimal.drmsi))
+        b.iter(|| {
+            black_box(
+                optimize(&fd.optimize_inputs(), Some(Method::Sqp), None)
+                    .unwrap()
+                    .optimal
+                    .drmsi,
+            )
+        })
     });
     g.finish();
 }

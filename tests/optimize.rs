@@ -445,7 +445,9 @@ fn sweep_finds_the_solve_optimum_at_its_waist_height() {
         .output()
         .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let free = optimize(&load("ladder").optimize_inputs(), Some(Method::Sqp), None).unwrap().optimal;
+    let free = optimize(&load("ladder").optimize_inputs(), Some(Method::Sqp), None)
+        .unwrap()
+        .optimal;
     let text = std::fs::read_to_string(&csv).unwrap();
     let row: Vec<f64> = text
         .lines()

@@ -27,8 +27,11 @@ pub struct Chain {
     pub links: Vec<IndexLink>,
     /// Task point on the task body (body, local) and its URDF frame name.
     pub task_body: usize,
+    /// The task point in the task body's frame, m.
     pub task_local: [f64; 2],
+    /// URDF frame whose origin is the task point.
     pub task_frame: String,
+    /// The prior task's components, in row order of A (Eq. 10).
     pub task_components: Vec<TaskComponent>,
 }
 

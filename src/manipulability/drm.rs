@@ -15,9 +15,9 @@
 //! to round-off of σ₁, as the numeric rank test needs.
 
 use super::chain::Chain;
-use super::kernels::{axpy, dot, sv2, write_point_rows};
 /// A generic posture (see [`super::generic_posture`]), also reachable here.
 pub use super::kernels::generic_posture;
+use super::kernels::{axpy, dot, sv2, write_point_rows};
 use super::settings::{unit_ball_volume, IndexSettings, RankMode, TaskComponent, VolumeConstant};
 use crate::dynamics::contact::{constraint_rows, ConstrainedInertia, Contact};
 use crate::dynamics::{crba, ltdl, Data};
@@ -46,6 +46,7 @@ pub struct LinkDrm {
     pub weighted: f64,
     /// Dynamic manipulability (Eq. 8, no prior task): singular values of B_j.
     pub dme_sigma: [f64; 2],
+    /// Major-axis angle of the DME, rad from +x towards +z.
     pub dme_angle: f64,
 }
 
@@ -53,9 +54,13 @@ pub struct LinkDrm {
 /// allocates nothing.
 #[derive(Clone, Debug)]
 pub struct DrmWorkspace {
+    /// The resolved index chain and prior task.
     pub chain: Chain,
+    /// The index settings (validated).
     pub settings: IndexSettings,
+    /// The contact state, support foot first.
     pub contacts: Vec<Contact>,
+    /// Kinematics and the joint-space inertia's LᵀDL factor at the last evaluation.
     pub data: Data,
     /// Stacked Jacobian rows J (R × n): 2 per link (x, z), the task rows, then the contact rows.
     pub(super) jr: DMatrix<f64>,
@@ -341,4 +346,3 @@ impl DrmWorkspace {
         &bj - (&bj * q) * q.transpose()
     }
 }
-

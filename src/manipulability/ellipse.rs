@@ -6,9 +6,11 @@ use serde::Serialize;
 /// An ellipse in world coordinates (m): `centre + a cos t · e₁ + b sin t · e₂`, e₁ at `angle` from +x toward +z.
 #[derive(Clone, Copy, Debug, Serialize, PartialEq)]
 pub struct Ellipse {
+    /// Centre (the link tip), world [x, z], m.
     pub centre: [f64; 2],
     /// Semi-axes a ≥ b, in the drawing's length unit (scaled singular values).
     pub semi_axes: [f64; 2],
+    /// Major-axis angle from +x towards +z, rad.
     pub angle: f64,
 }
 

@@ -34,8 +34,11 @@ pub enum VolumeConstant {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum TaskComponent {
+    /// World x of the task point (m/s² row of A).
     X,
+    /// World z of the task point (m/s² row of A).
     Z,
+    /// World pitch of the task link (rad/s² row of A).
     Pitch,
 }
 
@@ -71,13 +74,16 @@ pub struct IndexSettings {
     /// body whose tip coincides with the previous link's tip at every posture (the waist, which has no sagittal
     /// length in the default model).
     pub links: Vec<String>,
+    /// The prior task (Eqs. 9–10). Default: the head tip's x and z.
     pub prior_task: PriorTask,
     /// Singular-value scale s of Eq. (21): the paper's "enlarged a hundredfold". Default 100. Must be > 0.
     pub scale: f64,
+    /// How the rank a_j of Eq. (21) is chosen. Default `structural`.
     pub rank: RankMode,
     /// Relative tolerance of the numeric rank: σ_{j,i} counts if > tolerance · σ_{j,1}, and a link counts at all
     /// if σ_{j,1} > tolerance · max_k σ_{k,1}. Default 1e-9. Must be ≥ 0 and < 1.
     pub tolerance: f64,
+    /// The constant c of Eq. (22). Default `spanned`.
     pub volume_constant: VolumeConstant,
     /// Weight a_j per link name (numeric value of a_j, unit m^-rank). Default 1 for every link (Eq. 25).
     pub weights: BTreeMap<String, f64>,

@@ -26,9 +26,7 @@ use crate::terrain::TerrainSpec;
 pub use point::{evaluate_point, PointReport};
 pub use posture::PostureProblem;
 pub use run::{nominal, optimal_posture, optimize, Optimization};
-pub use solver::{
-    solver_for, IterRecord, NelderMeadSolver, Solver, SolverReport, SolverSettings, SolverStatus, Sqp,
-};
+pub use solver::{solver_for, IterRecord, NelderMeadSolver, Solver, SolverReport, SolverSettings, SolverStatus, Sqp};
 pub use spec::{Method, OptimizeSpec};
 
 /// What the optimiser reads: borrowed from a loaded problem (`Problem::optimize_inputs`), every part validated

@@ -39,7 +39,11 @@ pub fn evaluate_point(p: &PostureProblem, x: &[f64]) -> PointReport {
     let (com, zmp) = p.com_zmp(x);
     let (max_violation, worst_constraint) = problem::violation(p, x);
     PointReport {
-        waist_height: if p.model.floating_base { q[WAIST_HEIGHT] } else { f64::NAN },
+        waist_height: if p.model.floating_base {
+            q[WAIST_HEIGHT]
+        } else {
+            f64::NAN
+        },
         q,
         drmsi,
         head,
@@ -51,4 +55,3 @@ pub fn evaluate_point(p: &PostureProblem, x: &[f64]) -> PointReport {
         worst_constraint,
     }
 }
-

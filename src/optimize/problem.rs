@@ -6,9 +6,13 @@
 
 use nalgebra::DMatrix;
 
+/// A constrained minimisation problem: minimise f(x) s.t. c(x) = 0, g(x) ≤ 0, lower ≤ x ≤ upper.
 pub trait ConstrainedProblem {
+    /// Number of decision variables.
     fn dim(&self) -> usize;
+    /// Lower bounds of x.
     fn lower(&self) -> &[f64];
+    /// Upper bounds of x.
     fn upper(&self) -> &[f64];
     /// f(x).
     fn cost(&self, x: &[f64]) -> f64;
@@ -20,11 +24,15 @@ pub trait ConstrainedProblem {
     fn fd_step(&self) -> f64 {
         1e-6
     }
+    /// Number of equality constraints.
     fn n_eq(&self) -> usize;
+    /// c(x) into `c` (length [`ConstrainedProblem::n_eq`]).
     fn eq(&self, x: &[f64], c: &mut [f64]);
     /// ∂c/∂x, n_eq × dim.
     fn eq_jacobian(&self, x: &[f64], j: &mut DMatrix<f64>);
+    /// Number of inequality constraints.
     fn n_ineq(&self) -> usize;
+    /// g(x) into `g` (length [`ConstrainedProblem::n_ineq`]); feasible where ≤ 0.
     fn ineq(&self, x: &[f64], g: &mut [f64]);
     /// ∂g/∂x, n_ineq × dim.
     fn ineq_jacobian(&self, x: &[f64], j: &mut DMatrix<f64>);
@@ -32,6 +40,7 @@ pub trait ConstrainedProblem {
     fn eq_name(&self, i: usize) -> String {
         format!("equality {i}")
     }
+    /// Human-readable name of inequality `i`.
     fn ineq_name(&self, i: usize) -> String {
         format!("inequality {i}")
     }

@@ -9,11 +9,13 @@ use nalgebra::{DMatrix, DVector};
 /// Result of a projection.
 #[derive(Clone, Debug)]
 pub struct Projection {
+    /// The projected point.
     pub x: Vec<f64>,
     /// ‖c(x)‖∞ at the end.
     pub residual: f64,
     /// Index of the equality with the largest residual.
     pub worst: usize,
+    /// Gauss–Newton iterations used.
     pub iterations: usize,
 }
 

@@ -8,17 +8,23 @@ use nalgebra::DMatrix;
 /// Outcome of one QP.
 #[derive(Clone, Debug)]
 pub struct QpSolution {
+    /// The minimiser x.
     pub x: Vec<f64>,
     /// Multipliers of the equality rows, then of the inequality rows (≥ 0), clarabel's sign convention
     /// (P x + q + Aᵀ z = 0).
     pub z: Vec<f64>,
+    /// How the QP ended.
     pub status: QpStatus,
 }
 
+/// Outcome of one QP solve.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum QpStatus {
+    /// Solved to the solver's tolerance.
     Solved,
+    /// The constraints have no solution (clarabel: primal infeasible).
     Infeasible,
+    /// The QP solver failed (numerically or by its iteration limit).
     Failed,
 }
 

@@ -10,7 +10,9 @@ use std::collections::BTreeMap;
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Bounds {
+    /// Lower bound (m or rad, as the bounded variable).
     pub lower: f64,
+    /// Upper bound (m or rad, as the bounded variable).
     pub upper: f64,
 }
 
@@ -35,9 +37,11 @@ pub enum ZmpMode {
     ComAcceleration,
 }
 
+/// The ZMP constraint: the ZMP stays inside the support polygon shrunk by `margin`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct ZmpSpec {
+    /// How the ZMP is computed. Default `static`.
     pub mode: ZmpMode,
     /// Distance the ZMP must keep from the support polygon's edges, m (≥ 0). Default 0.02.
     pub margin: f64,
@@ -79,6 +83,7 @@ impl Default for StanceSpec {
     }
 }
 
+/// The optimisation method (`optimize.solver.method`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum Method {
@@ -125,9 +130,11 @@ pub struct Seed {
     pub waist_height: Option<f64>,
 }
 
+/// The solver settings (`optimize.solver`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct SolverSpec {
+    /// The method. Default `sqp`.
     pub method: Method,
     /// Iteration limit, in [1, 100000]. Default 200. SQP: iterations. Nelder–Mead: each of its 8 restarts runs
     /// max(5 × this, 60 × free variables) iterations.
@@ -186,9 +193,13 @@ pub struct OptimizeSpec {
     pub waist_height: Bounds,
     /// Tighter joint bounds by name, rad (within the model's limits).
     pub joint_bounds: BTreeMap<String, Bounds>,
+    /// The head task (the paper's prior task kept as equality constraints).
     pub head: HeadTaskSpec,
+    /// The ZMP constraint.
     pub zmp: ZmpSpec,
+    /// Where the feet stand.
     pub stance: StanceSpec,
+    /// Solver settings and start points.
     pub solver: SolverSpec,
 }
 
@@ -222,6 +233,8 @@ impl OptimizeSpec {
         }
     }
 
+    /// Checks every field (names of joints against the model, finite values, bounds ordered and within the
+    /// model's limits, counts ≥ 1); `file` names the problem file. Called once, where the problem is loaded.
     pub fn validate(&self, model: &Model, file: &str) -> Result<()> {
         let bad = |f: &str, m: String| Error::invalid(file, format!("optimize.{f}"), m);
         let joint = |name: &str| model.joint_index(name).filter(|&i| model.actuated[i]);

@@ -3,8 +3,8 @@
 
 pub mod bounds;
 pub mod derived;
-mod overrides;
 mod inputs_optimize;
+mod overrides;
 
 use crate::error::{from_json_str, read_file, Error, Result};
 use crate::manipulability::IndexSettings;

@@ -83,9 +83,7 @@ impl PostureProblem {
                 swing_points: Vec::new(),
             }
         };
-        let zmp_interval = stance
-            .polygon
-            .map(|p| [p[0] + spec.zmp.margin, p[1] - spec.zmp.margin]);
+        let zmp_interval = stance.polygon.map(|p| [p[0] + spec.zmp.margin, p[1] - spec.zmp.margin]);
         let task_body = ws.chain.task_body;
         let task_local = ws.chain.task_local;
         let task_frame = ws.chain.task_frame.clone();
@@ -130,12 +128,8 @@ impl PostureProblem {
             Some(h) => h,
             None => {
                 let x0 = self.x_of(q_start);
-                let proj = crate::optimize::project::project(
-                    self,
-                    &x0,
-                    HEAD_PROJECTION_TOLERANCE,
-                    HEAD_PROJECTION_ITERATIONS,
-                );
+                let proj =
+                    crate::optimize::project::project(self, &x0, HEAD_PROJECTION_TOLERANCE, HEAD_PROJECTION_ITERATIONS);
                 self.head_position(&proj.x)[1]
             }
         };

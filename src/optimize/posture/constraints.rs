@@ -142,4 +142,3 @@ impl ConstrainedProblem for PostureProblem {
         }
     }
 }
-

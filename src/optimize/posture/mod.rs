@@ -169,4 +169,3 @@ impl PostureProblem {
         self.eqs.iter().map(|e| e.name.clone()).collect()
     }
 }
-

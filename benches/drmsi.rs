@@ -62,10 +62,8 @@ fn bench(c: &mut Criterion) {
 fn bench_problem(c: &mut Criterion) {
     let pb = posture_opt::problem::Problem::load(std::path::Path::new("problems/ladder.json")).unwrap();
     let mut ws = DrmWorkspace::new(&pb.model, &pb.spec.index, &pb.spec.posture.contacts, &pb.file).unwrap();
-    let q = posture_opt::optimize::nominal(&pb.optimize_inputs())
-        .unwrap()
-        .0
-        .to_q(&pb.model);
+    let inp = pb.optimize_inputs();
+    let q = posture_opt::optimize::nominal(&inp).unwrap().0.to_q(&pb.model);
     c.bench_function("drmsi_ladder_nominal_with_dme_geometry", |b| {
         b.iter(|| black_box(ws.evaluate(&pb.model, black_box(&q)).unwrap()))
     });

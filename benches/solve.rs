@@ -11,27 +11,14 @@ fn bench(c: &mut Criterion) {
     let pb = Problem::load(std::path::Path::new("problems/ladder.json")).unwrap();
     let mut fd = pb.clone();
     fd.spec.optimize.solver.gradient = GradientKind::FiniteDifference;
+    let (inp, inp_fd) = (pb.optimize_inputs(), fd.optimize_inputs());
     let mut g = c.benchmark_group("solve");
     g.sample_size(10);
     g.bench_function("ladder_sqp", |b| {
-        b.iter(|| {
-            black_box(
-                optimize(&pb.optimize_inputs(), Some(Method::Sqp), None)
-                    .unwrap()
-                    .optimal
-                    .drmsi,
-            )
-        })
+        b.iter(|| black_box(optimize(&inp, Some(Method::Sqp), None).unwrap().optimal.drmsi))
     });
     g.bench_function("ladder_sqp_finite_difference_gradient", |b| {
-        b.iter(|| {
-            black_box(
-                optimize(&fd.optimize_inputs(), Some(Method::Sqp), None)
-                    .unwrap()
-                    .optimal
-                    .drmsi,
-            )
-        })
+        b.iter(|| black_box(optimize(&inp_fd, Some(Method::Sqp), None).unwrap().optimal.drmsi))
     });
     g.finish();
 }

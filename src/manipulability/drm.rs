@@ -150,14 +150,25 @@ impl DrmWorkspace {
         Ok(ws)
     }
 
-    /// Evaluates every link's DRME and the DRMSI at configuration `q` (q order). Returns the DRMSI.
-    /// Errors (as text) only if M or the contact projection is numerically singular.
+    /// Evaluates every link's DRME and the DRMSI at configuration `q` (q order). Returns the DRMSI (Eq. 25).
+    /// Errors (as text) only if M or the contact projection is numerically singular. Allocates nothing.
     pub fn evaluate(&mut self, model: &Model, q: &[f64]) -> std::result::Result<f64, String> {
-        let n = model.nv;
         crba::crba(model, &mut self.data, q);
         if !ltdl::factor(model, &mut self.data) {
             return Err("the joint-space inertia matrix is not positive definite".into());
         }
+        self.stack_jacobians(model);
+        self.constrained_rows(model)?;
+        self.task_basis(model.nv);
+        let sig_max = self.link_ellipses(model.nv);
+        let total = self.volumes(sig_max);
+        self.drmsi = total;
+        Ok(total)
+    }
+
+    /// Stacks the Jacobian rows J of the links (x, z each), the task components and the contacts into `jr`
+    /// (world frame; needs the kinematics in `data`).
+    fn stack_jacobians(&mut self, model: &Model) {
         let nl = self.chain.links.len();
         let ntask = self.chain.task_components.len();
         let t0 = 2 * nl;
@@ -206,6 +217,16 @@ impl DrmWorkspace {
             );
             r += c.kind.rows();
         }
+    }
+
+    /// B rows: `wt`'s columns become M_c⁻¹ Jᵀ (J M⁻¹ by the sparse LᵀDL, then the contact correction), rows
+    /// `nbase..` scaled by the torque limits when normalising (Eqs. 9–13's B_j = J_j M_c⁻¹ Sᵀ [T]).
+    fn constrained_rows(&mut self, model: &Model) -> std::result::Result<(), String> {
+        let n = model.nv;
+        let nl = self.chain.links.len();
+        let ntask = self.chain.task_components.len();
+        let t0 = 2 * nl;
+        let c0 = t0 + ntask;
         // J M⁻¹ for all rows at once (sparse LᵀDL), then transposed: columns of `wt` are M⁻¹ Jᵀ.
         self.w.as_mut_slice().copy_from_slice(self.jr.as_slice());
         let ncols = self.w.nrows();
@@ -225,10 +246,20 @@ impl DrmWorkspace {
                 }
             }
         }
-        // Orthonormal basis Q of the task's row space (Gram–Schmidt twice, rank-revealing).
+        Ok(())
+    }
+
+    /// The orthonormal basis Q of the prior task's row space (A = B_task, Eq. 10) and its rank, so that the
+    /// projector of Eq. (13) is P = I − Q Qᵀ.
+    fn task_basis(&mut self, n: usize) {
+        let nl = self.chain.links.len();
+        let ntask = self.chain.task_components.len();
+        let t0 = 2 * nl;
+        let (na, nb) = (n - self.nbase, self.nbase);
         let wt = self.wt.as_slice();
         let bcol = |c: usize| &wt[c * n + nb..(c + 1) * n];
-        let (u, v, qb) = (self.u.as_mut_slice(), self.v.as_mut_slice(), self.q.as_mut_slice());
+        let (u, qb) = (self.u.as_mut_slice(), self.q.as_mut_slice());
+        // Orthonormal basis Q of the task's row space (Gram–Schmidt twice, rank-revealing).
         let mut rank = 0;
         let mut amax: f64 = 0.0;
         for r in 0..ntask {
@@ -251,6 +282,17 @@ impl DrmWorkspace {
             }
         }
         self.task_rank = rank;
+    }
+
+    /// Each link's DME (Eq. 8, when `geometry`) and DRME Λ_j = B_j P (Eq. 13): singular values and axis angle.
+    /// Returns the largest σ₁ over the links.
+    fn link_ellipses(&mut self, n: usize) -> f64 {
+        let nl = self.chain.links.len();
+        let (na, nb) = (n - self.nbase, self.nbase);
+        let rank = self.task_rank;
+        let wt = self.wt.as_slice();
+        let bcol = |c: usize| &wt[c * n + nb..(c + 1) * n];
+        let (u, v, qb) = (self.u.as_mut_slice(), self.v.as_mut_slice(), self.q.as_mut_slice());
         // Each link: DME from B_j, DRME from B_j P (projection of both rows), thin QR, singular values.
         let mut sig_max: f64 = 0.0;
         for k in 0..nl {
@@ -282,6 +324,12 @@ impl DrmWorkspace {
                 ..LinkDrm::default()
             };
         }
+        sig_max
+    }
+
+    /// Ranks, DRMMs w_j (Eq. 21), volumes V_j = c w_j (Eqs. 22–23) and their weighted sum, the DRMSI (Eq. 25).
+    fn volumes(&mut self, sig_max: f64) -> f64 {
+        let nl = self.chain.links.len();
         let tol = self.settings.tolerance;
         let s = self.settings.scale;
         let mut total = 0.0;
@@ -315,8 +363,7 @@ impl DrmWorkspace {
                 total += link.weighted;
             }
         }
-        self.drmsi = total;
-        Ok(total)
+        total
     }
 
     /// Rank of the prior task's Jacobian A at the last evaluation (2 for a regular head-position task).

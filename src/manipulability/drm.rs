@@ -15,12 +15,14 @@
 //! to round-off of σ₁, as the numeric rank test needs.
 
 use super::chain::Chain;
+/// A generic posture (see [`super::generic_posture`]), also reachable here.
+pub use super::kernels::generic_posture;
+use super::kernels::{axpy, dot, sv2, write_point_rows};
 use super::settings::{unit_ball_volume, IndexSettings, RankMode, TaskComponent, VolumeConstant};
-use crate::dynamics::contact::{constraint_rows, Contact};
+use crate::dynamics::contact::{constraint_rows, ConstrainedInertia, Contact};
 use crate::dynamics::{crba, ltdl, Data};
 use crate::error::{Error, Result};
 use crate::model::Model;
-use crate::model::NONE;
 use nalgebra::{DMatrix, DVector};
 
 /// Result for one link (or the task link).
@@ -44,6 +46,7 @@ pub struct LinkDrm {
     pub weighted: f64,
     /// Dynamic manipulability (Eq. 8, no prior task): singular values of B_j.
     pub dme_sigma: [f64; 2],
+    /// Major-axis angle of the DME, rad from +x towards +z.
     pub dme_angle: f64,
 }
 
@@ -51,9 +54,13 @@ pub struct LinkDrm {
 /// allocates nothing.
 #[derive(Clone, Debug)]
 pub struct DrmWorkspace {
+    /// The resolved index chain and prior task.
     pub chain: Chain,
+    /// The index settings (validated).
     pub settings: IndexSettings,
+    /// The contact state, support foot first.
     pub contacts: Vec<Contact>,
+    /// Kinematics and the joint-space inertia's LᵀDL factor at the last evaluation.
     pub data: Data,
     /// Stacked Jacobian rows J (R × n): 2 per link (x, z), the task rows, then the contact rows.
     pub(super) jr: DMatrix<f64>,
@@ -64,12 +71,9 @@ pub struct DrmWorkspace {
     /// Columns: M⁻¹ Jᵀ, then (after the contact correction) M_c⁻¹ Jᵀ; rows `nbase..` of a column are
     /// Bᵀ's column (Sᵀ selects the actuated joints), scaled by the torque limits when normalising.
     pub(super) wt: DMatrix<f64>,
-    /// Contact Gram matrix J_c M⁻¹ J_cᵀ (Cholesky factor) and scratch.
-    pub(super) g: DMatrix<f64>,
-    pub(super) h: DVector<f64>,
-    /// G⁻¹ J_c M⁻¹ J_rᵀ for each link/task row r (k × (2·links + task rows)): the contact correction's
-    /// coefficients, kept for the gradient.
-    pub(super) hc: DMatrix<f64>,
+    /// The contact correction M⁻¹ Jᵀ → M_c⁻¹ Jᵀ: the Cholesky factor of G = J_c M⁻¹ J_cᵀ and the coefficients
+    /// G⁻¹ J_c M⁻¹ J_rᵀ of each link/task row r, kept for the gradient.
+    pub(super) ci: ConstrainedInertia,
     /// Gradient scratch (see [`super::gradient`]).
     pub(super) grad: super::gradient::GradScratch,
     /// Orthonormal basis of the task's row space (na × ≤3) and its rank.
@@ -91,9 +95,10 @@ pub struct DrmWorkspace {
 }
 
 impl DrmWorkspace {
-    /// Resolves the chain and computes structural ranks. `file` names the problem file in errors.
+    /// Resolves the chain and computes structural ranks (one evaluation at a generic posture). `settings` must
+    /// have passed [`IndexSettings::validate`]; `file` names the problem file in errors. Users that need the same
+    /// contact state repeatedly take it from a [`super::DrmCache`] instead.
     pub fn new(model: &Model, settings: &IndexSettings, contacts: &[Contact], file: &str) -> Result<DrmWorkspace> {
-        validate(settings, file)?;
         for (k, c) in contacts.iter().enumerate() {
             c.check(model, file, &format!("contacts[{k}]"))?;
         }
@@ -119,9 +124,7 @@ impl DrmWorkspace {
             w: DMatrix::zeros(cols, model.nv),
             jt: DMatrix::zeros(model.nv, cols),
             wt: DMatrix::zeros(model.nv, cols),
-            g: DMatrix::zeros(ncontact.max(1), ncontact.max(1)),
-            h: DVector::zeros(ncontact.max(1)),
-            hc: DMatrix::zeros(ncontact.max(1), cols - ncontact),
+            ci: ConstrainedInertia::new(ncontact, cols - ncontact),
             grad: super::gradient::GradScratch::new(model.nv, na, cols, ncontact),
             q: DMatrix::zeros(na, 3),
             task_rank: 0,
@@ -147,14 +150,25 @@ impl DrmWorkspace {
         Ok(ws)
     }
 
-    /// Evaluates every link's DRME and the DRMSI at configuration `q` (q order). Returns the DRMSI.
-    /// Errors (as text) only if M or the contact projection is numerically singular.
+    /// Evaluates every link's DRME and the DRMSI at configuration `q` (q order). Returns the DRMSI (Eq. 25).
+    /// Errors (as text) only if M or the contact projection is numerically singular. Allocates nothing.
     pub fn evaluate(&mut self, model: &Model, q: &[f64]) -> std::result::Result<f64, String> {
-        let n = model.nv;
         crba::crba(model, &mut self.data, q);
         if !ltdl::factor(model, &mut self.data) {
             return Err("the joint-space inertia matrix is not positive definite".into());
         }
+        self.stack_jacobians(model);
+        self.constrained_rows(model)?;
+        self.task_basis(model.nv);
+        let sig_max = self.link_ellipses(model.nv);
+        let total = self.volumes(sig_max);
+        self.drmsi = total;
+        Ok(total)
+    }
+
+    /// Stacks the Jacobian rows J of the links (x, z each), the task components and the contacts into `jr`
+    /// (world frame; needs the kinematics in `data`).
+    fn stack_jacobians(&mut self, model: &Model) {
         let nl = self.chain.links.len();
         let ntask = self.chain.task_components.len();
         let t0 = 2 * nl;
@@ -203,6 +217,16 @@ impl DrmWorkspace {
             );
             r += c.kind.rows();
         }
+    }
+
+    /// B rows: `wt`'s columns become M_c⁻¹ Jᵀ (J M⁻¹ by the sparse LᵀDL, then the contact correction), rows
+    /// `nbase..` scaled by the torque limits when normalising (Eqs. 9–13's B_j = J_j M_c⁻¹ Sᵀ [T]).
+    fn constrained_rows(&mut self, model: &Model) -> std::result::Result<(), String> {
+        let n = model.nv;
+        let nl = self.chain.links.len();
+        let ntask = self.chain.task_components.len();
+        let t0 = 2 * nl;
+        let c0 = t0 + ntask;
         // J M⁻¹ for all rows at once (sparse LᵀDL), then transposed: columns of `wt` are M⁻¹ Jᵀ.
         self.w.as_mut_slice().copy_from_slice(self.jr.as_slice());
         let ncols = self.w.nrows();
@@ -210,33 +234,8 @@ impl DrmWorkspace {
         self.w.transpose_to(&mut self.wt);
         self.jr.transpose_to(&mut self.jt);
         // Contact correction: M_c⁻¹ Jᵀ = M⁻¹ Jᵀ − Y G⁻¹ (J_c M⁻¹ Jᵀ), Y = M⁻¹ J_cᵀ, G = J_c M⁻¹ J_cᵀ.
-        let k = self.ncontact;
-        if k > 0 {
-            let (jt, wt) = (self.jt.as_slice(), self.wt.as_mut_slice());
-            for a in 0..k {
-                for b in 0..k {
-                    self.g[(a, b)] = dot(&jt[(c0 + a) * n..(c0 + a + 1) * n], &wt[(c0 + b) * n..(c0 + b + 1) * n]);
-                }
-            }
-            if !ltdl::dense_cholesky_in_place(&mut self.g, k) {
-                return Err("the contact constraints are redundant at this posture".into());
-            }
-            let (head, tail) = wt.split_at_mut(c0 * n);
-            for col in 0..c0 {
-                let wc = &mut head[col * n..(col + 1) * n];
-                for a in 0..k {
-                    self.h[a] = dot(&jt[(c0 + a) * n..(c0 + a + 1) * n], wc);
-                }
-                ltdl::dense_cholesky_solve(&self.g, k, self.h.as_mut_slice());
-                for a in 0..k {
-                    let ha = self.h[a];
-                    self.hc[(a, col)] = ha;
-                    let ya = &tail[a * n..(a + 1) * n];
-                    for i in 0..n {
-                        wc[i] -= ha * ya[i];
-                    }
-                }
-            }
+        if !self.ci.correct(self.jt.as_slice(), self.wt.as_mut_slice(), n, c0) {
+            return Err("the contact constraints are redundant at this posture".into());
         }
         let na = n - self.nbase;
         let nb = self.nbase;
@@ -247,10 +246,20 @@ impl DrmWorkspace {
                 }
             }
         }
-        // Orthonormal basis Q of the task's row space (Gram–Schmidt twice, rank-revealing).
+        Ok(())
+    }
+
+    /// The orthonormal basis Q of the prior task's row space (A = B_task, Eq. 10) and its rank, so that the
+    /// projector of Eq. (13) is P = I − Q Qᵀ.
+    fn task_basis(&mut self, n: usize) {
+        let nl = self.chain.links.len();
+        let ntask = self.chain.task_components.len();
+        let t0 = 2 * nl;
+        let (na, nb) = (n - self.nbase, self.nbase);
         let wt = self.wt.as_slice();
         let bcol = |c: usize| &wt[c * n + nb..(c + 1) * n];
-        let (u, v, qb) = (self.u.as_mut_slice(), self.v.as_mut_slice(), self.q.as_mut_slice());
+        let (u, qb) = (self.u.as_mut_slice(), self.q.as_mut_slice());
+        // Orthonormal basis Q of the task's row space (Gram–Schmidt twice, rank-revealing).
         let mut rank = 0;
         let mut amax: f64 = 0.0;
         for r in 0..ntask {
@@ -273,6 +282,17 @@ impl DrmWorkspace {
             }
         }
         self.task_rank = rank;
+    }
+
+    /// Each link's DME (Eq. 8, when `geometry`) and DRME Λ_j = B_j P (Eq. 13): singular values and axis angle.
+    /// Returns the largest σ₁ over the links.
+    fn link_ellipses(&mut self, n: usize) -> f64 {
+        let nl = self.chain.links.len();
+        let (na, nb) = (n - self.nbase, self.nbase);
+        let rank = self.task_rank;
+        let wt = self.wt.as_slice();
+        let bcol = |c: usize| &wt[c * n + nb..(c + 1) * n];
+        let (u, v, qb) = (self.u.as_mut_slice(), self.v.as_mut_slice(), self.q.as_mut_slice());
         // Each link: DME from B_j, DRME from B_j P (projection of both rows), thin QR, singular values.
         let mut sig_max: f64 = 0.0;
         for k in 0..nl {
@@ -304,6 +324,12 @@ impl DrmWorkspace {
                 ..LinkDrm::default()
             };
         }
+        sig_max
+    }
+
+    /// Ranks, DRMMs w_j (Eq. 21), volumes V_j = c w_j (Eqs. 22–23) and their weighted sum, the DRMSI (Eq. 25).
+    fn volumes(&mut self, sig_max: f64) -> f64 {
+        let nl = self.chain.links.len();
         let tol = self.settings.tolerance;
         let s = self.settings.scale;
         let mut total = 0.0;
@@ -337,8 +363,7 @@ impl DrmWorkspace {
                 total += link.weighted;
             }
         }
-        self.drmsi = total;
-        Ok(total)
+        total
     }
 
     /// Rank of the prior task's Jacobian A at the last evaluation (2 for a regular head-position task).
@@ -367,121 +392,4 @@ impl DrmWorkspace {
         let q = self.q.columns(0, self.task_rank);
         &bj - (&bj * q) * q.transpose()
     }
-}
-
-/// Writes the Jacobian rows of a body-fixed point into rows `rows = [x, z, pitch]` of `jr` (already zeroed);
-/// `None` skips a component.
-pub(super) fn write_point_rows(
-    model: &Model,
-    data: &Data,
-    body: usize,
-    local: [f64; 2],
-    jr: &mut DMatrix<f64>,
-    rows: [Option<usize>; 3],
-) {
-    let p = data.body_point(body, local);
-    let mut j = body;
-    while j != NONE {
-        let s = data.s[j];
-        let v = s.point_velocity(p);
-        for (slot, val) in [v[0], v[1], s.w].into_iter().enumerate() {
-            if let Some(r) = rows[slot] {
-                jr[(r, j)] = val;
-            }
-        }
-        j = model.parent[j];
-    }
-}
-
-/// Dot product with four independent accumulators (breaks the add-latency chain; these vectors are ~20 long).
-#[inline]
-pub(super) fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let n = a.len().min(b.len());
-    let (a, b) = (&a[..n], &b[..n]);
-    let mut acc = [0.0; 4];
-    let mut ca = a.chunks_exact(4);
-    let mut cb = b.chunks_exact(4);
-    for (x, y) in (&mut ca).zip(&mut cb) {
-        for k in 0..4 {
-            acc[k] += x[k] * y[k];
-        }
-    }
-    let mut tail = 0.0;
-    for (x, y) in ca.remainder().iter().zip(cb.remainder()) {
-        tail += x * y;
-    }
-    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
-}
-
-/// `y += a x`.
-#[inline]
-pub(super) fn axpy(a: f64, x: &[f64], y: &mut [f64]) {
-    for (yi, xi) in y.iter_mut().zip(x) {
-        *yi += a * xi;
-    }
-}
-
-/// Singular values (descending) and major-axis angle of the 2×n matrix with rows `u`, `v`, via thin QR.
-/// Overwrites `v`. The angle (an atan2) is computed only if `with_angle`.
-fn sv2(u: &[f64], v: &mut [f64], with_angle: bool) -> ([f64; 2], f64) {
-    let r11 = dot(u, u).sqrt();
-    if r11 == 0.0 {
-        let n = dot(v, v).sqrt();
-        return ([n, 0.0], std::f64::consts::FRAC_PI_2);
-    }
-    let mut r12 = 0.0;
-    for _ in 0..2 {
-        let d = dot(u, v) / r11;
-        axpy(-d / r11, u, v);
-        r12 += d;
-    }
-    let r22 = dot(v, v).sqrt();
-    // G = Λ Λᵀ = Rᵀ R with R = [[r11, r12], [0, r22]].
-    let (g11, g12, g22) = (r11 * r11, r11 * r12, r12 * r12 + r22 * r22);
-    let f = g11 + g22;
-    let det = (r11 * r22).abs();
-    let disc = ((g11 - g22) * (g11 - g22) + 4.0 * g12 * g12).sqrt();
-    let s1 = ((f + disc) / 2.0).sqrt();
-    let s2 = if s1 > 0.0 { det / s1 } else { 0.0 };
-    let angle = if with_angle {
-        0.5 * (2.0 * g12).atan2(g11 - g22)
-    } else {
-        0.0
-    };
-    ([s1, s2], angle)
-}
-
-/// A deterministic posture away from singularities: every actuated joint at an irrational-looking fraction of
-/// its range, the base pitched slightly.
-pub fn generic_posture(model: &Model) -> Vec<f64> {
-    let mut q = crate::dynamics::neutral(model);
-    for i in 0..model.nv {
-        if model.actuated[i] {
-            let (lo, hi) = (model.lower[i], model.upper[i]);
-            let t = 0.5 + 0.35 * ((i as f64) * 2.399_963 + 0.7).sin();
-            q[i] = lo + t * (hi - lo);
-        } else if model.floating_base && i == 2 {
-            q[i] = 0.137;
-        }
-    }
-    q
-}
-
-/// Checks the numeric settings; `file` names the problem file.
-pub fn validate(s: &IndexSettings, file: &str) -> Result<()> {
-    if !(s.scale.is_finite() && s.scale > 0.0) {
-        return Err(Error::invalid(
-            file,
-            "index.scale",
-            format!("must be finite and > 0 (got {})", s.scale),
-        ));
-    }
-    if !(s.tolerance.is_finite() && (0.0..1.0).contains(&s.tolerance)) {
-        return Err(Error::invalid(
-            file,
-            "index.tolerance",
-            format!("must be ≥ 0 and < 1 (got {})", s.tolerance),
-        ));
-    }
-    Ok(())
 }

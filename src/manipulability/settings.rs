@@ -1,6 +1,7 @@
 //! The problem file's `index` section: which links, the prior task, scale, rank mode, tolerance, weights.
 //! Every default is the paper's choice.
 
+use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
@@ -33,8 +34,11 @@ pub enum VolumeConstant {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum TaskComponent {
+    /// World x of the task point (m/s² row of A).
     X,
+    /// World z of the task point (m/s² row of A).
     Z,
+    /// World pitch of the task link (rad/s² row of A).
     Pitch,
 }
 
@@ -70,13 +74,16 @@ pub struct IndexSettings {
     /// body whose tip coincides with the previous link's tip at every posture (the waist, which has no sagittal
     /// length in the default model).
     pub links: Vec<String>,
+    /// The prior task (Eqs. 9–10). Default: the head tip's x and z.
     pub prior_task: PriorTask,
     /// Singular-value scale s of Eq. (21): the paper's "enlarged a hundredfold". Default 100. Must be > 0.
     pub scale: f64,
+    /// How the rank a_j of Eq. (21) is chosen. Default `structural`.
     pub rank: RankMode,
     /// Relative tolerance of the numeric rank: σ_{j,i} counts if > tolerance · σ_{j,1}, and a link counts at all
     /// if σ_{j,1} > tolerance · max_k σ_{k,1}. Default 1e-9. Must be ≥ 0 and < 1.
     pub tolerance: f64,
+    /// The constant c of Eq. (22). Default `spanned`.
     pub volume_constant: VolumeConstant,
     /// Weight a_j per link name (numeric value of a_j, unit m^-rank). Default 1 for every link (Eq. 25).
     pub weights: BTreeMap<String, f64>,
@@ -100,6 +107,28 @@ impl Default for IndexSettings {
             include_task_link: false,
             normalize_torques: false,
         }
+    }
+}
+
+impl IndexSettings {
+    /// Checks the numeric settings (the scale s > 0, the rank tolerance in [0, 1)); `file` names the problem
+    /// file. Called once, where the problem is loaded; the workspaces assume it passed.
+    pub fn validate(&self, file: &str) -> Result<()> {
+        if !(self.scale.is_finite() && self.scale > 0.0) {
+            return Err(Error::invalid(
+                file,
+                "index.scale",
+                format!("must be finite and > 0 (got {})", self.scale),
+            ));
+        }
+        if !(self.tolerance.is_finite() && (0.0..1.0).contains(&self.tolerance)) {
+            return Err(Error::invalid(
+                file,
+                "index.tolerance",
+                format!("must be ≥ 0 and < 1 (got {})", self.tolerance),
+            ));
+        }
+        Ok(())
     }
 }
 

@@ -3,13 +3,13 @@
 
 pub mod bounds;
 pub mod derived;
+mod inputs_optimize;
 mod overrides;
-pub mod posture;
 
 use crate::error::{from_json_str, read_file, Error, Result};
 use crate::manipulability::IndexSettings;
 use crate::model::Model;
-pub use posture::{BasePose, PostureSpec};
+pub use crate::posture::{BasePose, PostureSpec};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -126,7 +126,8 @@ impl Problem {
         }
         let derived = derived::apply(&model, &json, &mut spec);
         spec.posture.validate(&model, file, "posture")?;
-        crate::manipulability::drm::validate(&spec.index, file)?;
+        spec.index.validate(file)?;
+        spec.optimize.validate(&model, file)?;
         spec.terrain.validate(file)?;
         spec.study.validate(file)?;
         spec.gait.validate(file)?;

@@ -171,14 +171,57 @@ fn the_robot_squats_and_k_z_lifts_it() {
 /// sag decreasing, the waist rising), 1000 vs 1100 differing by ≥ 1 mm and by > 10× the dt-vs-dt/2 noise of
 /// each. Prints the table (`-- --ignored --nocapture`).
 ///
-/// Ignored: NOT MET. At the default k_PD,z = 4000 N/m the projected nominal walks all 8 steps on the three
-/// terrains, but the 1000 → 1100 differences are 0.4–1.25 mm (≥ 1 mm, > 10× noise only partly on even); the
-/// optimum (a straighter, trunk-leaning posture) lands ≈ 1 cm per step ahead of its plan and fails the 5 cm
-/// step check after 4–5 steps. Softer (3000 N/m: ≈ 1.6 mm) the even walk completes only 2–3 steps and the
-/// ladder 0.02 nominal falls; a swing-foot x correction for the drift broke the touchdowns (tried, reverted).
+/// `VL_SET` (comma-separated settings) is appended to every problem, e.g.
+/// `VL_SET=simulation.control.head_stiffness_target=3500`.
+///
+/// Ignored: NOT MET. Measured (2026-12-16, dt = 1e-4 s vs 5e-5 s; sag = ψ_d,z − ψ_z and waist height at the
+/// surface-contact samples; Δ = value(1000) − value(1100), the waist's sign flipped so that > 0 is "higher";
+/// noise = the largest dt-vs-dt/2 difference of the three gains; steps of 8 at k_z = 1000 / 1050 / 1100, no
+/// run fell unless marked):
+///
+/// | k_PD,z | terrain    | posture | steps   | sag (1000) | Δ sag   | noise    | Δ waist  | noise    |
+/// |--------|------------|---------|---------|------------|---------|----------|----------|----------|
+/// | 4000   | even       | nominal | 8 8 8   | 75.4 mm    | 1.25 mm | 0.13 mm  | 1.19 mm  | 0.16 mm  |
+/// | 4000   | even       | optimal | 4 4 4   | 59.0 mm    | 0.45 mm | 0.05 mm  | 0.10 mm  | 0.04 mm  |
+/// | 4000   | ladder0.02 | nominal | 8 8 8   | 66.6 mm    | 0.70 mm | 0.05 mm  | 0.44 mm  | 0.05 mm  |
+/// | 4000   | ladder0.02 | optimal | 5 5 4   | 38.6 mm    | 0.31 mm | 0.02 mm  | −0.24 mm | 0.02 mm  |
+/// | 4000   | ladder0.04 | nominal | 8 8 8   | 66.2 mm    | 0.68 mm | 0.02 mm  | 0.40 mm  | 0.03 mm  |
+/// | 4000   | ladder0.04 | optimal | 7 5 5   | 35.5 mm    | 0.21 mm | 0.02 mm  | −0.36 mm | 0.02 mm  |
+/// | 3500   | even       | nominal | 5 5 5   | 87.5 mm    | 1.43 mm | 0.05 mm  | 1.29 mm  | 0.07 mm  |
+/// | 3500   | even       | optimal | 3 3 3   | 70.0 mm    | 0.81 mm | 0.08 mm  | 0.37 mm  | 0.06 mm  |
+/// | 3500   | ladder0.02 | nominal | 6 6 7   | 77.8 mm    | 1.00 mm | 0.21 mm  | 0.82 mm  | 0.23 mm  |
+/// | 3500   | ladder0.02 | optimal | 1 1 1   | 51.1 mm    | 0.36 mm | 1.63 mm  | −0.15 mm | 2.86 mm  |
+/// | 3500   | ladder0.04 | nominal | 7 7 7   | 77.3 mm    | 0.91 mm | 0.15 mm  | 0.88 mm  | 0.09 mm  |
+/// | 3500   | ladder0.04 | optimal | 4 4 4   | 46.5 mm    | 0.44 mm | 0.03 mm  | −0.02 mm | 0.04 mm  |
+/// | 3000   | even       | nominal | 2 2 3   | 100.8 mm   | 1.65 mm | 0.09 mm  | 1.44 mm  | 0.11 mm  |
+/// | 3000   | even       | optimal | 2 2 2   | 81.9 mm    | 1.15 mm | 0.12 mm  | 0.69 mm  | 0.11 mm  |
+/// | 3000   | ladder0.02 | nominal | 3 3 3 (fell) | 89.3 mm | 0.46 mm | 0.78 mm | 0.13 mm  | 0.76 mm  |
+/// | 3000   | ladder0.04 | nominal | 5 5 5   | 91.4 mm    | 1.91 mm | 0.09 mm  | 1.81 mm  | 0.15 mm  |
+/// | 3000   | ladder0.0x | optimal | 0–4     | 60–62 mm   | 0.3–0.7 mm | ≤ 0.14 mm | −0.1–0.1 mm | ≤ 0.11 mm |
+///
+/// What the numbers say:
+/// * Δsag / sag is 0.6–2.1 % (1.7 % on even ground with the nominal), below the static estimate
+///   Δk_z / (k_PD,z + k_z) = 2.0 % (4000) … 2.5 % (3000): part of the sag is the walk's vertical dynamics,
+///   which k_z does not change. Δ ≥ 1 mm on the nominal postures needs k_PD,z ≲ 3000 N/m, i.e. ≈ 9–10 cm of
+///   squat, and there the walks fail the 5 cm step check: the landings drift ≈ 1.2 cm per step ahead of the
+///   plan after a ≈ 2.5–3 cm first step (even nominal, 3000 N/m).
+/// * On the optimal postures (trunk leaning) the waist height hardly changes with k_z, on the ladders it even
+///   *decreases* (presumably Eq. 27's vertical head force lifts the head partly by un-leaning the trunk, whose
+///   joints are stiff, through the head's horizontal offset from the trunk joints; not verified); their Δsag
+///   stays 0.2–1.2 mm at every target tried. A posture-scaled squat stiffness alone would not fix the sign of
+///   the waist difference.
+/// * The dt noise is 0.02–0.05 mm on most walks, 0.1–0.2 mm on some (mm on a failing walk); the torque clamp
+///   contributes: with `simulation.control.torque_limits=false` the even nominal noise at 4000 N/m drops from
+///   0.13 to 0.03 mm (the sags themselves move by 0.001 mm at k_z = 1000 and 0.09 mm at 1100).
+/// * Tried and not kept: a horizontal waist-x feedback F_x = k(x_ref − x) + d(ẋ_ref − ẋ) through the stance
+///   leg's Jacobian (it does no work along n). With the sign that pulls the waist back (k = 1500 N/m, d =
+///   300 N·s/m) the even nominal at 3000 N/m completes 4 steps instead of 3; stiffer (3000 / 600, 6000 / 600)
+///   the trunk pitches over within 1–4 s. Also tried earlier: a swing-foot x correction (broke the touchdowns).
 #[test]
 #[ignore]
 fn acceptance_matrix() {
+    let extra = std::env::var("VL_SET").unwrap_or_default();
+    let extra: Vec<&str> = extra.split(',').filter(|s| !s.is_empty()).collect();
     let mut failures = Vec::new();
     println!("terrain posture k_z | steps fell | sag_mm waist_mm drmsi | noise: sag_mm waist_mm drmsi | k_PD,z");
     for (terrain, file, set) in [
@@ -186,6 +229,8 @@ fn acceptance_matrix() {
         ("ladder0.02", "ladder.json", vec![VL, "terrain.rise=0.02"]),
         ("ladder0.04", "ladder.json", vec![VL, "terrain.rise=0.04"]),
     ] {
+        let mut set = set;
+        set.extend(extra.iter().copied());
         let pb = load(file, &set);
         let (nominal, _) = posture_opt::optimize::nominal(&pb).unwrap();
         let o = posture_opt::optimize::optimize(&pb, None, None).unwrap();

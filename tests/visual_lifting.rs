@@ -171,7 +171,7 @@ fn the_robot_squats_and_k_z_lifts_it() {
 /// sag decreasing, the waist rising), 1000 vs 1100 differing by ≥ 1 mm and by > 10× the dt-vs-dt/2 noise of
 /// each. Prints the table (`-- --ignored --nocapture`).
 ///
-/// `VL_SET` (comma-separated settings) is appended to every problem, e.g.
+/// `VL_SET` (settings separated by `;`) is appended to every problem, e.g.
 /// `VL_SET=simulation.control.head_stiffness_target=3500`.
 ///
 /// Ignored: NOT MET. Measured (2026-12-16, dt = 1e-4 s vs 5e-5 s; sag = ψ_d,z − ψ_z and waist height at the
@@ -213,6 +213,14 @@ fn the_robot_squats_and_k_z_lifts_it() {
 /// * The dt noise is 0.02–0.05 mm on most walks, 0.1–0.2 mm on some (mm on a failing walk); the torque clamp
 ///   contributes: with `simulation.control.torque_limits=false` the even nominal noise at 4000 N/m drops from
 ///   0.13 to 0.03 mm (the sags themselves move by 0.001 mm at k_z = 1000 and 0.09 mm at 1100).
+/// * The most promising lead (not adopted, it changes a group gain the `tracking` mode shares): more leg
+///   damping. With `simulation.control.leg=[3000,200]` (default [3000, 100]) at 3000 N/m the nominal walks all
+///   8 steps on the three terrains and meets the line on even ground (Δsag 1.42 mm, noise 0.09 mm; Δwaist
+///   1.30 mm, noise 0.12 mm) and for the sag on the ladders (1.16 / 1.12 mm, noise ≤ 0.11 / 0.05 mm), but the
+///   ladders' waist noise is 0.25 / 0.34 mm against Δ 1.07 / 1.26 mm; the optimal postures then complete 0–2
+///   steps (no fall) with Δsag 0.80 mm. The same extra damping applied as an explicit torque (100 N·m·s/rad on
+///   the loaded legs, or on both legs) instead of through the plant's implicit kd walks 0–8 steps and lifts
+///   less (Δsag 0.6–0.9 mm): not equivalent. Stiffer legs ([8000, 200], also the trunk) fall on the ladders.
 /// * Tried and not kept: a horizontal waist-x feedback F_x = k(x_ref − x) + d(ẋ_ref − ẋ) through the stance
 ///   leg's Jacobian (it does no work along n). With the sign that pulls the waist back (k = 1500 N/m, d =
 ///   300 N·s/m) the even nominal at 3000 N/m completes 4 steps instead of 3; stiffer (3000 / 600, 6000 / 600)
@@ -221,7 +229,7 @@ fn the_robot_squats_and_k_z_lifts_it() {
 #[ignore]
 fn acceptance_matrix() {
     let extra = std::env::var("VL_SET").unwrap_or_default();
-    let extra: Vec<&str> = extra.split(',').filter(|s| !s.is_empty()).collect();
+    let extra: Vec<&str> = extra.split(';').filter(|s| !s.is_empty()).collect();
     let mut failures = Vec::new();
     println!("terrain posture k_z | steps fell | sag_mm waist_mm drmsi | noise: sag_mm waist_mm drmsi | k_PD,z");
     for (terrain, file, set) in [
@@ -293,7 +301,7 @@ fn acceptance_matrix() {
     assert!(failures.is_empty(), "{} acceptance failures", failures.len());
 }
 
-/// Diagnostic (ignored): `VL_FILE`, `VL_SET` (comma-separated settings), `VL_POSTURE` (nominal|optimal) — prints
+/// Diagnostic (ignored): `VL_FILE`, `VL_SET` (settings separated by `;`), `VL_POSTURE` (nominal|optimal) — prints
 /// the steps and the metrics of one walk per k_z.
 #[test]
 #[ignore]
@@ -301,7 +309,7 @@ fn probe() {
     let file = std::env::var("VL_FILE").unwrap_or("even.json".into());
     let extra = std::env::var("VL_SET").unwrap_or_default();
     let mut set = vec![VL];
-    set.extend(extra.split(',').filter(|s| !s.is_empty()));
+    set.extend(extra.split(';').filter(|s| !s.is_empty()));
     let pb = load(&file, &set);
     let posture = if std::env::var("VL_POSTURE").as_deref() == Ok("optimal") {
         let o = posture_opt::optimize::optimize(&pb, None, None).unwrap();

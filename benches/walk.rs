@@ -12,18 +12,18 @@ use std::path::Path;
 fn bench(c: &mut Criterion) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/even.json");
     let pb = Problem::load_with(&path, &["simulation.duration=4".to_string()]).unwrap();
-    let plan = walk::prepare(&pb, &pb.spec.posture).unwrap();
+    let plan = walk::prepare(&pb.walk_inputs(), &pb.spec.posture).unwrap();
     let mut g = c.benchmark_group("walk");
     g.sample_size(10);
     g.bench_function("simulate_4s_even", |b| {
         b.iter(|| {
-            let r = walk::run(&pb, &plan, [20.0, 290.0, 1050.0], &mut |_, _| {}).unwrap();
+            let r = walk::run(&pb.walk_inputs(), &plan, [20.0, 290.0, 1050.0], &mut |_, _| {}).unwrap();
             assert!(!r.summary.fell);
             black_box(r.summary.steps_completed)
         })
     });
     g.bench_function("gait_plan_even", |b| {
-        b.iter(|| black_box(walk::prepare(&pb, &pb.spec.posture).unwrap().samples.len()))
+        b.iter(|| black_box(walk::prepare(&pb.walk_inputs(), &pb.spec.posture).unwrap().samples.len()))
     });
     g.finish();
 }

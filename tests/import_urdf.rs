@@ -381,8 +381,8 @@ fn derived_gait_defaults_scale_with_the_robot() {
 #[test]
 fn imported_talos_walks_eight_steps_with_derived_defaults() {
     let p = Problem::load(&root().join("problems/talos-even.json")).unwrap();
-    let plan = walk::prepare(&p, &p.spec.posture).unwrap();
-    let r = walk::run(&p, &plan, [20.0, 290.0, 1050.0], &mut |_, _| {}).unwrap();
+    let plan = walk::prepare(&p.walk_inputs(), &p.spec.posture).unwrap();
+    let r = walk::run(&p.walk_inputs(), &plan, [20.0, 290.0, 1050.0], &mut |_, _| {}).unwrap();
     let s = &r.summary;
     eprintln!(
         "talos: {}/{} steps, fell {}, head rms {:.4} m, ZMP margin {:.4} m",

@@ -60,7 +60,7 @@ fn footholds_avoid_edges() {
     for rise in ["0.04", "0.02"] {
         let pb = load("ladder.json", &[&format!("terrain.rise={rise}")]);
         let geo = TerrainGeometry::new(&pb.spec.terrain);
-        let plan = walk::prepare(&pb, &pb.spec.posture).unwrap();
+        let plan = walk::prepare(&pb.walk_inputs(), &pb.spec.posture).unwrap();
         let g = &pb.spec.gait;
         for f in &plan.footsteps {
             assert!(
@@ -83,7 +83,7 @@ fn footholds_avoid_edges() {
     }
     // An impossible request is refused, naming the field.
     let pb = load("ladder.json", &["gait.step_range=[0.29,0.31]", "gait.edge_margin=0.04"]);
-    let e = walk::prepare(&pb, &pb.spec.posture).unwrap_err().to_string();
+    let e = walk::prepare(&pb.walk_inputs(), &pb.spec.posture).unwrap_err().to_string();
     assert!(e.contains("gait."), "{e}");
 }
 
@@ -93,7 +93,7 @@ fn footholds_avoid_edges() {
 fn swings_clear_every_edge() {
     let pb = load("ladder.json", &[]);
     let geo = TerrainGeometry::new(&pb.spec.terrain);
-    let plan = walk::prepare(&pb, &pb.spec.posture).unwrap();
+    let plan = walk::prepare(&pb.walk_inputs(), &pb.spec.posture).unwrap();
     let mut crossed = 0;
     for s in &plan.steps {
         let w = &s.swing;
@@ -111,7 +111,7 @@ fn swings_clear_every_edge() {
     }
     assert!(crossed >= 6, "only {crossed} swings cross an edge");
     let flat = load("even.json", &[]);
-    let plan = walk::prepare(&flat, &flat.spec.posture).unwrap();
+    let plan = walk::prepare(&flat.walk_inputs(), &flat.spec.posture).unwrap();
     let w = &plan.steps[2].swing;
     let apex = (0..=100).map(|k| w.at(k as f64 / 100.0)[1]).fold(0.0, f64::max);
     assert!(
@@ -131,7 +131,7 @@ fn plan_meets_its_tasks_and_keeps_the_zmp_inside_the_support() {
         ("ladder.json", vec!["terrain.rise=0.02"]),
     ] {
         let pb = load(file, &set);
-        let plan = walk::prepare(&pb, &pb.spec.posture).unwrap();
+        let plan = walk::prepare(&pb.walk_inputs(), &pb.spec.posture).unwrap();
         assert!(
             plan.max_ik_residual < 1e-6,
             "{file}: IK residual {}",
@@ -192,7 +192,7 @@ fn visual_lifting_torque_is_the_support_chain_jacobian_transpose() {
     let pb = load("even.json", &[]);
     let model = &pb.model;
     let n = model.nv;
-    let plan = walk::prepare(&pb, &pb.spec.posture).unwrap();
+    let plan = walk::prepare(&pb.walk_inputs(), &pb.spec.posture).unwrap();
     let q = plan.samples[300].q.clone();
     let mut d = Data::new(model);
     kinematics::forward_kinematics_vel(model, &mut d, &q, &vec![0.0; n]);

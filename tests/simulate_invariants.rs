@@ -126,7 +126,7 @@ fn standing_still_under_pd_drifts_less_than_a_millimetre() {
     pb.spec.simulation.control.feedforward = posture_opt::simulate::Feedforward::Gravity;
     let model = pb.model.clone();
     let n = model.nv;
-    let plan = walk::prepare(&pb, &pb.spec.posture).unwrap();
+    let plan = walk::prepare(&pb.walk_inputs(), &pb.spec.posture).unwrap();
     let q0 = plan.samples[0].q.clone();
     let sim = &pb.spec.simulation;
     let contact = ContactModel::new(&model, &sim.contact, &pb.spec.terrain);
@@ -194,7 +194,7 @@ fn sliding_feet_obey_coulomb_friction() {
     }
     let model = pb.model.clone();
     let n = model.nv;
-    let plan = walk::prepare(&pb, &pb.spec.posture).unwrap();
+    let plan = walk::prepare(&pb.walk_inputs(), &pb.spec.posture).unwrap();
     let mut q0 = plan.samples[0].q.clone();
     // Start resting on the springs (weight over the six points), moving forwards.
     q0[1] -= model.total_mass() * model.gravity / (6.0 * pb.spec.simulation.contact.stiffness);

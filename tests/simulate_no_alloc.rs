@@ -22,7 +22,7 @@ fn simulation_steps_do_not_allocate() {
     let pb = Problem::load(&path).unwrap();
     let model = &pb.model;
     let n = model.nv;
-    let plan = walk::prepare(&pb, &pb.spec.posture).unwrap();
+    let plan = walk::prepare(&pb.walk_inputs(), &pb.spec.posture).unwrap();
     let sim = &pb.spec.simulation;
     let contact = ContactModel::new(model, &sim.contact, &pb.spec.terrain);
     let mut plant = Plant::new(model, contact, sim.dt, &plan.samples[0].q, &vec![0.0; n]);

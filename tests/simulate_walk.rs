@@ -35,10 +35,10 @@ fn cases() -> &'static [Case] {
                 .map(|&(name, file, set)| {
                     s.spawn(move || {
                         let problem = load(file, set);
-                        let plan = walk::prepare(&problem, &problem.spec.posture).unwrap();
+                        let plan = walk::prepare(&problem.walk_inputs(), &problem.spec.posture).unwrap();
                         let runs = PAPER_GAINS
                             .iter()
-                            .map(|&g| walk::run(&problem, &plan, g, &mut |_, _| {}).unwrap())
+                            .map(|&g| walk::run(&problem.walk_inputs(), &plan, g, &mut |_, _| {}).unwrap())
                             .collect();
                         Case {
                             name,
@@ -160,12 +160,13 @@ fn zmp_from_momentum_rate_equals_centre_of_pressure_at_every_sample() {
                 .collect();
             let mut worst: f64 = 0.0;
             let mut checked = 0;
+            let rec = &r.record;
             for i in 0..r.samples() {
-                let h = r.value(i, "zmp_plane_z");
+                let h = rec.scalars(i).zmp_plane_z;
                 let (mut n, mut fz) = (0.0, 0.0);
                 for p in &names {
-                    let (x, z) = (r.value(i, &format!("{p}_x")), r.value(i, &format!("{p}_z")));
-                    let (fx, f) = (r.value(i, &format!("{p}_fx")), r.value(i, &format!("{p}_fz")));
+                    let k = rec.points.iter().position(|q| q == p).expect("contact point");
+                    let [x, z, fx, f] = rec.contact(i, k);
                     // Moment about the point (0, h) of the ground plane's origin, about +y: (z − h) f_x − x f_z.
                     n += (z - h) * fx - x * f;
                     fz += f;
@@ -174,7 +175,7 @@ fn zmp_from_momentum_rate_equals_centre_of_pressure_at_every_sample() {
                     continue;
                 }
                 let cop = -n / fz;
-                let zm = r.value(i, "zmp_momentum_x");
+                let zm = rec.scalars(i).zmp_momentum_x;
                 worst = worst.max((cop - zm).abs());
                 checked += 1;
             }
@@ -202,7 +203,7 @@ fn outputs_sample_drmsi_and_echo_overrides() {
             let n = r.samples();
             let expected = (s.duration_simulated * s.output_rate) as usize;
             assert!(n >= expected, "{n} samples < {expected}");
-            let finite = (0..n).filter(|&i| r.value(i, "drmsi").is_finite()).count();
+            let finite = (0..n).filter(|&i| r.record.scalars(i).drmsi.is_finite()).count();
             assert!(
                 finite as f64 > 0.95 * n as f64,
                 "{}: DRMSI finite at {finite}/{n} samples",
@@ -235,8 +236,8 @@ fn a_collapse_is_detected_as_a_fall() {
             "simulation.control.torque_limits=false",
         ],
     );
-    let plan = walk::prepare(&pb, &pb.spec.posture).unwrap();
-    let r = walk::run(&pb, &plan, [20.0, 290.0, 1050.0], &mut |_, _| {}).unwrap();
+    let plan = walk::prepare(&pb.walk_inputs(), &pb.spec.posture).unwrap();
+    let r = walk::run(&pb.walk_inputs(), &plan, [20.0, 290.0, 1050.0], &mut |_, _| {}).unwrap();
     let s = &r.summary;
     eprintln!(
         "collapse: fell at {:?} ({:?}), {} steps",

@@ -21,8 +21,8 @@ fn load(file: &str, set: &[&str]) -> Problem {
 const VL: &str = "simulation.control.mode=visual_lifting";
 
 fn walk_measured(pb: &Problem, posture: &PostureSpec, kz: f64) -> (WalkResult, Measured) {
-    let plan = walk::prepare(pb, posture).unwrap();
-    metrics::measure(pb, &plan, [20.0, 290.0, kz], &mut |_, _| {}).unwrap()
+    let plan = walk::prepare(&pb.walk_inputs(), posture).unwrap();
+    metrics::measure(&pb.walk_inputs(), &plan, [20.0, 290.0, kz], &mut |_, _| {}).unwrap()
 }
 
 /// In single support the squat direction n of the stance leg raises the head by 1 m per unit keeping the waist's
@@ -33,7 +33,7 @@ fn squat_direction_is_vertical_soft_to_the_target_and_free_of_feedforward() {
     let pb = load("even.json", &[VL, "simulation.control.head_stiffness_target=5000"]);
     let model = &pb.model;
     let (nominal, _) = posture_opt::optimize::nominal(&pb).unwrap();
-    let plan = walk::prepare(&pb, &nominal).unwrap();
+    let plan = walk::prepare(&pb.walk_inputs(), &nominal).unwrap();
     let spec = &pb.spec.simulation.control;
     assert_eq!(spec.mode, ControlMode::VisualLifting);
     let mut ctrl = Controller::new(model, spec, [20.0, 290.0, 1050.0], &pb.file).unwrap();

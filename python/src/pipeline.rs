@@ -66,7 +66,9 @@ pub fn study<'py>(
     let out2 = out.clone();
     let (csv, bodies) = crate::background::run(py, move |cancel| {
         let runs = grid::expand(&pb.spec.study, &pb.spec.simulation.gains);
-        let results = grid::run_all(&path, &set, &runs, threads, &|| {}).py_err()?;
+        let results = grid::run_all(&runs, threads, &|| {}, &|ov, which| {
+            posture_opt::problem::Problem::study_point(&path, &set, ov, which)
+        }).py_err()?;
         cancel.check()?;
         write_study(&pb, &runs, &results, csv_only, &out2)
     })?;

@@ -83,7 +83,7 @@ impl Simulation {
     /// `summary.json`. Returns the paths written.
     fn write(&self, out: PathBuf) -> PyResult<Vec<PathBuf>> {
         let runs = std::slice::from_ref(&*self.run);
-        let summary = output::summary_json(&self.pb, &self.posture, &self.plan, runs);
+        let summary = output::summary_json(&self.pb.summary_inputs(), &self.posture, &self.plan, runs);
         let (ts, ev) = output::file_names(&self.run);
         let files = [
             (out.join(ts), output::timeseries_csv(&self.run)),
@@ -142,9 +142,9 @@ pub fn simulate(py: Python<'_>, p: &PyProblem, arg: PostureArg, gain: [f64; 3]) 
     };
     let pb2 = Arc::clone(pb);
     let (plan, run) = crate::background::run(py, move |cancel| {
-        let plan = walk::prepare(&pb2, &posture).py_err()?;
+        let plan = walk::prepare(&pb2.walk_inputs(), &posture).py_err()?;
         cancel.check()?;
-        let run = walk::run(&pb2, &plan, gain, &mut |_, _| {}).py_err()?;
+        let run = walk::run(&pb2.walk_inputs(), &plan, gain, &mut |_, _| {}).py_err()?;
         Ok((plan, run))
     })?;
     Ok(Simulation {

@@ -66,7 +66,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
             p
         }
     };
-    let plan = walk::prepare(&pb, &posture)?;
+    let plan = walk::prepare(&pb.walk_inputs(), &posture)?;
     let duration = if pb.spec.simulation.duration > 0.0 {
         pb.spec.simulation.duration
     } else {
@@ -88,7 +88,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     for (k, &g) in gains.iter().enumerate() {
         bar.set_message(format!("simulate {} {}", pb.spec.name, walk::gain_label(g)));
         let base = (k as f64 * duration * 1000.0) as u64;
-        let r = walk::run(&pb, &plan, g, &mut |t, _| bar.set_position(base + (t * 1000.0) as u64))?;
+        let r = walk::run(&pb.walk_inputs(), &plan, g, &mut |t, _| bar.set_position(base + (t * 1000.0) as u64))?;
         runs.push(r);
     }
     bar.finish_and_clear();
@@ -96,7 +96,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("out").join(&pb.spec.name).join("simulate"));
-    let summary = output::summary_json(&pb, &args.posture, &plan, &runs);
+    let summary = output::summary_json(&pb.summary_inputs(), &args.posture, &plan, &runs);
     for r in &runs {
         let (ts, ev) = output::file_names(r);
         crate::cli::write_atomic(&dir.join(ts), output::timeseries_csv(r).as_bytes())?;

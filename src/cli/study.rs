@@ -81,7 +81,9 @@ pub fn run(args: &StudyArgs) -> Result<()> {
         b
     };
     let tick = || bar.inc(1);
-    let results = study::run_all(&problem.problem, &problem.set, runs, args.threads, &tick)?;
+    let results = study::run_all(runs, args.threads, &tick, &|ov, which| {
+        Problem::study_point(&problem.problem, &problem.set, ov, which)
+    })?;
     bar.finish_and_clear();
     let records: Vec<RunRecord> = results.iter().map(RunRecord::of).collect();
     let study_dir = Path::new("out").join(&pb.spec.name).join("study");

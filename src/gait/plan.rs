@@ -23,7 +23,8 @@ use crate::simulate::controller::contact_consistent;
 use crate::terrain::TerrainSpec;
 
 /// Gait phase.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Phase {
     /// Initial or final stand (double support, no step).
     Stand,
@@ -234,7 +235,6 @@ impl GaitPlan {
         posture: &PostureSpec,
         file: &str,
     ) -> Result<GaitPlan> {
-        spec.validate(file)?;
         if !model.floating_base || model.feet.is_none() || model.head.is_none() {
             return Err(Error::invalid(
                 file,
@@ -484,15 +484,6 @@ impl GaitPlan {
                 worst = worst.max(err[i].abs());
             }
             zmp_multibody_error = worst;
-            if std::env::var("PLANDBG").is_ok() {
-                eprintln!("pass {pass}: multibody ZMP error {worst:.4}");
-                for i in (0..m).step_by(10) {
-                    eprintln!(
-                        "  t {:.3} {:?} ref {:.4} mb {:.4} com {:.4}",
-                        samples[i].t, samples[i].phase, samples[i].zmp_ref, samples[i].zmp_multibody, com_x[i]
-                    );
-                }
-            }
             if pass == spec.preview.corrections {
                 break;
             }

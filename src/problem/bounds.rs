@@ -7,7 +7,7 @@ use crate::error::{Error, Result};
 use crate::model::Model;
 
 /// Smallest integration step, s (`simulation.dt ≥ 1e-5`).
-pub const MIN_DT: f64 = 1e-5;
+pub use crate::simulate::MIN_DT;
 /// Most integration steps in one walk (duration / dt): 1e7, i.e. 1000 s at the default dt.
 pub const MAX_WALK_STEPS: f64 = 1e7;
 /// Most memory one walk may reserve for its sampled series, bytes (512 MiB).

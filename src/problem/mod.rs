@@ -3,6 +3,8 @@
 
 pub mod bounds;
 pub mod derived;
+mod inputs_study;
+mod inputs_walk;
 mod overrides;
 pub mod posture;
 

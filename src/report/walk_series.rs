@@ -1,7 +1,13 @@
-//! The report's walk series: one simulated walk's time series, built from the simulator's sample table.
+//! The report's walk series: one simulated walk's time series, built from the simulator's typed record
+//! ([`WalkSeries::from_record`]) or from a sample table of named columns ([`WalkSeries::from_table`], for tables
+//! from elsewhere).
 
-use crate::dynamics::contact::Contact;
+use crate::dynamics::contact::{Contact, ContactKind};
 use crate::error::{Error, Result};
+use crate::simulate::record::WalkRecord;
+
+/// The foot-state code of surface contact (0 none, 1 heel, 2 toe, 3 surface, 4 slip).
+const SURFACE_STATE: u8 = 3;
 
 /// Time series of one simulated walk. All vectors indexed like `t`.
 #[derive(Clone, Debug, Default)]
@@ -109,43 +115,12 @@ impl WalkSeries {
         let t = required("t")?;
         let drmsi = required("drmsi")?;
         let qcols: Option<Vec<usize>> = model.joint_name.iter().map(|j| col(&format!("q_{j}"))).collect();
-        let mut snapshots = Vec::new();
-        if let (Some(qc), true) = (&qcols, table.snapshot_dt > 0.0 && !table.contacts.is_empty()) {
-            let mut next = f64::NEG_INFINITY;
-            for i in 0..n {
-                // Samples without a contact state (e.g. before the first contact detection) are skipped.
-                if t[i] + 1e-9 >= next && !table.contacts[i].is_empty() {
-                    let q = qc.iter().map(|&k| table.rows[i * nc + k]).collect();
-                    snapshots.push((t[i], q, table.contacts[i].clone()));
-                    next = t[i] + table.snapshot_dt;
-                }
-            }
-        }
-        // Support foot (first DRM contact) in surface contact, and that foot's own state surface when states are
-        // given. The sample where the support passes to the other foot counts as not in contact, so that every
-        // new support foot's surface contact starts a run (its first sample is an instant marked in Fig. 10).
-        let support = |i: usize| table.contacts.get(i).and_then(|c| c.first().copied());
-        let surface_contact = (0..table.contacts.len())
-            .map(|i| {
-                let Some(c) = support(i) else { return false };
-                let own = table.feet.get(i).is_none_or(|f| f[c.side.index()] == 3);
-                let switched = i > 0 && support(i - 1).is_some_and(|p| p.side != c.side);
-                c.kind == crate::dynamics::contact::ContactKind::Surface && own && !switched
-            })
-            .collect::<Vec<bool>>();
-        let contact_snapshots = match &qcols {
-            Some(qc) => (0..surface_contact.len())
-                .filter(|&i| surface_contact[i] && (i == 0 || !surface_contact[i - 1]))
-                .map(|i| {
-                    (
-                        t[i],
-                        qc.iter().map(|&k| table.rows[i * nc + k]).collect(),
-                        table.contacts[i].clone(),
-                    )
-                })
-                .collect(),
-            None => Vec::new(),
+        let q_of = |i: usize| -> Option<Vec<f64>> {
+            qcols.as_ref().map(|qc| qc.iter().map(|&k| table.rows[i * nc + k]).collect())
         };
+        let surface_contact = surface_runs(table.feet, table.contacts);
+        let snapshots = snapshots(&t, &q_of, table.contacts, table.snapshot_dt);
+        let contact_snapshots = contact_snapshots(&t, &q_of, table.contacts, &surface_contact);
         Ok(WalkSeries {
             label: label.to_string(),
             posture: posture.to_string(),
@@ -167,4 +142,94 @@ impl WalkSeries {
             t,
         })
     }
+}
+
+impl WalkSeries {
+    /// Builds a series from the simulator's typed record (`snapshot_dt`: snapshot spacing, s; 0 for none).
+    pub fn from_record(
+        label: &str,
+        posture: &str,
+        gain: [f64; 3],
+        rise: f64,
+        rec: &WalkRecord,
+        snapshot_dt: f64,
+    ) -> WalkSeries {
+        let feet: Vec<[u8; 2]> = rec.meta.iter().map(|m| [m.states[0] as u8, m.states[1] as u8]).collect();
+        let contacts: Vec<Vec<Contact>> = rec
+            .meta
+            .iter()
+            .map(|m| m.contacts.iter().flatten().copied().collect())
+            .collect();
+        let q_of = |i: usize| Some(rec.q(i).to_vec());
+        let surface_contact = surface_runs(&feet, &contacts);
+        WalkSeries {
+            label: label.to_string(),
+            posture: posture.to_string(),
+            gain,
+            rise,
+            drmsi: rec.series(|s| s.drmsi),
+            snapshots: snapshots(&rec.t, &q_of, &contacts, snapshot_dt),
+            contact_snapshots: contact_snapshots(&rec.t, &q_of, &contacts, &surface_contact),
+            surface_contact,
+            head_z: rec.series(|s| s.head[1]),
+            head_error: rec.series(|s| s.head_err[1]),
+            zmp_x: rec.series(|s| s.zmp_x),
+            support_min: rec.series(|s| s.support_min_x),
+            support_max: rec.series(|s| s.support_max_x),
+            contact_right: feet.iter().map(|f| f[0]).collect(),
+            contact_left: feet.iter().map(|f| f[1]).collect(),
+            drmsi_mean: None,
+            drmsi_noise: None,
+            t: rec.t.clone(),
+        }
+    }
+}
+
+/// A snapshot `(t, q, contacts)`.
+type Snapshot = (f64, Vec<f64>, Vec<Contact>);
+
+/// Snapshots every `dt` s from the first sample with a contact state (samples without one, e.g. before the
+/// first contact detection, are skipped); none when `dt` is 0, there are no contact states or no q.
+fn snapshots(t: &[f64], q_of: &dyn Fn(usize) -> Option<Vec<f64>>, contacts: &[Vec<Contact>], dt: f64) -> Vec<Snapshot> {
+    let mut out = Vec::new();
+    if !(dt > 0.0 && !contacts.is_empty()) {
+        return out;
+    }
+    let mut next = f64::NEG_INFINITY;
+    for i in 0..t.len() {
+        if t[i] + 1e-9 >= next && !contacts[i].is_empty() {
+            let Some(q) = q_of(i) else { return out };
+            out.push((t[i], q, contacts[i].clone()));
+            next = t[i] + dt;
+        }
+    }
+    out
+}
+
+/// Support foot (first DRM contact) in surface contact, and that foot's own state surface when states are
+/// given. The sample where the support passes to the other foot counts as not in contact, so that every new
+/// support foot's surface contact starts a run (its first sample is an instant marked in Fig. 10).
+fn surface_runs(feet: &[[u8; 2]], contacts: &[Vec<Contact>]) -> Vec<bool> {
+    let support = |i: usize| contacts.get(i).and_then(|c| c.first().copied());
+    (0..contacts.len())
+        .map(|i| {
+            let Some(c) = support(i) else { return false };
+            let own = feet.get(i).is_none_or(|f| f[c.side.index()] == SURFACE_STATE);
+            let switched = i > 0 && support(i - 1).is_some_and(|p| p.side != c.side);
+            c.kind == ContactKind::Surface && own && !switched
+        })
+        .collect()
+}
+
+/// `(t, q, contacts)` at every surface-contact instant (first sample of each run of `surface`).
+fn contact_snapshots(
+    t: &[f64],
+    q_of: &dyn Fn(usize) -> Option<Vec<f64>>,
+    contacts: &[Vec<Contact>],
+    surface: &[bool],
+) -> Vec<Snapshot> {
+    (0..surface.len())
+        .filter(|&i| surface[i] && (i == 0 || !surface[i - 1]))
+        .map_while(|i| q_of(i).map(|q| (t[i], q, contacts[i].clone())))
+        .collect()
 }

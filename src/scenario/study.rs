@@ -5,7 +5,7 @@
 use super::files::write_atomic;
 use crate::error::Result;
 use crate::problem::Problem;
-use crate::report::{ReportInputs, SampleTable, WalkSeries};
+use crate::report::{ReportInputs, WalkSeries};
 use crate::simulate::walk;
 use crate::study::shard::{self, RunRecord};
 use crate::study::Run;
@@ -26,29 +26,20 @@ pub fn write_outputs(pb: &Problem, runs: &[Run], records: &[RunRecord], out: &Pa
             write_atomic(&out.join(&name), r.run_json.as_bytes())?;
             data_files.push(name);
             if let Some(w) = &r.walk {
-                let rows = w.rows();
-                let table = SampleTable {
-                    columns: &w.columns,
-                    rows: &rows,
-                    feet: &w.feet,
-                    contacts: &w.contacts,
-                    snapshot_dt: 0.0,
-                };
                 let rise = run.rise.unwrap_or(pb.spec.terrain.rise);
                 let label = match run.rise {
                     Some(h) => format!("{}, δh = {h} m, {}", run.posture, walk::gain_label(run.gain)),
                     None => format!("{}, {}", run.posture, walk::gain_label(run.gain)),
                 };
-                if let Ok(mut s) = WalkSeries::from_table(&label, &run.posture, run.gain, rise, &pb.model, &table) {
-                    if let Some(m) = &r.metrics {
-                        s.drmsi_mean = Some(m.value.drmsi_mean);
-                        s.drmsi_noise = Some(m.noise.drmsi_mean);
-                    }
-                    if run.rise.is_some() && pb.spec.study.rises.len() > 1 {
-                        rises.push(s);
-                    } else {
-                        walks.push(s);
-                    }
+                let mut s = WalkSeries::from_record(&label, &run.posture, run.gain, rise, w, 0.0);
+                if let Some(m) = &r.metrics {
+                    s.drmsi_mean = Some(m.value.drmsi_mean);
+                    s.drmsi_noise = Some(m.noise.drmsi_mean);
+                }
+                if run.rise.is_some() && pb.spec.study.rises.len() > 1 {
+                    rises.push(s);
+                } else {
+                    walks.push(s);
                 }
             }
         }

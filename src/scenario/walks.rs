@@ -5,7 +5,7 @@ use crate::dynamics::contact::Contact;
 use crate::optimize::Optimization;
 use crate::problem::posture::posture_from_q;
 use crate::problem::Problem;
-use crate::report::{PostureFigure, ReportInputs, SampleTable, SweepCurve, Table, WalkSeries};
+use crate::report::{PostureFigure, ReportInputs, SweepCurve, Table, WalkSeries};
 use crate::simulate::metrics::{self, distinguishable, Measured, WalkMetrics};
 use crate::simulate::walk::{self, WalkResult};
 use serde_json::json;
@@ -32,7 +32,7 @@ pub fn simulate_both(pb: &Problem, o: &Optimization) -> crate::Result<Vec<Walk>>
         let q = if label == "nominal" { &o.nominal.q } else { &o.optimal.q };
         let posture = posture_from_q(&pb.model, q, contacts);
         let plan =
-            walk::prepare(pb, &posture).map_err(|e| format!("the gait planner rejects the {label} posture: {e}"));
+            walk::prepare(&pb.walk_inputs(), &posture).map_err(|e| format!("the gait planner rejects the {label} posture: {e}"));
         let plan = std::sync::Arc::new(plan);
         for &gain in &pb.spec.simulation.gains {
             jobs.push((label, gain, plan.clone()));
@@ -42,7 +42,7 @@ pub fn simulate_both(pb: &Problem, o: &Optimization) -> crate::Result<Vec<Walk>>
         .into_par_iter()
         .map(|(label, gain, plan)| {
             let run = match plan.as_ref() {
-                Ok(plan) => metrics::measure(pb, plan, gain, &mut |_, _| {}).map_err(|e| e.to_string()),
+                Ok(plan) => metrics::measure(&pb.walk_inputs(), plan, gain, &mut |_, _| {}).map_err(|e| e.to_string()),
                 Err(e) => Err(e.clone()),
             };
             let (result, metrics) = match run {
@@ -64,16 +64,9 @@ pub fn gain_tag(g: [f64; 3]) -> String {
     format!("{}-{}-{}", g[0], g[1], g[2])
 }
 
-/// The time series as CSV (the simulator's columns).
+/// The time series as CSV (the simulator's numeric columns, shortest round-trip numbers).
 pub fn csv(r: &WalkResult) -> String {
-    let mut s = r.columns.join(",");
-    s.push('\n');
-    for row in r.rows.chunks(r.columns.len()) {
-        let cells: Vec<String> = row.iter().map(|v| format!("{v}")).collect();
-        s.push_str(&cells.join(","));
-        s.push('\n');
-    }
-    s
+    crate::simulate::output::samples_csv(&r.record)
 }
 
 /// Distinct gain sets of the walks, in order.
@@ -303,26 +296,13 @@ pub fn report_inputs<'a>(
     let mut series = Vec::new();
     for w in walks {
         let Ok(r) = &w.result else { continue };
-        let feet: Vec<[u8; 2]> = r.meta.iter().map(|m| [m.states[0] as u8, m.states[1] as u8]).collect();
-        let cts: Vec<Vec<Contact>> = r
-            .meta
-            .iter()
-            .map(|m| m.contacts.iter().flatten().copied().collect())
-            .collect();
-        let table = SampleTable {
-            columns: &r.columns,
-            rows: &r.rows,
-            feet: &feet,
-            contacts: &cts,
-            // One snapshot per GIF frame.
-            snapshot_dt: 1.0 / crate::report::gif::FPS,
-        };
         let label = format!("{}, {}", w.posture, walk::gain_label(w.gain));
-        if let Ok(mut s) = WalkSeries::from_table(&label, w.posture, w.gain, pb.spec.terrain.rise, &pb.model, &table) {
-            s.drmsi_mean = Some(r.summary.drmsi.all.mean);
-            s.drmsi_noise = w.metrics.map(|m| m.noise.drmsi_mean);
-            series.push(s);
-        }
+        // One snapshot per GIF frame.
+        let snapshot_dt = 1.0 / crate::report::gif::FPS;
+        let mut s = WalkSeries::from_record(&label, w.posture, w.gain, pb.spec.terrain.rise, &r.record, snapshot_dt);
+        s.drmsi_mean = Some(r.summary.drmsi.all.mean);
+        s.drmsi_noise = w.metrics.map(|m| m.noise.drmsi_mean);
+        series.push(s);
     }
     ReportInputs {
         problem: pb,

@@ -10,11 +10,10 @@
 //! feed-forward no longer carries: δz ≈ F_eq / (k_PD,z + k_z).
 
 use super::controller::Controller;
-use super::walk::WalkResult;
+use super::record::WalkRecord;
 use crate::dynamics::contact::Side;
 use crate::dynamics::{kinematics, Data, Force};
 use crate::error::{Error, Result};
-use crate::gait::plan::Phase;
 use crate::model::{Model, NONE};
 
 /// Planned load weight below which a leg counts as (partly) swinging, see [`load_share`].
@@ -147,30 +146,25 @@ pub struct SurfaceMeans {
     pub count: usize,
 }
 
-/// [`SurfaceMeans`] of a run (the samples the summary's `drmsi.surface_contact` is taken over).
-pub fn surface_means(model: &Model, r: &WalkResult) -> SurfaceMeans {
-    use super::contact::FootState;
+/// [`SurfaceMeans`] of a run's record (the samples the summary's `drmsi.surface_contact` is taken over).
+pub fn surface_means(model: &Model, r: &WalkRecord) -> SurfaceMeans {
     let waist = (0..model.nv).rfind(|&i| !model.actuated[i]).unwrap_or(0);
-    let c = |n: &str| r.column(n).expect("walk column");
-    let (ex, ez, plane, d) = (c("head_err_x"), c("head_err_z"), c("zmp_plane_z"), c("drmsi"));
-    let w = r.columns.len();
     let mut data = Data::new(model);
     let mut q = vec![0.0; model.nv];
     let (mut n, mut he, mut sag, mut wh, mut dr, mut nd) = (0usize, 0.0, 0.0, 0.0, 0.0, 0usize);
-    for (i, m) in r.meta.iter().enumerate() {
-        let s = m.support.index();
-        if !(m.phase == Phase::Single && m.states[s] == FootState::Surface && m.states[1 - s] == FootState::None) {
+    for i in 0..r.len() {
+        if !r.surface_contact(i) {
             continue;
         }
-        let row = &r.rows[i * w..(i + 1) * w];
-        q.copy_from_slice(&row[1..1 + model.nv]);
+        let s = r.scalars(i);
+        q.copy_from_slice(r.q(i));
         kinematics::forward_kinematics(model, &mut data, &q);
         n += 1;
-        he += row[ex].hypot(row[ez]);
-        sag += row[ez];
-        wh += data.origin[waist][1] - row[plane];
-        if row[d].is_finite() {
-            dr += row[d];
+        he += s.head_err[0].hypot(s.head_err[1]);
+        sag += s.head_err[1];
+        wh += data.origin[waist][1] - s.zmp_plane_z;
+        if s.drmsi.is_finite() {
+            dr += s.drmsi;
             nd += 1;
         }
     }

@@ -5,15 +5,17 @@
 //! per quantity, |Q(dt) − Q(dt/2)| as its noise. Two values are *distinguishable* when their difference
 //! exceeds the sum of their noises ([`distinguishable`]).
 
-use super::contact::FootState;
 use super::walk::{self, WalkResult};
+use super::WalkInputs;
 use crate::error::Result;
-use crate::gait::plan::{GaitPlan, Phase};
-use crate::problem::Problem;
+use crate::gait::plan::GaitPlan;
 use serde::{Deserialize, Serialize};
 
 /// Start and end of the paper's Fig. 10 window, s.
 pub const PAPER_WINDOW: [f64; 2] = [2.5, 3.5];
+
+/// The floating base's vertical joint (its q is the waist, i.e. base origin, height), m.
+const BASE_Z: &str = "base_z";
 
 /// What a comparison reads from one walk. "Surface contact" samples are those of single support with the support
 /// foot flat (surface state) and the other foot in the air, the paper's instants (a)-5 … of Fig. 9.
@@ -79,7 +81,9 @@ impl WalkMetrics {
 /// A walk's metrics and their noise (each |Q(dt) − Q(dt/2)|, same units).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Measured {
+    /// The metrics at the problem's dt.
     pub value: WalkMetrics,
+    /// |Q(dt) − Q(dt/2)| per metric.
     pub noise: WalkMetrics,
 }
 
@@ -89,37 +93,28 @@ fn mean(v: impl Iterator<Item = f64>) -> f64 {
 }
 
 impl WalkMetrics {
-    /// Reads the metrics from a walk's samples.
+    /// Reads the metrics from a walk's record and summary.
     pub fn of(r: &WalkResult) -> WalkMetrics {
-        let width = r.columns.len();
-        let col = |name: &str| r.column(name);
-        let at = |i: usize, c: Option<usize>| c.map(|c| r.rows[i * width + c]).unwrap_or(f64::NAN);
-        let (t, d, sag, base_z) = (col("t"), col("drmsi"), col("head_err_z"), col("q_base_z"));
-        let ball = |side: usize| {
-            let prefix = if side == 0 { "r_" } else { "l_" };
-            r.columns
+        let rec = &r.record;
+        let base_z = rec.joints.iter().position(|j| j == BASE_Z);
+        // The ball point of each foot: the first named `r_…ball` / `l_…ball`.
+        let ball = |prefix: &str| {
+            rec.points
                 .iter()
-                .position(|c| c.starts_with(prefix) && c.ends_with("ball_z"))
+                .position(|p| p.starts_with(prefix) && p.ends_with("ball"))
         };
-        let balls = [ball(0), ball(1)];
-        let surface: Vec<usize> = (0..r.meta.len())
-            .filter(|&i| {
-                let m = &r.meta[i];
-                let s = m.support.index();
-                m.phase == Phase::Single && m.states[s] == FootState::Surface && m.states[1 - s] == FootState::None
-            })
-            .collect();
-        let in_window = |i: usize| (PAPER_WINDOW[0]..=PAPER_WINDOW[1]).contains(&at(i, t));
+        let balls = [ball("r_"), ball("l_")];
+        let ball_z = |i: usize| balls[rec.meta[i].support.index()].map_or(f64::NAN, |p| rec.contact(i, p)[1]);
+        let waist_z = |i: usize| base_z.map_or(f64::NAN, |k| rec.q(i)[k]);
+        let surface: Vec<usize> = (0..rec.len()).filter(|&i| rec.surface_contact(i)).collect();
+        let at = |i: usize| rec.scalars(i);
+        let in_window = |i: usize| (PAPER_WINDOW[0]..=PAPER_WINDOW[1]).contains(&rec.t[i]);
         WalkMetrics {
             drmsi_mean: r.summary.drmsi.all.mean,
-            drmsi_surface_mean: mean(surface.iter().map(|&i| at(i, d))),
-            drmsi_window_surface_mean: mean(surface.iter().filter(|&&i| in_window(i)).map(|&i| at(i, d))),
-            head_sag_surface_mean: mean(surface.iter().map(|&i| at(i, sag))),
-            waist_height_surface_mean: mean(
-                surface
-                    .iter()
-                    .map(|&i| at(i, base_z) - at(i, balls[r.meta[i].support.index()])),
-            ),
+            drmsi_surface_mean: mean(surface.iter().map(|&i| at(i).drmsi)),
+            drmsi_window_surface_mean: mean(surface.iter().filter(|&&i| in_window(i)).map(|&i| at(i).drmsi)),
+            head_sag_surface_mean: mean(surface.iter().map(|&i| at(i).head_err[1])),
+            waist_height_surface_mean: mean(surface.iter().map(|&i| waist_z(i) - ball_z(i))),
             head_error_rms: r.summary.head_error_rms,
             zmp_margin_min: r.summary.zmp_margin_min,
         }
@@ -132,17 +127,21 @@ impl WalkMetrics {
     }
 }
 
-/// Runs the walk at the problem's dt and again at dt/2 (same plan, same gain) and returns the dt run with its
+/// Runs the walk at the inputs' dt and again at dt/2 (same plan, same gain) and returns the dt run with its
 /// metrics and their noise.
 pub fn measure(
-    problem: &Problem,
+    inputs: &WalkInputs,
     plan: &GaitPlan,
     gain: [f64; 3],
     progress: &mut dyn FnMut(f64, f64),
 ) -> Result<(WalkResult, Measured)> {
-    let r = walk::run(problem, plan, gain, progress)?;
-    let mut half = problem.clone();
-    half.spec.simulation.dt *= 0.5;
+    let r = walk::run(inputs, plan, gain, progress)?;
+    let mut half_sim = inputs.simulation.clone();
+    half_sim.dt *= 0.5;
+    let half = WalkInputs {
+        simulation: &half_sim,
+        ..*inputs
+    };
     let r2 = walk::run(&half, plan, gain, &mut |_, _| {})?;
     let value = WalkMetrics::of(&r);
     let noise = value.abs_diff(&WalkMetrics::of(&r2));

@@ -5,26 +5,61 @@
 //!
 //! * [`contact`]: every foot contact point (heel, ball, toe tip) against the terrain; spring–damper normal law
 //!   (no pulling), elastic–plastic regularised Coulomb friction (stick spring clamped to μN, slip beyond).
-//! * [`integrator`]: the plant. Symplectic (semi-implicit) Euler on the floating-base model; the articulated-body
-//!   algorithm with the contact forces as external forces, and the joint-space linear terms (joint PD and the
-//!   model's viscous friction) taken implicitly. See [`integrator`] for why and for the default step.
+//! * [`integrator`]: the plant. Drift–kick–drift leapfrog (Störmer–Verlet, forces at the half-step configuration) on the
+//!   floating-base model; the articulated-body algorithm with the contact forces as external forces, and the
+//!   joint-space linear terms (joint PD and the model's viscous friction) taken implicitly. See [`integrator`]
+//!   for why and for the default step.
 //! * [`controller`]: joint PD on the gait references, contact-consistent gravity compensation, the visual-lifting
 //!   torque on the chain from the support foot to the head, torque limits.
 //! * [`walk`]: a whole run (gait plan → controller → plant), sampled at the output rate with DRMSI on the
-//!   current contact state, events (contact changes, slips, falls) and a summary.
+//!   current contact state into a typed [`record::WalkRecord`], events (contact changes, slips, falls) and a
+//!   [`summary::WalkSummary`]; [`output`] writes them, [`metrics`] reads the comparisons' figures from them.
 
 pub mod contact;
 pub mod controller;
+mod drm_cache;
 pub mod integrator;
 pub mod lifting;
 pub mod metrics;
 pub mod output;
+pub mod record;
 pub mod squat;
+pub mod summary;
 pub mod walk;
+mod walk_loop;
 
 use crate::error::{Error, Result};
+use crate::gait::GaitSpec;
+use crate::manipulability::IndexSettings;
+use crate::model::Model;
+use crate::terrain::TerrainSpec;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
+
+/// Smallest integration step, s (`simulation.dt ≥ 1e-5`).
+pub const MIN_DT: f64 = 1e-5;
+/// Largest integration step, s (`simulation.dt ≤ 2e-3`).
+pub const MAX_DT: f64 = 2e-3;
+/// Slowest output rate, Hz (`simulation.output_rate ≥ 100`).
+pub const MIN_OUTPUT_RATE: f64 = 100.0;
+
+/// What a walk reads: the model, the terrain, the DRMSI settings, the gait and simulation sections (validated)
+/// and the problem's file name for errors. `Problem::walk_inputs` borrows them from a loaded problem.
+#[derive(Clone, Copy, Debug)]
+pub struct WalkInputs<'a> {
+    /// The robot (floating base with feet and a head).
+    pub model: &'a Model,
+    /// The ground.
+    pub terrain: &'a TerrainSpec,
+    /// DRM / DRMSI settings of the sampled DRMSI.
+    pub index: &'a IndexSettings,
+    /// The `gait` section.
+    pub gait: &'a GaitSpec,
+    /// The `simulation` section.
+    pub simulation: &'a SimulationSpec,
+    /// The problem file's name, for errors.
+    pub file: &'a str,
+}
 
 /// The paper's three visual-lifting gain sets K_p = diag[k_x, k_y, k_z], N/m (Section 5, Fig. 9).
 pub const PAPER_GAINS: [[f64; 3]; 3] = [[20.0, 290.0, 1000.0], [20.0, 290.0, 1050.0], [20.0, 290.0, 1100.0]];
@@ -238,7 +273,7 @@ impl SimulationSpec {
         check(
             file,
             "dt",
-            fin(self.dt) && self.dt >= crate::problem::bounds::MIN_DT && self.dt <= 2e-3,
+            fin(self.dt) && self.dt >= MIN_DT && self.dt <= MAX_DT,
             self.dt,
             "in [1e-5, 0.002] s",
         )?;
@@ -252,7 +287,7 @@ impl SimulationSpec {
         check(
             file,
             "output_rate",
-            fin(self.output_rate) && self.output_rate >= 100.0 && self.output_rate * self.dt <= 1.0 + 1e-9,
+            fin(self.output_rate) && self.output_rate >= MIN_OUTPUT_RATE && self.output_rate * self.dt <= 1.0 + 1e-9,
             self.output_rate,
             "in [100, 1/dt] Hz",
         )?;

@@ -4,20 +4,23 @@
 
 pub mod shard;
 
+mod csv_file;
+mod paper;
+pub use csv_file::{csv, parse_csv, Row};
+pub use paper::paper_table;
+
 use crate::error::{Error, Result};
-use crate::optimize::optimize;
-use crate::problem::posture::posture_from_q;
-use crate::problem::{PostureSpec, Problem};
-use crate::simulate::metrics::{self, Measured, WalkMetrics, FIELDS};
+use crate::gait::GaitSpec;
+use crate::manipulability::IndexSettings;
+use crate::model::Model;
+use crate::problem::PostureSpec;
+use crate::simulate::metrics::{self, Measured};
 use crate::simulate::walk::{self, WalkResult};
+use crate::simulate::{SimulationSpec, WalkInputs};
+use crate::terrain::TerrainSpec;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
-use std::fmt::Write as _;
-use std::path::Path;
-
-mod paper;
-pub use paper::paper_table;
 
 /// The `study` section.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
@@ -162,50 +165,67 @@ pub fn expand(spec: &StudySpec, default_gains: &[[f64; 3]]) -> Vec<Run> {
     runs
 }
 
-/// The walked posture of a run and its static DRMSI: the problem's nominal (the file's posture projected onto
-/// the constraints, as `simulate --posture nominal`) or the optimiser's optimum for `optimal`.
-fn posture_of(pb: &Problem, which: &str) -> std::result::Result<(PostureSpec, f64), String> {
-    if which == "optimal" {
-        let o = optimize(pb, None, None).map_err(|e| e.to_string())?;
-        Ok((
-            posture_from_q(&pb.model, &o.optimal.q, &pb.spec.posture.contacts),
-            o.optimal.drmsi,
-        ))
-    } else {
-        let (posture, point) = crate::optimize::nominal(pb).map_err(|e| e.to_string())?;
-        Ok((posture, point.drmsi))
+/// One prepared grid point: the problem after the run's overrides (the walk's inputs, owned) and the walked
+/// posture with its static DRMSI. Built by the caller (`Problem::study_point`), once per distinct (overrides,
+/// posture) pair.
+#[derive(Clone, Debug)]
+pub struct StudyPoint {
+    /// The robot.
+    pub model: Model,
+    /// The ground (after `terrain.rise` overrides).
+    pub terrain: TerrainSpec,
+    /// DRM / DRMSI settings.
+    pub index: IndexSettings,
+    /// The `gait` section.
+    pub gait: GaitSpec,
+    /// The `simulation` section.
+    pub simulation: SimulationSpec,
+    /// The problem file's name, for errors.
+    pub file: String,
+    /// The walked posture: the projected nominal or the optimum.
+    pub posture: PostureSpec,
+    /// DRMSI of that posture itself (static, its contact state).
+    pub posture_drmsi: f64,
+}
+
+impl StudyPoint {
+    /// The walk's inputs borrowed from this point.
+    pub fn walk_inputs(&self) -> WalkInputs<'_> {
+        WalkInputs {
+            model: &self.model,
+            terrain: &self.terrain,
+            index: &self.index,
+            gait: &self.gait,
+            simulation: &self.simulation,
+            file: &self.file,
+        }
     }
 }
 
-/// Walks one grid point with a prepared posture.
-fn walk_one(
-    pb: &Problem,
-    posture: &PostureSpec,
-    d: f64,
-    run: &Run,
-) -> std::result::Result<(Metrics, WalkResult), String> {
-    let plan = walk::prepare(pb, posture).map_err(|e| e.to_string())?;
-    let (r, walk) = metrics::measure(pb, &plan, run.gain, &mut |_, _| {}).map_err(|e| e.to_string())?;
+/// Prepares a grid point from a run's `--set` overrides ([`Run::overrides`]) and its posture name (`nominal`,
+/// `optimal`); a failure is the text of that point's rows.
+pub type Prepare<'a> = dyn Fn(&[String], &str) -> std::result::Result<StudyPoint, String> + Sync + 'a;
+
+/// Walks one grid point with its prepared posture (at dt and dt/2 for the noise).
+fn walk_one(p: &StudyPoint, run: &Run) -> std::result::Result<(Metrics, WalkResult), String> {
+    let inputs = p.walk_inputs();
+    let plan = walk::prepare(&inputs, &p.posture).map_err(|e| e.to_string())?;
+    let (r, walk) = metrics::measure(&inputs, &plan, run.gain, &mut |_, _| {}).map_err(|e| e.to_string())?;
     let s = &r.summary;
     let m = Metrics {
         steps_completed: s.steps_completed,
         steps_planned: s.steps_planned,
         fell: s.fell,
         walk,
-        posture_drmsi: d,
+        posture_drmsi: p.posture_drmsi,
     };
     Ok((m, r))
 }
 
-/// Runs every grid point on `threads` threads (0 = all cores); `tick` is called after each run. Postures are
-/// computed once per distinct (overrides, posture) pair, in parallel, then every walk runs in parallel.
-pub fn run_all(
-    path: &Path,
-    base: &[String],
-    runs: &[Run],
-    threads: usize,
-    tick: &(dyn Fn() + Sync),
-) -> Result<Vec<RunResult>> {
+/// Runs every grid point on `threads` threads (0 = all cores); `tick` is called after each run. Points are
+/// prepared once per distinct (overrides, posture) pair by `prepare`, in parallel, then every walk runs in
+/// parallel.
+pub fn run_all(runs: &[Run], threads: usize, tick: &(dyn Fn() + Sync), prepare: &Prepare) -> Result<Vec<RunResult>> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
@@ -217,24 +237,14 @@ pub fn run_all(
             keys.push(key(r));
         }
     }
-    type Prepared = std::result::Result<(Problem, PostureSpec, f64), String>;
-    let prepared: Vec<Prepared> = pool.install(|| {
-        keys.par_iter()
-            .map(|(ov, which)| {
-                let mut overrides = base.to_vec();
-                overrides.extend(ov.iter().cloned());
-                let pb = Problem::load_with(path, &overrides).map_err(|e| e.to_string())?;
-                let (posture, d) = posture_of(&pb, which)?;
-                Ok((pb, posture, d))
-            })
-            .collect()
-    });
+    let prepared: Vec<std::result::Result<StudyPoint, String>> =
+        pool.install(|| keys.par_iter().map(|(ov, which)| prepare(ov, which)).collect());
     Ok(pool.install(|| {
         runs.par_iter()
             .map(|run| {
                 let k = keys.iter().position(|x| *x == key(run)).expect("every run has a key");
                 let outcome = match &prepared[k] {
-                    Ok((pb, posture, d)) => walk_one(pb, posture, *d, run),
+                    Ok(p) => walk_one(p, run),
                     Err(e) => Err(e.clone()),
                 };
                 tick();
@@ -245,108 +255,6 @@ pub fn run_all(
             })
             .collect()
     }))
-}
-
-/// The study CSV: one row per run, in index order, fixed formatting (byte-identical for identical results).
-pub fn csv(results: &[RunResult]) -> String {
-    let field_names: Vec<String> = results
-        .first()
-        .map(|r| r.run.fields.iter().map(|f| f.0.clone()).collect())
-        .unwrap_or_default();
-    let mut s = String::from("index,posture,k_x,k_y,k_z,rise");
-    for f in &field_names {
-        let _ = write!(s, ",{f}");
-    }
-    s.push_str(",status,steps_completed,steps_planned,fell");
-    for (name, _) in FIELDS {
-        let _ = write!(s, ",{name},{name}_noise");
-    }
-    s.push_str(",posture_drmsi\n");
-    for r in results {
-        let run = &r.run;
-        let _ = write!(
-            s,
-            "{},{},{},{},{},{}",
-            run.index,
-            run.posture,
-            run.gain[0],
-            run.gain[1],
-            run.gain[2],
-            run.rise.map(|v| v.to_string()).unwrap_or_default()
-        );
-        for (_, v) in &run.fields {
-            let _ = write!(s, ",{v}");
-        }
-        match &r.outcome {
-            Ok((m, _)) => {
-                let _ = write!(s, ",ok,{},{},{}", m.steps_completed, m.steps_planned, m.fell);
-                let (v, n) = (m.walk.value.values(), m.walk.noise.values());
-                for k in 0..FIELDS.len() {
-                    let _ = write!(s, ",{:.9},{:.3e}", v[k], n[k]);
-                }
-                let _ = writeln!(s, ",{:.6}", m.posture_drmsi);
-            }
-            Err(e) => {
-                let _ = writeln!(
-                    s,
-                    ",\"failed: {}\",,,{}",
-                    e.replace('"', "'"),
-                    ",".repeat(2 * FIELDS.len() + 1)
-                );
-            }
-        }
-    }
-    s
-}
-
-/// A parsed study CSV row (for the README table).
-#[derive(Clone, Debug)]
-pub struct Row {
-    pub posture: String,
-    pub gain: [f64; 3],
-    pub rise: Option<f64>,
-    pub ok: bool,
-    pub steps_completed: usize,
-    pub fell: bool,
-    /// The walk's metrics and their noise.
-    pub walk: Measured,
-}
-
-/// Reads the rows written by [`csv`].
-pub fn parse_csv(text: &str) -> Vec<Row> {
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
-    let col = |n: &str| header.iter().position(|h| *h == n);
-    let (ip, ikx, iky, ikz, ir, is) = (
-        col("posture"),
-        col("k_x"),
-        col("k_y"),
-        col("k_z"),
-        col("rise"),
-        col("status"),
-    );
-    let (isc, ifell) = (col("steps_completed"), col("fell"));
-    let iv: Vec<Option<usize>> = FIELDS.iter().map(|(n, _)| col(n)).collect();
-    let inoise: Vec<Option<usize>> = FIELDS.iter().map(|(n, _)| col(&format!("{n}_noise"))).collect();
-    lines
-        .map(|l| {
-            let c: Vec<&str> = l.split(',').collect();
-            let g = |i: Option<usize>| i.and_then(|i| c.get(i)).copied().unwrap_or("");
-            let f = |i: Option<usize>| g(i).parse::<f64>().unwrap_or(f64::NAN);
-            Row {
-                posture: g(ip).to_string(),
-                gain: [f(ikx), f(iky), f(ikz)],
-                rise: g(ir).parse().ok(),
-                ok: g(is) == "ok",
-                steps_completed: g(isc).parse().unwrap_or(0),
-                fell: g(ifell) == "true",
-                walk: Measured {
-                    value: WalkMetrics::from_values(std::array::from_fn(|k| f(iv[k]))),
-                    noise: WalkMetrics::from_values(std::array::from_fn(|k| f(inoise[k]))),
-                },
-            }
-        })
-        .collect()
 }
 
 /// README markers around the generated table.

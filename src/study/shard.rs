@@ -9,7 +9,7 @@
 //! runs that share a posture (gains vary fastest) in one shard, so each optimum is solved once per shard.
 
 use super::{csv, Run, RunResult};
-use crate::dynamics::contact::Contact;
+use crate::simulate::record::WalkRecord;
 use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
 use std::ops::Range;
@@ -18,7 +18,9 @@ use std::path::Path;
 /// Shard I of N, I 1-based.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Shard {
+    /// I, 1-based.
     pub index: usize,
+    /// N.
     pub count: usize,
 }
 
@@ -77,41 +79,26 @@ impl Shard {
     }
 }
 
-/// The samples of a walk the study figures are drawn from.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct WalkSamples {
-    pub columns: Vec<String>,
-    /// `f64::to_bits` of the row-major samples.
-    pub rows_bits: Vec<u64>,
-    /// Foot states per sample, `[right, left]`, as in the report's sample table.
-    pub feet: Vec<[u8; 2]>,
-    /// DRM contact state per sample, support foot first.
-    pub contacts: Vec<Vec<Contact>>,
-}
-
-impl WalkSamples {
-    pub fn rows(&self) -> Vec<f64> {
-        self.rows_bits.iter().map(|b| f64::from_bits(*b)).collect()
-    }
-}
-
 /// Everything the study outputs need from one run.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct RunRecord {
+    /// The run's index in the grid.
     pub index: usize,
     /// The CSV header line and this run's row, as [`csv`] writes them.
     pub csv_header: String,
+    /// This run's CSV row (with its line end).
     pub csv_row: String,
     /// The text of the per-run file `run_<index>.json` (the walk summary without its machine-dependent
     /// `wall_time` and `real_time_factor`).
     pub run_json: String,
-    /// The walk's samples (`None` if the run failed).
-    pub walk: Option<WalkSamples>,
+    /// The walk's samples (`None` if the run failed); its numbers survive the shard file bit for bit.
+    pub walk: Option<WalkRecord>,
     /// The walk's metrics and their dt-vs-dt/2 noise (`None` if the run failed).
     pub metrics: Option<crate::simulate::metrics::Measured>,
 }
 
 impl RunRecord {
+    /// The record of a finished run.
     pub fn of(r: &RunResult) -> RunRecord {
         let text = csv(std::slice::from_ref(r));
         let (header, row) = text.split_at(text.find('\n').map_or(text.len(), |k| k + 1));
@@ -128,16 +115,7 @@ impl RunRecord {
             }
             Err(e) => serde_json::json!({"run": r.run, "overrides": r.run.overrides(), "error": e}),
         };
-        let walk = r.outcome.as_ref().ok().map(|(_, w)| WalkSamples {
-            columns: w.columns.clone(),
-            rows_bits: w.rows.iter().map(|v| v.to_bits()).collect(),
-            feet: w.meta.iter().map(|m| [m.states[0] as u8, m.states[1] as u8]).collect(),
-            contacts: w
-                .meta
-                .iter()
-                .map(|m| m.contacts.iter().flatten().copied().collect())
-                .collect(),
-        });
+        let walk = r.outcome.as_ref().ok().map(|(_, w)| w.record.clone());
         RunRecord {
             index: r.run.index,
             csv_header: header.to_string(),
@@ -167,11 +145,15 @@ pub fn csv_of(records: &[RunRecord]) -> String {
 pub struct ShardFile {
     /// The problem file as given on the command line (merge reloads it from there) and the `--set` overrides.
     pub problem: String,
+    /// The `--set` overrides of the study.
     pub set: Vec<String>,
     /// FNV-1a hash of the problem JSON after overrides: a merge refuses shards of a changed problem.
     pub problem_hash: String,
+    /// Which shard this is.
     pub shard: Shard,
+    /// Runs of the whole grid.
     pub total_runs: usize,
+    /// The records of this shard's runs, in index order.
     pub records: Vec<RunRecord>,
 }
 

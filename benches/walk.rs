@@ -23,7 +23,14 @@ fn bench(c: &mut Criterion) {
         })
     });
     g.bench_function("gait_plan_even", |b| {
-        b.iter(|| black_box(walk::prepare(&pb.walk_inputs(), &pb.spec.posture).unwrap().samples.len()))
+        b.iter(|| {
+            black_box(
+                walk::prepare(&pb.walk_inputs(), &pb.spec.posture)
+                    .unwrap()
+                    .samples
+                    .len(),
+            )
+        })
     });
     g.finish();
 }

@@ -12,7 +12,10 @@ fn run(file: &str) -> String {
     let path = Path::new(file);
     let pb = Problem::load(path).unwrap_or_else(|e| panic!("{e}"));
     let runs = study::expand(&pb.spec.study, &pb.spec.simulation.gains);
-    let results = study::run_all(&runs, 0, &|| {}, &|ov, which| Problem::study_point(path, &[], ov, which)).unwrap_or_else(|e| panic!("{e}"));
+    let results = study::run_all(&runs, 0, &|| {}, &|ov, which| {
+        Problem::study_point(path, &[], ov, which)
+    })
+    .unwrap_or_else(|e| panic!("{e}"));
     study::csv(&results)
 }
 

@@ -83,7 +83,9 @@ fn footholds_avoid_edges() {
     }
     // An impossible request is refused, naming the field.
     let pb = load("ladder.json", &["gait.step_range=[0.29,0.31]", "gait.edge_margin=0.04"]);
-    let e = walk::prepare(&pb.walk_inputs(), &pb.spec.posture).unwrap_err().to_string();
+    let e = walk::prepare(&pb.walk_inputs(), &pb.spec.posture)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("gait."), "{e}");
 }
 

@@ -9,7 +9,10 @@ fn study_csv(file: &str, threads: usize) -> String {
     let path = Path::new(file);
     let pb = Problem::load(path).unwrap();
     let runs = study::expand(&pb.spec.study, &pb.spec.simulation.gains);
-    let results = study::run_all(&runs, threads, &|| {}, &|ov, which| Problem::study_point(path, &[], ov, which)).unwrap();
+    let results = study::run_all(&runs, threads, &|| {}, &|ov, which| {
+        Problem::study_point(path, &[], ov, which)
+    })
+    .unwrap();
     study::csv(&results)
 }
 

@@ -88,7 +88,9 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     for (k, &g) in gains.iter().enumerate() {
         bar.set_message(format!("simulate {} {}", pb.spec.name, walk::gain_label(g)));
         let base = (k as f64 * duration * 1000.0) as u64;
-        let r = walk::run(&pb.walk_inputs(), &plan, g, &mut |t, _| bar.set_position(base + (t * 1000.0) as u64))?;
+        let r = walk::run(&pb.walk_inputs(), &plan, g, &mut |t, _| {
+            bar.set_position(base + (t * 1000.0) as u64)
+        })?;
         runs.push(r);
     }
     bar.finish_and_clear();

@@ -20,9 +20,11 @@
 
 pub mod footsteps;
 pub mod ik;
+mod layout;
 pub mod plan;
 pub mod preview;
 pub mod swing;
+mod whole_body;
 
 use crate::dynamics::contact::Side;
 use crate::error::{Error, Result};

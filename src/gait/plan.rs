@@ -9,17 +9,15 @@
 //! posture's.
 
 use super::footsteps::{self, FootGeometry, Footstep};
-use super::ik::{Ik, IkTargets};
 use super::preview::PreviewController;
-use super::swing::{smoothstep, Swing};
-use super::GaitSpec;
+use super::swing::Swing;
+use super::{layout, whole_body, GaitSpec};
 use crate::dynamics::contact::Side;
-use crate::dynamics::{com, kinematics, zmp, Data};
+use crate::dynamics::{com, kinematics, Data};
 use crate::error::{Error, Result};
 use crate::model::Model;
 use crate::problem::PostureSpec;
 use crate::simulate::contact::TerrainGeometry;
-use crate::simulate::controller::contact_consistent;
 use crate::terrain::TerrainSpec;
 
 /// Gait phase.
@@ -175,59 +173,11 @@ pub fn foot_geometry(model: &Model) -> Option<FootGeometry> {
     })
 }
 
-struct Timeline<'a> {
-    spec: &'a GaitSpec,
-}
-
-impl Timeline<'_> {
-    /// (phase, step, fraction of the phase).
-    fn at(&self, t: f64) -> (Phase, usize, f64) {
-        let s = self.spec;
-        let (ti, per, tss, tds) = (s.initial_stand, s.step_period, s.single_support(), s.double_support());
-        if t < ti {
-            return (Phase::Stand, 0, if ti > 0.0 { t / ti } else { 1.0 });
-        }
-        let k = ((t - ti) / per).floor() as usize + 1;
-        if k > s.steps {
-            let tf = t - ti - s.steps as f64 * per;
-            return (
-                Phase::Stand,
-                s.steps + 1,
-                if s.final_stand > 0.0 {
-                    (tf / s.final_stand).min(1.0)
-                } else {
-                    1.0
-                },
-            );
-        }
-        let tau = t - ti - (k - 1) as f64 * per;
-        if tau < tss {
-            (Phase::Single, k, tau / tss)
-        } else {
-            (Phase::Double, k, ((tau - tss) / tds).min(1.0))
-        }
-    }
-}
-
-/// Ground level during step k at single-support phase `s` ∈ [0, 1] (clamped). Going down, the level moves over
-/// the whole single support and is reached at touchdown (the waist lowers before the swing foot reaches down);
-/// going up, it moves over the first half (a higher waist lets the swing leg lift with less knee flexion).
-fn ground_level(levels: &[f64], k: usize, s: f64) -> f64 {
-    let (a, b) = (levels[k - 1], levels[k]);
-    let u = if b <= a { smoothstep(s) } else { smoothstep(2.0 * s) };
-    a + (b - a) * u
-}
-
-/// Relaxation of each second-stage correction.
-const RELAX: f64 = 1.0;
-
-fn set(w: &mut [f64; 2], side: Side, v: f64) {
-    w[side.index()] = v;
-    w[side.other().index()] = 1.0 - v;
-}
-
 impl GaitPlan {
-    /// Builds the plan. Errors name `gait.*` fields (invalid: no foothold, unreachable IK) or are numerical.
+    /// Builds the plan: footsteps, timeline and task layout ([`super::layout`]), the CoM by preview control,
+    /// then the whole-body IK with Kajita's multibody-ZMP corrections ([`super::whole_body`]). Errors name
+    /// `gait.*` fields (invalid: no foothold, unreachable IK) or are numerical. The spec is validated where it is
+    /// loaded ([`GaitSpec::validate`]).
     pub fn build(
         model: &Model,
         spec: &GaitSpec,
@@ -246,271 +196,38 @@ impl GaitPlan {
         let geo = TerrainGeometry::new(terrain);
         let fs = footsteps::plan(spec, &geo, &foot, file)?;
         let post = PostureRef::new(model, posture);
-        let n = spec.steps;
-        let (ti, per, tss) = (spec.initial_stand, spec.step_period, spec.single_support());
-        // Steps: swing from the side's latest position to the new footstep.
-        let mut last = [0.0; 2];
-        let mut last_z = [0.0; 2];
-        for f in &fs[..2] {
-            last[f.side.index()] = f.x;
-            last_z[f.side.index()] = f.z;
-        }
-        let mut steps = Vec::with_capacity(n);
-        let mut levels = vec![fs[0].z.min(fs[1].z)];
-        for k in 1..=n {
-            let f = fs[k + 1];
-            let (s, o) = (f.side.index(), f.side.other().index());
-            let swing = Swing::new(
-                &geo,
-                &foot,
-                last[s],
-                last_z[s] + foot.ankle_height,
-                f.x,
-                f.z + foot.ankle_height,
-                spec.swing_clearance,
-            );
-            let t0 = ti + (k - 1) as f64 * per;
-            steps.push(StepPlan {
-                index: k,
-                side: f.side,
-                stance_x: last[o],
-                swing,
-                t_liftoff: t0,
-                t_touchdown: t0 + tss,
-                t_end: t0 + per,
-            });
-            levels.push(last_z[o].min(f.z));
-            last[s] = f.x;
-            last_z[s] = f.z;
-        }
-        let duration = ti + n as f64 * per + spec.final_stand;
+        let (steps, levels) = layout::step_plans(spec, &geo, &foot, &fs);
+        let duration = spec.initial_stand + spec.steps as f64 * spec.step_period + spec.final_stand;
         let dt = spec.preview.sample_time;
         let count = (duration / dt).ceil() as usize + 1;
-        let tl = Timeline { spec };
-        let centre = |x: f64| x + foot.centre();
-        // Per-sample task layout (everything but the CoM).
-        struct Layout {
-            t: f64,
-            phase: Phase,
-            step: usize,
-            zmp: f64,
-            weights: [f64; 2],
-            support: Side,
-            ground: f64,
-            feet: [[f64; 3]; 2],
-            /// The swing foot while it is in the air.
-            swing: Option<Side>,
-        }
-        let stance0 = fs[0].side;
-        let mut layout = Vec::with_capacity(count);
-        for i in 0..count {
-            let t = i as f64 * dt;
-            let (phase, k, s) = tl.at(t);
-            let mut feet = [[0.0; 3]; 2];
-            let mut weights = [0.5; 2];
-            let (zmp, support, ground);
-            let mut swing = None;
-            if k == 0 {
-                for f in &fs[..2] {
-                    feet[f.side.index()] = [f.x, f.z + foot.ankle_height, 0.0];
-                }
-                let mid = 0.5 * (centre(fs[0].x) + centre(fs[1].x));
-                let u = ((s - 0.5) * 2.0).clamp(0.0, 1.0);
-                zmp = mid + (centre(fs[0].x) - mid) * u;
-                set(&mut weights, stance0, 0.5 + 0.5 * u);
-                support = stance0;
-                ground = levels[0];
-            } else if k > n {
-                let stp = &steps[n - 1];
-                let (sw, st) = (stp.side, stp.side.other());
-                feet[sw.index()] = [stp.swing.x1, stp.swing.z1, 0.0];
-                let zst = fs[..=n + 1]
-                    .iter()
-                    .rev()
-                    .find(|f| f.side == st)
-                    .map(|f| f.z)
-                    .unwrap_or(0.0);
-                feet[st.index()] = [stp.stance_x, zst + foot.ankle_height, 0.0];
-                zmp = 0.5 * (centre(stp.stance_x) + centre(stp.swing.x1));
-                support = st;
-                ground = levels[n];
-            } else {
-                let stp = &steps[k - 1];
-                let (sw, st) = (stp.side, stp.side.other());
-                let zst = fs[..=k].iter().rev().find(|f| f.side == st).map(|f| f.z).unwrap_or(0.0);
-                feet[st.index()] = [stp.stance_x, zst + foot.ankle_height, 0.0];
-                let (c_st, c_new) = (centre(stp.stance_x), centre(stp.swing.x1));
-                let target = if k < n { c_new } else { 0.5 * (c_st + c_new) };
-                let w_end = if k < n { 0.0 } else { 0.5 };
-                if phase == Phase::Single {
-                    let p = stp.swing.at(s);
-                    feet[sw.index()] = [p[0], p[1], 0.0];
-                    swing = Some(sw);
-                    zmp = c_st;
-                    set(&mut weights, st, 1.0);
-                    support = st;
-                    ground = ground_level(&levels, k, s);
-                } else {
-                    feet[sw.index()] = [stp.swing.x1, stp.swing.z1, 0.0];
-                    zmp = c_st + (target - c_st) * s;
-                    let w = 1.0 + (w_end - 1.0) * s;
-                    set(&mut weights, st, w);
-                    support = if k < n && w < 0.5 { sw } else { st };
-                    ground = levels[k];
-                }
-            }
-            layout.push(Layout {
-                t,
-                phase,
-                step: k,
-                zmp,
-                weights,
-                support,
-                ground,
-                feet,
-                swing,
-            });
-        }
+        let layout = layout::layout(spec, &fs, &steps, &levels, &foot, count, dt);
         // CoM by preview control.
         let p = &spec.preview;
         let pc = PreviewController::new(dt, post.com_height, model.gravity, p.horizon, p.q_error, p.r_input)?;
         let zref: Vec<f64> = layout.iter().map(|l| l.zmp).collect();
         let (states, zcart) = pc.run(&zref, [zref[0], 0.0, 0.0]);
         let zmp_tracking_error = zref.iter().zip(&zcart).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
-        // Whole-body IK, warm-started sample to sample, then Kajita's second stage: the multibody ZMP of the
-        // IK motion (RNEA with finite-difference accelerations) differs from the cart-table's (the swing leg and
-        // arms are not in the cart-table model); the error, run through the same preview controller, corrects
-        // the CoM trajectory, and the IK is solved again.
-        let mut ik = Ik::new(model, &spec.ik, &post.q);
-        let mut com_x: Vec<f64> = states.iter().map(|s| s[0]).collect();
-        let mut samples: Vec<PlanSample> = Vec::with_capacity(count);
-        let mut max_res: f64 = 0.0;
-        let mut at_limit = false;
-        let mut zmp_multibody_error = f64::NAN;
-        let mut ff_residual: f64 = 0.0;
-        for pass in 0..=spec.preview.corrections {
-            samples.clear();
-            max_res = 0.0;
-            at_limit = false;
-            let mut q = post.q.clone();
-            let mut d = Data::new(model);
-            kinematics::forward_kinematics(model, &mut d, &q);
-            let c0 = com::center_of_mass(model, &d);
-            q[0] += com_x[0] - c0[0];
-            q[1] += layout[0].ground + post.waist_height - q[1];
-            for (i, l) in layout.iter().enumerate() {
-                let targets = IkTargets {
-                    feet: l.feet,
-                    com_x: com_x[i],
-                    waist_z: l.ground + post.waist_height,
-                    waist_pitch: post.waist_pitch,
-                    head_z: l.ground + post.head_height,
-                    pitch_weight: match l.swing {
-                        Some(Side::Right) => [super::ik::SWING_PITCH_WEIGHT, 1.0],
-                        Some(Side::Left) => [1.0, super::ik::SWING_PITCH_WEIGHT],
-                        None => [1.0; 2],
-                    },
-                };
-                let r = ik.solve(model, &targets, &mut q);
-                let res = r.residual.max(r.head_residual.abs());
-                max_res = max_res.max(res);
-                at_limit |= r.at_limit;
-                if res > spec.ik.max_residual {
-                    return Err(Error::invalid(
-                        file,
-                        "gait",
-                        format!(
-                            "the gait cannot be realised with this posture: at t = {:.3} s ({} phase, step {}) the \
-                             whole-body IK leaves a task residual of {:.2e} (limit gait.ik.max_residual = {:.1e}){}; \
-                             try a shorter gait.step_length, a smaller gait.swing_clearance or a lower waist",
-                            l.t,
-                            l.phase.name(),
-                            l.step,
-                            res,
-                            spec.ik.max_residual,
-                            if r.at_limit { " with a joint at its limit" } else { "" }
-                        ),
-                    ));
-                }
-                samples.push(PlanSample {
-                    t: l.t,
-                    q: q.clone(),
-                    v: vec![0.0; model.nv],
-                    zmp_ref: l.zmp,
-                    com: [com_x[i], states[i][1], states[i][2]],
-                    zmp_cart: zcart[i],
-                    zmp_multibody: f64::NAN,
-                    tau: vec![0.0; model.nv],
-                    head: r.head,
-                    support: l.support,
-                    weights: l.weights,
-                    phase: l.phase,
-                    step: l.step,
-                    ground: l.ground,
-                    feet: l.feet,
-                    ik_residual: res,
-                });
-            }
-            // Rates by central differences of the references, then accelerations likewise.
-            let m = samples.len();
-            let diff = |f: &dyn Fn(usize) -> f64, i: usize| {
-                let (a, b) = (i.saturating_sub(1), (i + 1).min(m - 1));
-                (f(b) - f(a)) / ((b - a).max(1) as f64 * dt)
-            };
-            for i in 0..m {
-                let v: Vec<f64> = (0..model.nv).map(|j| diff(&|k| samples[k].q[j], i)).collect();
-                samples[i].v = v;
-            }
-            let mut err = vec![0.0; m];
-            ff_residual = 0.0;
-            let mut worst: f64 = 0.0;
-            for i in 0..m {
-                let a: Vec<f64> = (0..model.nv).map(|j| diff(&|k| samples[k].v[j], i)).collect();
-                let w = zmp::required_wrench(model, &mut d, &samples[i].q, &samples[i].v, &a);
-                let zm = zmp::zmp_of_wrench(w, samples[i].ground).unwrap_or(samples[i].zmp_ref);
-                samples[i].zmp_multibody = zm;
-                let mut tau = vec![0.0; model.nv];
-                let residual = contact_consistent(model, &d, d.tau.as_slice(), w, samples[i].weights, &mut tau);
-                ff_residual = ff_residual.max(residual);
-                for j in 0..model.nv {
-                    tau[j] = if model.actuated[j] {
-                        tau[j] + model.damping[j] * samples[i].v[j]
-                    } else {
-                        0.0
-                    };
-                }
-                samples[i].tau = tau;
-                err[i] = zm - samples[i].zmp_ref;
-                worst = worst.max(err[i].abs());
-            }
-            zmp_multibody_error = worst;
-            if pass == spec.preview.corrections {
-                break;
-            }
-            // The plan starts and ends at rest: the error is faded in over the first and out over the last
-            // 0.3 s (where one-sided differences are meaningless), so the correction starts from rest too.
-            let fade = |t: f64| smoothstep(t / 0.3) * smoothstep((duration - t) / 0.3);
-            let neg: Vec<f64> = err.iter().zip(&samples).map(|(e, s)| -e * fade(s.t)).collect();
-            let (dc, _) = pc.run(&neg, [0.0, 0.0, 0.0]);
-            for i in 0..m {
-                com_x[i] += RELAX * dc[i][0];
-            }
-        }
+        let cart = whole_body::Cart {
+            preview: &pc,
+            states: &states,
+            zmp: &zcart,
+        };
+        let wb = whole_body::solve(model, spec, &post, &layout, &cart, duration, file)?;
         Ok(GaitPlan {
             spec: spec.clone(),
             sample_time: dt,
             duration,
-            samples,
+            samples: wb.samples,
             steps,
             footsteps: fs,
             foot,
             posture: post,
             preview_iterations: pc.iterations,
             zmp_tracking_error,
-            zmp_multibody_error,
-            feedforward_base_residual: ff_residual,
-            max_ik_residual: max_res,
-            at_limit,
+            zmp_multibody_error: wb.zmp_multibody_error,
+            feedforward_base_residual: wb.feedforward_base_residual,
+            max_ik_residual: wb.max_ik_residual,
+            at_limit: wb.at_limit,
         })
     }
 

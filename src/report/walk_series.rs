@@ -116,7 +116,9 @@ impl WalkSeries {
         let drmsi = required("drmsi")?;
         let qcols: Option<Vec<usize>> = model.joint_name.iter().map(|j| col(&format!("q_{j}"))).collect();
         let q_of = |i: usize| -> Option<Vec<f64>> {
-            qcols.as_ref().map(|qc| qc.iter().map(|&k| table.rows[i * nc + k]).collect())
+            qcols
+                .as_ref()
+                .map(|qc| qc.iter().map(|&k| table.rows[i * nc + k]).collect())
         };
         let surface_contact = surface_runs(table.feet, table.contacts);
         let snapshots = snapshots(&t, &q_of, table.contacts, table.snapshot_dt);
@@ -154,7 +156,11 @@ impl WalkSeries {
         rec: &WalkRecord,
         snapshot_dt: f64,
     ) -> WalkSeries {
-        let feet: Vec<[u8; 2]> = rec.meta.iter().map(|m| [m.states[0] as u8, m.states[1] as u8]).collect();
+        let feet: Vec<[u8; 2]> = rec
+            .meta
+            .iter()
+            .map(|m| [m.states[0] as u8, m.states[1] as u8])
+            .collect();
         let contacts: Vec<Vec<Contact>> = rec
             .meta
             .iter()

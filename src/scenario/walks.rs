@@ -31,8 +31,8 @@ pub fn simulate_both(pb: &Problem, o: &Optimization) -> crate::Result<Vec<Walk>>
         // Both walks start from a posture on the posture problem's constraints (the same head target).
         let q = if label == "nominal" { &o.nominal.q } else { &o.optimal.q };
         let posture = posture_from_q(&pb.model, q, contacts);
-        let plan =
-            walk::prepare(&pb.walk_inputs(), &posture).map_err(|e| format!("the gait planner rejects the {label} posture: {e}"));
+        let plan = walk::prepare(&pb.walk_inputs(), &posture)
+            .map_err(|e| format!("the gait planner rejects the {label} posture: {e}"));
         let plan = std::sync::Arc::new(plan);
         for &gain in &pb.spec.simulation.gains {
             jobs.push((label, gain, plan.clone()));

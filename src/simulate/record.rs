@@ -237,7 +237,12 @@ impl WalkRecord {
     /// Contact point `p` of sample `i`: `[x, z, fx, fz]` (m, N, world).
     pub fn contact(&self, i: usize, p: usize) -> [f64; 4] {
         let k = (i * self.points.len() + p) * 4;
-        [self.contact[k], self.contact[k + 1], self.contact[k + 2], self.contact[k + 3]]
+        [
+            self.contact[k],
+            self.contact[k + 1],
+            self.contact[k + 2],
+            self.contact[k + 3],
+        ]
     }
 
     /// The fixed-size quantities of sample `i`.

@@ -205,4 +205,3 @@ pub struct WalkSummary {
     /// Simulated seconds per wall-clock second.
     pub real_time_factor: f64,
 }
-

@@ -151,7 +151,11 @@ fn finish(w: Walker, gain: [f64; 3], wall: f64) -> WalkResult {
             surface_contact: Stat::of(w.surface.iter().map(|s| s.2)),
             surface_contact_by_step: surface_by_step(&w.surface),
         },
-        head_error_rms: if s.head_n > 0 { (s.head_sq / s.head_n as f64).sqrt() } else { f64::NAN },
+        head_error_rms: if s.head_n > 0 {
+            (s.head_sq / s.head_n as f64).sqrt()
+        } else {
+            f64::NAN
+        },
         head_error_max: s.head_max,
         zmp_margin_min: s.margin_min,
         zmp_margin_min_time: s.margin_t,

@@ -277,16 +277,21 @@ impl<'a> Walker<'a> {
             tau_ff: self.use_ff.then_some(&self.tff[..]),
         };
         self.plant.sense(model);
-        let feet = [self.plant.contact.foot(Side::Right), self.plant.contact.foot(Side::Left)];
+        let feet = [
+            self.plant.contact.foot(Side::Right),
+            self.plant.contact.foot(Side::Left),
+        ];
         let toe_support = feet.map(|f| matches!(f.kind(), Some(ContactKind::Toe | ContactKind::ToeTip)));
-        self.ctrl
-            .compute(model, &self.plant.qh, &self.plant.data, &targets, toe_support, &mut self.act);
+        self.ctrl.compute(
+            model,
+            &self.plant.qh,
+            &self.plant.data,
+            &targets,
+            toe_support,
+            &mut self.act,
+        );
         self.plant.evaluate(model, &self.act);
-        Control {
-            sample,
-            head_ref,
-            feet,
-        }
+        Control { sample, head_ref, feet }
     }
 
     /// Per-step statistics: feed-forward residual, penetration, friction cone, peak torques, work, saturation.
@@ -337,9 +342,11 @@ impl<'a> Walker<'a> {
                 value: 0.0,
                 reason: None,
             });
-            let step = self.plan.steps.iter().position(|p| {
-                p.side == ch.side && ch.since >= p.t_liftoff - LIFTOFF_WINDOW && ch.since < p.t_end
-            });
+            let step = self
+                .plan
+                .steps
+                .iter()
+                .position(|p| p.side == ch.side && ch.since >= p.t_liftoff - LIFTOFF_WINDOW && ch.since < p.t_end);
             if let Some(st) = step {
                 let ss = &mut self.steps[st];
                 if ch.to == FootState::None && ss.liftoff_time.is_none() {

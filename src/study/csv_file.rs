@@ -58,7 +58,9 @@ impl Serialize for CsvRow<'_> {
 
 /// The study CSV: one row per run, in index order, fixed formatting (byte-identical for identical results).
 pub fn csv(results: &[RunResult]) -> String {
-    let mut header: Vec<String> = ["index", "posture", "k_x", "k_y", "k_z", "rise"].map(String::from).to_vec();
+    let mut header: Vec<String> = ["index", "posture", "k_x", "k_y", "k_z", "rise"]
+        .map(String::from)
+        .to_vec();
     if let Some(r) = results.first() {
         header.extend(r.run.fields.iter().map(|f| f.0.clone()));
     }

@@ -9,8 +9,8 @@
 //! runs that share a posture (gains vary fastest) in one shard, so each optimum is solved once per shard.
 
 use super::{csv, Run, RunResult};
-use crate::simulate::record::WalkRecord;
 use crate::error::{Error, Result};
+use crate::simulate::record::WalkRecord;
 use serde::{Deserialize, Serialize};
 use std::ops::Range;
 use std::path::Path;

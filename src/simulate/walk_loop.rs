@@ -8,74 +8,15 @@ use super::drm_cache::DrmCache;
 use super::integrator::{Actuation, Plant};
 use super::lifting::StiffnessMeter;
 use super::record::{SampleMeta, SampleScalars, SampleState, WalkRecord};
-use super::summary::{Event, EventKind, FallReason, Invariants, StepSummary};
-use super::walk::{EVENT_DEBOUNCE, LANDING_TOLERANCE, LIFTOFF_WINDOW, MAX_EVENTS};
+use super::summary::{Event, EventKind, FallReason, StepSummary};
+use super::walk::{LANDING_TOLERANCE, LIFTOFF_WINDOW, MAX_EVENTS};
+use super::walk_state::{fall_points, record_names, Debounce, Stats};
 use super::{SimulationSpec, WalkInputs};
 use crate::dynamics::contact::{Contact, ContactKind, Side};
 use crate::dynamics::{com, zmp, Data};
 use crate::error::Result;
 use crate::gait::plan::{GaitPlan, Phase, PlanSample};
 use crate::model::{Foot, Model, NONE};
-
-/// Running statistics over every integration step (or output sample where said).
-pub(crate) struct Stats {
-    /// Peak |τ| per joint, N·m.
-    pub peak: Vec<f64>,
-    /// ∫ Σ|τ q̇| dt and ∫ Σ τ q̇ dt, J.
-    pub work_abs: f64,
-    pub work_net: f64,
-    /// Integration steps with some joint at its torque limit.
-    pub torque_limited: usize,
-    pub inv: Invariants,
-    /// Σ |δψ|², max |δψ| and the count over the output samples.
-    pub head_sq: f64,
-    pub head_max: f64,
-    pub head_n: usize,
-    /// Smallest ZMP margin, m, and when, s.
-    pub margin_min: f64,
-    pub margin_t: f64,
-}
-
-/// Debounced foot states: a change is reported once it has lasted [`EVENT_DEBOUNCE`].
-struct Debounce {
-    stable: [FootState; 2],
-    candidate: [FootState; 2],
-    since: [f64; 2],
-    first: bool,
-}
-
-/// What the foot-state debouncer reports for one foot at one step.
-struct FootChange {
-    side: Side,
-    from: FootState,
-    to: FootState,
-    since: f64,
-}
-
-impl Debounce {
-    /// Feeds foot `s`'s state at time `t`; returns the change once it has lasted long enough.
-    fn feed(&mut self, s: usize, state: FootState, t: f64) -> Option<FootChange> {
-        if self.first {
-            self.stable[s] = state;
-            self.candidate[s] = state;
-        }
-        if state != self.candidate[s] {
-            self.candidate[s] = state;
-            self.since[s] = t;
-        }
-        if self.candidate[s] != self.stable[s] && t - self.since[s] >= EVENT_DEBOUNCE - 1e-12 {
-            let change = FootChange {
-                side: if s == 0 { Side::Right } else { Side::Left },
-                from: self.stable[s],
-                to: self.candidate[s],
-                since: self.since[s],
-            };
-            self.stable[s] = self.candidate[s];
-            return Some(change);
-        }
-        None
-    }
-}
 
 /// The control step's outcome the rest of the step reads.
 struct Control {
@@ -123,35 +64,6 @@ pub(crate) struct Walker<'a> {
     pub fall_time: Option<f64>,
     pub fall_reason: Option<FallReason>,
     contacts: [Option<Contact>; 2],
-}
-
-/// Points checked for "a non-foot body touches the terrain": the origin and tip of every real body other than
-/// the feet and toes.
-fn fall_points(model: &Model) -> Vec<(usize, [f64; 2])> {
-    let mut foot_bodies = Vec::new();
-    if let Some(feet) = model.feet {
-        for f in feet {
-            foot_bodies.extend([f.foot, f.toe]);
-        }
-    }
-    let mut v = Vec::new();
-    for b in 0..model.nv {
-        if model.real_body[b] && !foot_bodies.contains(&b) {
-            v.push((b, [0.0, 0.0]));
-            v.push((b, model.tip[b]));
-        }
-    }
-    v
-}
-
-/// The record's column groups: joint names, actuated joint names, contact point names.
-fn record_names(model: &Model, contact: &ContactModel) -> (Vec<String>, Vec<String>, Vec<String>) {
-    let actuated = (0..model.nv)
-        .filter(|&i| model.actuated[i])
-        .map(|i| model.joint_name[i].clone())
-        .collect();
-    let points = contact.points.iter().map(|p| p.name.clone()).collect();
-    (model.joint_name.clone(), actuated, points)
 }
 
 impl<'a> Walker<'a> {
@@ -208,29 +120,8 @@ impl<'a> Walker<'a> {
             record: WalkRecord::with_capacity(joints, actuated, points, nsamples),
             events: Vec::with_capacity(MAX_EVENTS),
             surface: Vec::with_capacity(nsamples),
-            stats: Stats {
-                peak: vec![0.0; n],
-                work_abs: 0.0,
-                work_net: 0.0,
-                torque_limited: 0,
-                inv: Invariants {
-                    max_penetration: 0.0,
-                    max_friction_cone_excess: f64::NEG_INFINITY,
-                    max_zmp_difference: 0.0,
-                    max_feedforward_base_residual: if use_ff { plan.feedforward_base_residual } else { 0.0 },
-                },
-                head_sq: 0.0,
-                head_max: 0.0,
-                head_n: 0,
-                margin_min: f64::INFINITY,
-                margin_t: 0.0,
-            },
-            debounce: Debounce {
-                stable: [FootState::None; 2],
-                candidate: [FootState::None; 2],
-                since: [0.0; 2],
-                first: true,
-            },
+            stats: Stats::new(n, if use_ff { plan.feedforward_base_residual } else { 0.0 }),
+            debounce: Debounce::new(),
             steps,
             next_step_check: 0,
             fell: false,

@@ -5,6 +5,7 @@ use crate::ProblemArgs;
 use anyhow::Result;
 use posture_opt::optimize::{optimize, Method, SolverStatus};
 use posture_opt::problem::Problem;
+use posture_opt::simulate::output::{csv_text, Shortest};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -132,20 +133,7 @@ pub fn sweep(args: &SweepArgs) -> Result<()> {
     let progress = Progress::start(&format!("sweeping {}", args.var), args.quiet);
     let points = sweep::sweep(&pb, &free, idx, &values, args.method, &mut || {})?;
     progress.finish();
-    let mut csv = String::from("value,drmsi,status,head_error,zmp_margin,max_violation,iterations\n");
-    for p in &points {
-        let _ = writeln!(
-            csv,
-            "{},{},{},{},{},{},{}",
-            p.value,
-            p.drmsi,
-            p.status.name(),
-            p.head_error,
-            p.zmp_margin.unwrap_or(f64::NAN),
-            p.max_violation,
-            p.iterations
-        );
-    }
+    let csv = sweep_csv(&points);
     let Some(best) = points
         .iter()
         .filter(|p| p.drmsi.is_finite())
@@ -181,4 +169,31 @@ pub fn sweep(args: &SweepArgs) -> Result<()> {
         out.display()
     );
     super::emit(&text)
+}
+
+/// One row of `sweep_<var>.csv` (numbers in Rust's shortest round-trip form).
+#[derive(serde::Serialize)]
+struct SweepRow {
+    value: Shortest,
+    drmsi: Shortest,
+    status: &'static str,
+    head_error: Shortest,
+    zmp_margin: Shortest,
+    max_violation: Shortest,
+    iterations: usize,
+}
+
+/// `sweep_<var>.csv`: one row per fixed value.
+fn sweep_csv(points: &[posture_opt::scenario::sweep::SweepPoint]) -> String {
+    let header = ["value", "drmsi", "status", "head_error", "zmp_margin", "max_violation", "iterations"];
+    let rows = points.iter().map(|p| SweepRow {
+        value: Shortest(p.value),
+        drmsi: Shortest(p.drmsi),
+        status: p.status.name(),
+        head_error: Shortest(p.head_error),
+        zmp_margin: Shortest(p.zmp_margin.unwrap_or(f64::NAN)),
+        max_violation: Shortest(p.max_violation),
+        iterations: p.iterations,
+    });
+    csv_text(header, rows, 128 * (points.len() + 1))
 }

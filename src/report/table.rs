@@ -14,14 +14,22 @@ pub struct Table {
 }
 
 impl Table {
-    /// A table of CSV text: the first line is the header (no quoting: the report's CSVs have none).
+    /// A table of CSV text (read with the `csv` crate, so quoted cells may hold commas): the first record is
+    /// the header; cells are trimmed, empty lines skipped.
     pub fn from_csv(title: &str, csv: &str) -> Table {
-        let mut lines = csv.lines().filter(|l| !l.trim().is_empty());
-        let split = |l: &str| l.split(',').map(|c| c.trim().to_string()).collect::<Vec<_>>();
+        let mut reader = csv::ReaderBuilder::new()
+            .has_headers(false)
+            .flexible(true)
+            .from_reader(csv.as_bytes());
+        let mut records = reader
+            .records()
+            .filter_map(|r| r.ok())
+            .map(|r| r.iter().map(|c| c.trim().to_string()).collect::<Vec<_>>())
+            .filter(|r| !(r.len() == 1 && r[0].is_empty()));
         Table {
             title: title.to_string(),
-            header: lines.next().map(split).unwrap_or_default(),
-            rows: lines.map(split).collect(),
+            header: records.next().unwrap_or_default(),
+            rows: records.collect(),
             ..Default::default()
         }
     }

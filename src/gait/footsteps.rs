@@ -33,6 +33,7 @@ impl FootGeometry {
 /// One footstep: which foot and where (ankle x, sole height).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Footstep {
+    /// The foot.
     pub side: Side,
     /// Ankle x, m.
     pub x: f64,

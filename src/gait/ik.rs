@@ -32,8 +32,11 @@ use nalgebra::{DMatrix, DVector};
 pub struct IkTargets {
     /// Ankle x, z and foot pitch of the right and left feet.
     pub feet: [[f64; 3]; 2],
+    /// CoM x, m.
     pub com_x: f64,
+    /// Waist (base origin) height, m.
     pub waist_z: f64,
+    /// Waist pitch, rad.
     pub waist_pitch: f64,
     /// Head-tip height expected (checked, not solved).
     pub head_z: f64,
@@ -49,6 +52,7 @@ pub const SWING_PITCH_WEIGHT: f64 = 0.05;
 /// Outcome of one solve.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct IkResult {
+    /// Gauss–Newton iterations used.
     pub iterations: usize,
     /// Largest task residual at the end, m or rad.
     pub residual: f64,
@@ -63,6 +67,7 @@ pub struct IkResult {
 /// IK workspace.
 #[derive(Clone, Debug)]
 pub struct Ik {
+    /// The IK settings (`gait.ik`).
     pub spec: IkSpec,
     /// Posture values (q order) for the held and posture-task joints.
     pub q_post: Vec<f64>,
@@ -218,19 +223,17 @@ impl Ik {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::problem::Problem;
+    use crate::problem::PostureSpec;
 
     /// The task Jacobian equals central differences of the task residual.
     #[test]
     fn task_jacobian_matches_finite_differences() {
-        let p = Problem::from_json(
-            "t",
-            &std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/problems/even.json")).unwrap(),
-            None,
-        )
-        .unwrap();
-        let m = &p.model;
-        let q0 = p.spec.posture.to_q(m);
+        let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/problems/even.json")).unwrap();
+        let file: serde_json::Value = serde_json::from_str(&text).unwrap();
+        let posture: PostureSpec = serde_json::from_value(file["posture"].clone()).unwrap();
+        let model = Model::load(crate::model::DEFAULT_MODEL_NAME).unwrap();
+        let m = &model;
+        let q0 = posture.to_q(m);
         let mut ik = Ik::new(m, &IkSpec::default(), &q0);
         let t = IkTargets {
             feet: [[0.0; 3]; 2],

@@ -26,11 +26,14 @@ use crate::terrain::TerrainSpec;
 pub enum Phase {
     /// Initial or final stand (double support, no step).
     Stand,
+    /// Single support (one foot swings).
     Single,
+    /// Double support (weight transfer).
     Double,
 }
 
 impl Phase {
+    /// The phase's spelling (`stand`, `single`, `double`; the CSV's `phase`).
     pub fn name(self) -> &'static str {
         match self {
             Phase::Stand => "stand",
@@ -92,23 +95,30 @@ pub struct StepPlan {
     pub side: Side,
     /// Stance foot ankle x, m.
     pub stance_x: f64,
+    /// The swing foot's ankle trajectory.
     pub swing: Swing,
     /// Lift-off, touchdown (end of single support) and end of the step (end of double support), s.
     pub t_liftoff: f64,
+    /// End of single support (touchdown), s.
     pub t_touchdown: f64,
+    /// End of double support (end of the step), s.
     pub t_end: f64,
 }
 
 /// One sample of the plan.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PlanSample {
+    /// Time, s.
     pub t: f64,
     /// Joint references (q order) and their rates.
     pub q: Vec<f64>,
+    /// Joint reference rates q̇_ref (central differences), m/s or rad/s.
     pub v: Vec<f64>,
+    /// ZMP reference x, m.
     pub zmp_ref: f64,
     /// Cart-table CoM state [c, ċ, c̈] (x) and the cart-table ZMP.
     pub com: [f64; 3],
+    /// ZMP of the cart-table model, m.
     pub zmp_cart: f64,
     /// ZMP of the planned whole-body motion (RNEA, finite-difference accelerations) on the ground level.
     pub zmp_multibody: f64,
@@ -122,6 +132,7 @@ pub struct PlanSample {
     pub support: Side,
     /// Planned load weights [right, left].
     pub weights: [f64; 2],
+    /// Gait phase.
     pub phase: Phase,
     /// Current step (1-based); 0 before the first, steps + 1 after the last.
     pub step: usize,
@@ -129,21 +140,30 @@ pub struct PlanSample {
     pub ground: f64,
     /// Ankle x, z, pitch targets [right, left].
     pub feet: [[f64; 3]; 2],
+    /// Largest IK task residual of this sample, m or rad.
     pub ik_residual: f64,
 }
 
 /// The whole plan.
 #[derive(Clone, Debug)]
 pub struct GaitPlan {
+    /// The gait section the plan was built from.
     pub spec: GaitSpec,
+    /// Plan sample spacing (`gait.preview.sample_time`), s.
     pub sample_time: f64,
+    /// Plan duration: initial stand, every step, final stand, s.
     pub duration: f64,
+    /// The samples, every `sample_time` from 0.
     pub samples: Vec<PlanSample>,
+    /// The steps (swings).
     pub steps: Vec<StepPlan>,
     /// Initial two feet (stance first), then one per step.
     pub footsteps: Vec<Footstep>,
+    /// Sole geometry of the feet.
     pub foot: FootGeometry,
+    /// What the plan takes from the posture.
     pub posture: PostureRef,
+    /// Iterations of the preview gains' Riccati equation.
     pub preview_iterations: usize,
     /// Largest |cart-table ZMP − reference| over the plan, m.
     pub zmp_tracking_error: f64,
@@ -151,6 +171,7 @@ pub struct GaitPlan {
     pub zmp_multibody_error: f64,
     /// Largest base-row residual of the feed-forward torques (≈ 0: the ground wrench is fully carried), N, N·m.
     pub feedforward_base_residual: f64,
+    /// Largest whole-body IK task residual over the plan, m or rad.
     pub max_ik_residual: f64,
     /// Joint references that touch a joint limit somewhere.
     pub at_limit: bool,

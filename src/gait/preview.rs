@@ -21,11 +21,17 @@ use nalgebra::{Matrix3, Matrix4, RowVector3, Vector3, Vector4};
 /// Preview gains for one (T, z_c, Q_e, R, horizon).
 #[derive(Clone, Debug)]
 pub struct PreviewController {
+    /// Sample time T, s.
     pub sample_time: f64,
+    /// CoM height z_c of the cart-table model, m.
     pub zc: f64,
+    /// Gravity g, m/s².
     pub gravity: f64,
+    /// Discrete cart-table state matrix A (state [c, ċ, c̈]).
     pub a: Matrix3<f64>,
+    /// Input vector B (the jerk).
     pub b: Vector3<f64>,
+    /// Output row C: ZMP = c − (z_c/g) c̈.
     pub c: RowVector3<f64>,
     /// Integral gain G_I.
     pub gi: f64,

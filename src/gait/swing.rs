@@ -38,9 +38,13 @@ const SMOOTH_MAX: f64 = 0.005;
 /// One swing of one foot.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Swing {
+    /// Lift-off ankle x, m.
     pub x0: f64,
+    /// Lift-off ankle z, m.
     pub z0: f64,
+    /// Touchdown ankle x, m.
     pub x1: f64,
+    /// Touchdown ankle z, m.
     pub z1: f64,
     /// Apex ankle height of the bump, m.
     pub apex: f64,

@@ -32,11 +32,13 @@ pub struct WalkSeries {
     pub head_error: Vec<f64>,
     /// ZMP x, m.
     pub zmp_x: Vec<f64>,
-    /// Support polygon [min, max] along x, m.
+    /// Support polygon min along x, m.
     pub support_min: Vec<f64>,
+    /// Support polygon max along x, m.
     pub support_max: Vec<f64>,
     /// Contact state per foot: 0 none, 1 heel, 2 toe, 3 surface, 4 slip.
     pub contact_right: Vec<u8>,
+    /// Contact state of the left foot (same codes).
     pub contact_left: Vec<u8>,
     /// (t s, q, contacts) for snapshot figures and the GIF.
     pub snapshots: Vec<(f64, Vec<f64>, Vec<Contact>)>,

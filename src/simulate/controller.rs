@@ -33,13 +33,16 @@ use crate::model::{Model, NONE};
 /// Joint PD gains per dof (0 on base joints), from the `simulation.control` groups and overrides.
 #[derive(Clone, Debug)]
 pub struct JointGains {
+    /// Proportional gain per dof, N·m/rad (N/m on slides).
     pub kp: Vec<f64>,
+    /// Derivative gain per dof, N·m·s/rad.
     pub kd: Vec<f64>,
     /// Group name of each dof (`base`, `leg`, `toe`, `trunk`, `neck`, `arm`).
     pub group: Vec<&'static str>,
 }
 
 impl JointGains {
+    /// The gains of `spec`'s groups and per-joint overrides; errors name an unknown joint in `file`.
     pub fn new(model: &Model, spec: &ControlSpec, file: &str) -> Result<Self> {
         let n = model.nv;
         let group = joint_groups(model);
@@ -174,7 +177,9 @@ pub fn contact_consistent(
 /// What the gait asks for at one instant.
 #[derive(Clone, Copy, Debug)]
 pub struct Targets<'a> {
+    /// Joint position references (nv, q order), m or rad.
     pub q_ref: &'a [f64],
+    /// Joint rate references (nv), m/s or rad/s.
     pub v_ref: &'a [f64],
     /// Desired head-tip position (x, z), world, m.
     pub head: [f64; 2],
@@ -190,14 +195,17 @@ pub struct Targets<'a> {
 /// Controller workspace (allocation-free per call).
 #[derive(Clone, Debug)]
 pub struct Controller {
+    /// Joint PD gains per dof.
     pub gains: JointGains,
     /// Visual-lifting gain K_p = diag[k_x, k_y, k_z], N/m.
     pub kp_head: [f64; 3],
     /// Compute gravity compensation when no feed-forward is given (`feedforward = gravity`).
     pub gravity_compensation: bool,
+    /// Clamp every actuated torque to the model's `effort`.
     pub torque_limits: bool,
     /// Gravity compensation and visual-lifting torques of the last call (nv, 0 on base joints).
     pub tau_g: Vec<f64>,
+    /// Visual-lifting torque τ_h = J_hᵀ K_p δψ of the last call (Eq. 27; nv, 0 on base joints), N·m.
     pub tau_h: Vec<f64>,
     /// Head error δψ of the last call (x, z).
     pub head_error: [f64; 2],
@@ -206,6 +214,7 @@ pub struct Controller {
     /// `visual_lifting`: each loaded leg soft along its squat direction, the feed-forward's component along it
     /// removed, the swing leg squatted with the robot, see [`super::squat`].
     pub lifting_mode: bool,
+    /// The squat softening of the support legs (`visual_lifting` mode).
     pub squat: super::squat::Squat,
     /// The squat softening torques of the last call (nv; 0 in tracking mode).
     pub tau_squat: Vec<f64>,
@@ -213,6 +222,7 @@ pub struct Controller {
 }
 
 impl Controller {
+    /// A controller with visual-lifting gain `kp_head` (K_p diagonal, N/m); errors name unknown joints of `control.joints` in `file`.
     pub fn new(model: &Model, spec: &ControlSpec, kp_head: [f64; 3], file: &str) -> Result<Self> {
         let gains = JointGains::new(model, spec, file)?;
         Ok(Controller {

@@ -51,10 +51,15 @@ pub fn aba_armature(model: &Model, data: &mut Data, qd: &[f64], tau: &[f64], fex
 /// implicit.
 #[derive(Clone, Debug)]
 pub struct Actuation {
+    /// Joint position references (nv), m or rad.
     pub q_ref: Vec<f64>,
+    /// Joint rate references (nv), m/s or rad/s.
     pub v_ref: Vec<f64>,
+    /// Proportional gains (nv), N·m/rad.
     pub kp: Vec<f64>,
+    /// Derivative gains (nv), N·m·s/rad.
     pub kd: Vec<f64>,
+    /// Feed-forward torques (nv), N·m.
     pub tau_ff: Vec<f64>,
     /// Clamp to the model's `effort`.
     pub limits: bool,
@@ -80,8 +85,11 @@ impl Actuation {
 pub struct Plant {
     /// Time of the state (q, v), s.
     pub t: f64,
+    /// Integration step, s.
     pub dt: f64,
+    /// Joint positions (nv), m or rad.
     pub q: Vec<f64>,
+    /// Joint velocities (nv), m/s or rad/s.
     pub v: Vec<f64>,
     /// Half-step configuration `q + (dt/2) v` at which the last [`Plant::sense`] evaluated kinematics, contact
     /// forces and (then) the dynamics; `data` holds its kinematics with the velocities `v`.
@@ -92,9 +100,11 @@ pub struct Plant {
     pub tau: Vec<f64>,
     /// Joints clamped at their torque limit in the last evaluation.
     pub saturated: Vec<bool>,
+    /// The foot contacts against the terrain.
     pub contact: ContactModel,
     /// Kinematics, velocities and ABA results at the state of the last evaluation.
     pub data: Data,
+    /// External (contact) forces per body of the last evaluation, world frame.
     pub fext: Vec<Force>,
     armature: Vec<f64>,
     rhs: Vec<f64>,
@@ -103,6 +113,7 @@ pub struct Plant {
 }
 
 impl Plant {
+    /// A plant at state (q, v) at t = 0 with integration step `dt` s.
     pub fn new(model: &Model, contact: ContactModel, dt: f64, q: &[f64], v: &[f64]) -> Self {
         let n = model.nv;
         Plant {

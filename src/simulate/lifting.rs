@@ -102,6 +102,7 @@ pub struct StiffnessMeter {
 }
 
 impl StiffnessMeter {
+    /// A meter for a model of `nv` dofs.
     pub fn new(nv: usize) -> Self {
         StiffnessMeter {
             jx: vec![0.0; nv],
@@ -142,7 +143,9 @@ pub struct SurfaceMeans {
     pub head_sag: f64,
     /// Waist (base body origin) height above the terrain under the support foot, m.
     pub waist_height: f64,
+    /// Mean DRMSI over the finite surface-contact samples.
     pub drmsi: f64,
+    /// Number of surface-contact samples.
     pub count: usize,
 }
 

@@ -36,32 +36,25 @@ impl Simulation {
     #[getter]
     fn timeseries<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let r = &self.run;
-        let w = r.columns.len();
+        let rec = &r.record;
         let n = r.samples();
         let d = PyDict::new(py);
-        let mut col = Vec::with_capacity(n);
-        for (c, name) in r.columns.iter().enumerate() {
-            col.clear();
-            col.extend((0..n).map(|i| r.rows[i * w + c]));
-            d.set_item(name, array1(py, &col))?;
+        let names = rec.column_names();
+        let mut cols = vec![Vec::with_capacity(n); names.len()];
+        for i in 0..n {
+            for (c, v) in rec.numeric_row(i).enumerate() {
+                cols[c].push(v);
+            }
         }
-        let names = |f: &dyn Fn(&walk::SampleMeta) -> String| -> Vec<String> { r.meta.iter().map(f).collect() };
+        for (name, col) in names.iter().zip(&cols) {
+            d.set_item(name, array1(py, col))?;
+        }
+        let names = |f: &dyn Fn(&walk::SampleMeta) -> String| -> Vec<String> { rec.meta.iter().map(f).collect() };
         d.set_item("state_right", names(&|m| m.states[0].name().to_string()))?;
         d.set_item("state_left", names(&|m| m.states[1].name().to_string()))?;
-        d.set_item(
-            "contacts",
-            names(&|m| {
-                let c: Vec<String> = m
-                    .contacts
-                    .iter()
-                    .flatten()
-                    .map(|c| format!("{}:{}", c.side.name(), c.kind.name()))
-                    .collect();
-                c.join("+")
-            }),
-        )?;
+        d.set_item("contacts", names(&|m| output::contacts_text(&m.contacts)))?;
         d.set_item("phase", names(&|m| m.phase.name().to_string()))?;
-        d.set_item("step", r.meta.iter().map(|m| m.step).collect::<Vec<_>>())?;
+        d.set_item("step", rec.meta.iter().map(|m| m.step).collect::<Vec<_>>())?;
         Ok(d)
     }
 

@@ -30,6 +30,9 @@ impl FootGeometry {
     }
 }
 
+/// Resolution of the search for a foothold off an edge, outwards from the nominal step, m.
+const SEARCH_STEP: f64 = 0.001;
+
 /// One footstep: which foot and where (ankle x, sole height).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Footstep {
@@ -86,10 +89,10 @@ pub fn plan(spec: &GaitSpec, terrain: &TerrainGeometry, foot: &FootGeometry, fil
         if feasible(terrain, foot, nominal, m) {
             chosen = Some(nominal);
         } else {
-            let n = ((hi - lo) / 0.001).ceil() as i64 + 1;
+            let n = ((hi - lo) / SEARCH_STEP).ceil() as i64 + 1;
             for i in 1..=n {
                 for sgn in [-1.0, 1.0] {
-                    let x = nominal + sgn * i as f64 * 0.001;
+                    let x = nominal + sgn * i as f64 * SEARCH_STEP;
                     let len = x - stance_x;
                     if chosen.is_none() && len >= lo - 1e-12 && len <= hi + 1e-12 && feasible(terrain, foot, x, m) {
                         chosen = Some(x);

@@ -157,7 +157,8 @@ fn check(file: &str, field: &str, ok: bool, v: impl std::fmt::Debug, allowed: &s
 }
 
 impl GaitSpec {
-    /// Checks every field; errors name the field as `gait.<field>`.
+    /// Checks every field; errors name the field as `gait.<field>`. Called once, where the problem file is
+    /// loaded; [`plan::GaitPlan::build`] takes the section as valid.
     pub fn validate(&self, file: &str) -> Result<()> {
         let fin = |v: f64| v.is_finite();
         let s = self;

@@ -35,6 +35,17 @@ const SMOOTH_RADIUS: usize = 30;
 /// Smoothing of the max between the bump and the envelope, m.
 const SMOOTH_MAX: f64 = 0.005;
 
+/// Swing phase at which the ankle starts moving forward and by which it has arrived (smoothstep between): it
+/// lifts before it moves and is over its foothold before it comes down.
+const X_START: f64 = 0.05;
+const X_END: f64 = 0.8;
+/// Swing phase by which the ankle reaches its apex height.
+const RISE_END: f64 = 0.45;
+/// Swing phase from which the ankle descends from its apex to the touchdown height.
+const FALL_START: f64 = 0.6;
+/// Spacing of the sole points checked against the terrain for the edge clearance, m.
+const SOLE_SAMPLE: f64 = 0.005;
+
 /// One swing of one foot.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Swing {
@@ -129,7 +140,7 @@ impl Swing {
 
     /// Ankle x at phase s.
     fn horizontal(&self, s: f64) -> f64 {
-        self.x0 + (self.x1 - self.x0) * smoothstep((s - 0.05) / 0.75)
+        self.x0 + (self.x1 - self.x0) * smoothstep((s - X_START) / (X_END - X_START))
     }
 
     /// Ankle position at phase s ∈ [0, 1].
@@ -137,9 +148,9 @@ impl Swing {
         let s = s.clamp(0.0, 1.0);
         let x = self.horizontal(s);
         let bump = if s < 0.5 {
-            self.z0 + (self.apex - self.z0) * smoothstep(s / 0.45)
+            self.z0 + (self.apex - self.z0) * smoothstep(s / RISE_END)
         } else {
-            self.apex + (self.z1 - self.apex) * smoothstep((s - 0.6) / 0.4)
+            self.apex + (self.z1 - self.apex) * smoothstep((s - FALL_START) / (1.0 - FALL_START))
         };
         let f = s * TABLE as f64;
         let k = (f.floor() as usize).min(TABLE - 1);
@@ -169,7 +180,7 @@ impl Swing {
                 continue;
             }
             let sole = z - foot.ankle_height;
-            let m = ((b - a) / 0.005).ceil() as usize;
+            let m = ((b - a) / SOLE_SAMPLE).ceil() as usize;
             for i in 0..=m {
                 best = best.min(sole - terrain.height(a + (b - a) * i as f64 / m as f64));
             }

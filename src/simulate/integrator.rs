@@ -80,6 +80,9 @@ impl Actuation {
     }
 }
 
+/// A state component beyond this (m, rad, m/s or rad/s) is a numerical blow-up: the step errors.
+const BLOW_UP: f64 = 1e3;
+
 /// The simulated robot: state, contact and the per-step workspaces.
 #[derive(Clone, Debug)]
 pub struct Plant {
@@ -205,7 +208,7 @@ impl Plant {
             self.q[i] = self.qh[i] + 0.5 * dt * self.v[i];
         }
         self.t += dt;
-        let bad = self.q.iter().chain(&self.v).any(|x| !x.is_finite() || x.abs() > 1e3);
+        let bad = self.q.iter().chain(&self.v).any(|x| !x.is_finite() || x.abs() > BLOW_UP);
         if bad {
             let worst = (0..model.nv)
                 .max_by(|&i, &j| {

@@ -3,6 +3,7 @@
 use super::{SimulationSpec, MAX_DT, MIN_DT, MIN_OUTPUT_RATE};
 use crate::error::{Error, Result};
 
+/// `Ok` when `ok`, else an invalid-input error naming `simulation.<field>`, the value and what is allowed.
 fn check(file: &str, field: &str, ok: bool, v: impl std::fmt::Debug, allowed: &str) -> Result<()> {
     if ok {
         Ok(())
@@ -17,7 +18,8 @@ fn check(file: &str, field: &str, ok: bool, v: impl std::fmt::Debug, allowed: &s
 
 impl SimulationSpec {
     /// Checks every field; errors name the field as `simulation.<field>`. Joint names in `control.joints` are
-    /// checked against the model by [`controller::JointGains::new`].
+    /// checked against the model by [`super::controller::JointGains::new`]. Called once, where the
+    /// problem file is loaded; the walk takes the section as valid.
     pub fn validate(&self, file: &str) -> Result<()> {
         let fin = |v: f64| v.is_finite();
         check(

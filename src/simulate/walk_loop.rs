@@ -18,6 +18,9 @@ use crate::error::Result;
 use crate::gait::plan::{GaitPlan, Phase, PlanSample};
 use crate::model::{Foot, Model, NONE};
 
+/// Round-off allowance when comparing the simulated time with planned instants, s.
+const TIME_EPS: f64 = 1e-9;
+
 /// The control step's outcome the rest of the step reads.
 struct Control {
     /// Index of the plan sample at or before t.
@@ -276,7 +279,7 @@ impl<'a> Walker<'a> {
     /// [`LANDING_TOLERANCE`] of its planned x.
     fn complete_steps(&mut self, t: f64, feet: &[FootContact; 2], falling: bool) {
         let plan = self.plan;
-        while self.next_step_check < plan.steps.len() && t >= plan.steps[self.next_step_check].t_end - 1e-9 {
+        while self.next_step_check < plan.steps.len() && t >= plan.steps[self.next_step_check].t_end - TIME_EPS {
             let sp = &plan.steps[self.next_step_check];
             let s = sp.side.index();
             let ankle_x = self.plant.data.origin[self.feet[s].foot][0];

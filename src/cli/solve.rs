@@ -185,7 +185,15 @@ struct SweepRow {
 
 /// `sweep_<var>.csv`: one row per fixed value.
 fn sweep_csv(points: &[posture_opt::scenario::sweep::SweepPoint]) -> String {
-    let header = ["value", "drmsi", "status", "head_error", "zmp_margin", "max_violation", "iterations"];
+    let header = [
+        "value",
+        "drmsi",
+        "status",
+        "head_error",
+        "zmp_margin",
+        "max_violation",
+        "iterations",
+    ];
     let rows = points.iter().map(|p| SweepRow {
         value: Shortest(p.value),
         drmsi: Shortest(p.drmsi),

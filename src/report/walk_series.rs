@@ -200,7 +200,8 @@ type Snapshot = (f64, Vec<f64>, Vec<Contact>);
 /// first contact detection, are skipped); none when `dt` is 0, there are no contact states or no q.
 fn snapshots(t: &[f64], q_of: &dyn Fn(usize) -> Option<Vec<f64>>, contacts: &[Vec<Contact>], dt: f64) -> Vec<Snapshot> {
     let mut out = Vec::new();
-    if !(dt > 0.0 && !contacts.is_empty()) {
+    let wanted = dt > 0.0 && !contacts.is_empty();
+    if !wanted {
         return out;
     }
     let mut next = f64::NEG_INFINITY;

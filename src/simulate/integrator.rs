@@ -208,7 +208,11 @@ impl Plant {
             self.q[i] = self.qh[i] + 0.5 * dt * self.v[i];
         }
         self.t += dt;
-        let bad = self.q.iter().chain(&self.v).any(|x| !x.is_finite() || x.abs() > BLOW_UP);
+        let bad = self
+            .q
+            .iter()
+            .chain(&self.v)
+            .any(|x| !x.is_finite() || x.abs() > BLOW_UP);
         if bad {
             let worst = (0..model.nv)
                 .max_by(|&i, &j| {

@@ -195,8 +195,8 @@ pub fn foot_geometry(model: &Model) -> Option<FootGeometry> {
 }
 
 impl GaitPlan {
-    /// Builds the plan: footsteps, timeline and task layout ([`super::layout`]), the CoM by preview control,
-    /// then the whole-body IK with Kajita's multibody-ZMP corrections ([`super::whole_body`]). Errors name
+    /// Builds the plan: footsteps, timeline and task layout (`gait::layout`), the CoM by preview control,
+    /// then the whole-body IK with Kajita's multibody-ZMP corrections (`gait::whole_body`). Errors name
     /// `gait.*` fields (invalid: no foothold, unreachable IK) or are numerical. The spec is validated where it is
     /// loaded ([`GaitSpec::validate`]).
     pub fn build(

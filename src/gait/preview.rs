@@ -122,7 +122,7 @@ impl PreviewController {
     /// previewed) from the state `x0`. Returns the CoM states [c, ċ, c̈] and the cart-table ZMP per sample.
     ///
     /// The model is translation invariant, so the run is made relative to the first reference value (added back
-    /// on output): with a finite horizon Σ G_p ≠ −G_x[0] exactly, and an absolute offset would otherwise start
+    /// on output): with a finite horizon Σ G_p ≠ −G_x\[0\] exactly, and an absolute offset would otherwise start
     /// an integral transient.
     pub fn run(&self, zmp_ref: &[f64], x0: [f64; 3]) -> (Vec<[f64; 3]>, Vec<f64>) {
         let n = zmp_ref.len();

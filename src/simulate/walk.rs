@@ -7,7 +7,7 @@
 //! momentum rate (RNEA with the simulated accelerations), CoM, head position and error, foot contact states and
 //! the DRMSI on the current contact state (one DRM workspace per distinct contact state, all built up front).
 //! Nothing is allocated per step: samples and events go into buffers reserved before the loop
-//! ([`super::walk_loop`]).
+//! (`simulate::walk_loop`).
 //!
 //! A fall is any non-foot body touching the terrain, the head below `fall.head_height_fraction` of the
 //! standing height above the terrain under it, or the waist or the trunk link carrying the head pitched beyond

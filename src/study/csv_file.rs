@@ -92,7 +92,7 @@ pub struct Row {
     pub walk: Measured,
 }
 
-/// Reads the rows written by [`csv`], by header name (other columns, such as the study's field columns, are
+/// Reads the rows written by [`csv()`], by header name (other columns, such as the study's field columns, are
 /// ignored; rows that do not parse are skipped).
 pub fn parse_csv(text: &str) -> Vec<Row> {
     let mut reader = csv::ReaderBuilder::new().flexible(true).from_reader(text.as_bytes());

@@ -84,7 +84,7 @@ impl Shard {
 pub struct RunRecord {
     /// The run's index in the grid.
     pub index: usize,
-    /// The CSV header line and this run's row, as [`csv`] writes them.
+    /// The CSV header line and this run's row, as [`csv()`](super::csv) writes them.
     pub csv_header: String,
     /// This run's CSV row (with its line end).
     pub csv_row: String,
@@ -127,7 +127,7 @@ impl RunRecord {
     }
 }
 
-/// The study CSV of records in index order: the same bytes as [`csv`] of their results.
+/// The study CSV of records in index order: the same bytes as [`csv()`](super::csv) of their results.
 pub fn csv_of(records: &[RunRecord]) -> String {
     match records.first() {
         None => csv(&[]),

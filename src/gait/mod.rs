@@ -20,9 +20,11 @@
 
 pub mod footsteps;
 pub mod ik;
+mod layout;
 pub mod plan;
 pub mod preview;
 pub mod swing;
+mod whole_body;
 
 use crate::dynamics::contact::Side;
 use crate::error::{Error, Result};
@@ -155,7 +157,8 @@ fn check(file: &str, field: &str, ok: bool, v: impl std::fmt::Debug, allowed: &s
 }
 
 impl GaitSpec {
-    /// Checks every field; errors name the field as `gait.<field>`.
+    /// Checks every field; errors name the field as `gait.<field>`. Called once, where the problem file is
+    /// loaded; [`plan::GaitPlan::build`] takes the section as valid.
     pub fn validate(&self, file: &str) -> Result<()> {
         let fin = |v: f64| v.is_finite();
         let s = self;

@@ -4,6 +4,8 @@
 pub mod bounds;
 pub mod derived;
 mod inputs_optimize;
+mod inputs_study;
+mod inputs_walk;
 mod overrides;
 
 use crate::error::{from_json_str, read_file, Error, Result};

@@ -5,26 +5,62 @@
 //!
 //! * [`contact`]: every foot contact point (heel, ball, toe tip) against the terrain; spring–damper normal law
 //!   (no pulling), elastic–plastic regularised Coulomb friction (stick spring clamped to μN, slip beyond).
-//! * [`integrator`]: the plant. Symplectic (semi-implicit) Euler on the floating-base model; the articulated-body
-//!   algorithm with the contact forces as external forces, and the joint-space linear terms (joint PD and the
-//!   model's viscous friction) taken implicitly. See [`integrator`] for why and for the default step.
+//! * [`integrator`]: the plant. Drift–kick–drift leapfrog (Störmer–Verlet, forces at the half-step configuration) on the
+//!   floating-base model; the articulated-body algorithm with the contact forces as external forces, and the
+//!   joint-space linear terms (joint PD and the model's viscous friction) taken implicitly. See [`integrator`]
+//!   for why and for the default step.
 //! * [`controller`]: joint PD on the gait references, contact-consistent gravity compensation, the visual-lifting
 //!   torque on the chain from the support foot to the head, torque limits.
 //! * [`walk`]: a whole run (gait plan → controller → plant), sampled at the output rate with DRMSI on the
-//!   current contact state, events (contact changes, slips, falls) and a summary.
+//!   current contact state into a typed [`record::WalkRecord`], events (contact changes, slips, falls) and a
+//!   [`summary::WalkSummary`]; [`output`] writes them, [`metrics`] reads the comparisons' figures from them.
 
 pub mod contact;
 pub mod controller;
+mod drm_cache;
 pub mod integrator;
 pub mod lifting;
 pub mod metrics;
 pub mod output;
+pub mod record;
 pub mod squat;
+pub mod summary;
+mod validate;
 pub mod walk;
+mod walk_loop;
+mod walk_state;
 
-use crate::error::{Error, Result};
+use crate::gait::GaitSpec;
+use crate::manipulability::IndexSettings;
+use crate::model::Model;
+use crate::terrain::TerrainSpec;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
+
+/// Smallest integration step, s (`simulation.dt ≥ 1e-5`).
+pub const MIN_DT: f64 = 1e-5;
+/// Largest integration step, s (`simulation.dt ≤ 2e-3`).
+pub const MAX_DT: f64 = 2e-3;
+/// Slowest output rate, Hz (`simulation.output_rate ≥ 100`).
+pub const MIN_OUTPUT_RATE: f64 = 100.0;
+
+/// What a walk reads: the model, the terrain, the DRMSI settings, the gait and simulation sections (validated)
+/// and the problem's file name for errors. `Problem::walk_inputs` borrows them from a loaded problem.
+#[derive(Clone, Copy, Debug)]
+pub struct WalkInputs<'a> {
+    /// The robot (floating base with feet and a head).
+    pub model: &'a Model,
+    /// The ground.
+    pub terrain: &'a TerrainSpec,
+    /// DRM / DRMSI settings of the sampled DRMSI.
+    pub index: &'a IndexSettings,
+    /// The `gait` section.
+    pub gait: &'a GaitSpec,
+    /// The `simulation` section.
+    pub simulation: &'a SimulationSpec,
+    /// The problem file's name, for errors.
+    pub file: &'a str,
+}
 
 /// The paper's three visual-lifting gain sets K_p = diag[k_x, k_y, k_z], N/m (Section 5, Fig. 9).
 pub const PAPER_GAINS: [[f64; 3]; 3] = [[20.0, 290.0, 1000.0], [20.0, 290.0, 1050.0], [20.0, 290.0, 1100.0]];
@@ -215,153 +251,5 @@ impl Default for FallSpec {
             trunk_pitch_deg: 45.0,
             stop: true,
         }
-    }
-}
-
-fn check(file: &str, field: &str, ok: bool, v: impl std::fmt::Debug, allowed: &str) -> Result<()> {
-    if ok {
-        Ok(())
-    } else {
-        Err(Error::invalid(
-            file,
-            format!("simulation.{field}"),
-            format!("must be {allowed} (got {v:?})"),
-        ))
-    }
-}
-
-impl SimulationSpec {
-    /// Checks every field; errors name the field as `simulation.<field>`. Joint names in `control.joints` are
-    /// checked against the model by [`controller::JointGains::new`].
-    pub fn validate(&self, file: &str) -> Result<()> {
-        let fin = |v: f64| v.is_finite();
-        check(
-            file,
-            "dt",
-            fin(self.dt) && self.dt >= crate::problem::bounds::MIN_DT && self.dt <= 2e-3,
-            self.dt,
-            "in [1e-5, 0.002] s",
-        )?;
-        check(
-            file,
-            "duration",
-            fin(self.duration) && self.duration >= 0.0,
-            self.duration,
-            "≥ 0 s",
-        )?;
-        check(
-            file,
-            "output_rate",
-            fin(self.output_rate) && self.output_rate >= 100.0 && self.output_rate * self.dt <= 1.0 + 1e-9,
-            self.output_rate,
-            "in [100, 1/dt] Hz",
-        )?;
-        let c = &self.contact;
-        check(
-            file,
-            "contact.stiffness",
-            fin(c.stiffness) && c.stiffness > 0.0,
-            c.stiffness,
-            "> 0 N/m",
-        )?;
-        check(
-            file,
-            "contact.damping",
-            fin(c.damping) && c.damping >= 0.0,
-            c.damping,
-            "≥ 0 N·s/m",
-        )?;
-        check(
-            file,
-            "contact.friction",
-            fin(c.friction) && c.friction >= 0.0,
-            c.friction,
-            "≥ 0",
-        )?;
-        check(
-            file,
-            "contact.tangential_stiffness",
-            fin(c.tangential_stiffness) && c.tangential_stiffness > 0.0,
-            c.tangential_stiffness,
-            "> 0 N/m",
-        )?;
-        check(
-            file,
-            "contact.tangential_damping",
-            fin(c.tangential_damping) && c.tangential_damping >= 0.0,
-            c.tangential_damping,
-            "≥ 0 N·s/m",
-        )?;
-        check(
-            file,
-            "contact.slip_speed",
-            fin(c.slip_speed) && c.slip_speed > 0.0,
-            c.slip_speed,
-            "> 0 m/s",
-        )?;
-        let k = &self.control;
-        for (name, pd) in [
-            ("leg", k.leg),
-            ("toe", k.toe),
-            ("trunk", k.trunk),
-            ("neck", k.neck),
-            ("arm", k.arm),
-        ] {
-            check(
-                file,
-                &format!("control.{name}"),
-                pd.iter().all(|g| fin(*g) && *g >= 0.0),
-                pd,
-                "[kp, kd] with both finite and ≥ 0",
-            )?;
-        }
-        for (name, pd) in &k.joints {
-            check(
-                file,
-                &format!("control.joints.{name}"),
-                pd.iter().all(|g| fin(*g) && *g >= 0.0),
-                pd,
-                "[kp, kd] with both finite and ≥ 0",
-            )?;
-        }
-        check(
-            file,
-            "control.head_stiffness_target",
-            fin(k.head_stiffness_target) && k.head_stiffness_target > 0.0,
-            k.head_stiffness_target,
-            "> 0 N/m",
-        )?;
-        check(
-            file,
-            "gains",
-            !self.gains.is_empty(),
-            &self.gains,
-            "a non-empty list of [k_x, k_y, k_z]",
-        )?;
-        for (i, g) in self.gains.iter().enumerate() {
-            check(
-                file,
-                &format!("gains[{i}]"),
-                g.iter().all(|v| fin(*v) && *v >= 0.0),
-                g,
-                "[k_x, k_y, k_z] with each finite and ≥ 0 N/m",
-            )?;
-        }
-        let f = &self.fall;
-        check(
-            file,
-            "fall.head_height_fraction",
-            fin(f.head_height_fraction) && f.head_height_fraction > 0.0 && f.head_height_fraction < 1.0,
-            f.head_height_fraction,
-            "in (0, 1)",
-        )?;
-        check(
-            file,
-            "fall.trunk_pitch_deg",
-            fin(f.trunk_pitch_deg) && f.trunk_pitch_deg > 0.0 && f.trunk_pitch_deg < 180.0,
-            f.trunk_pitch_deg,
-            "in (0, 180) degrees",
-        )?;
-        Ok(())
     }
 }

@@ -192,7 +192,6 @@ pub fn inputs<'a>(pb: &'a Problem, opt: &Solved) -> ReportInputs<'a> {
         ..Default::default()
     };
     ReportInputs {
-        problem: pb,
         postures,
         history: opt.history.clone(),
         iterations: opt.history.last().map(|r| r.iteration + 2).unwrap_or(0),
@@ -204,5 +203,6 @@ pub fn inputs<'a>(pb: &'a Problem, opt: &Solved) -> ReportInputs<'a> {
         embed_images: false,
         problem_json: pb.json.clone(),
         data_files: Vec::new(),
+        ..pb.report_inputs()
     }
 }

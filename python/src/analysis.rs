@@ -6,8 +6,8 @@ use numpy::{PyArray1, PyArray2};
 use posture_opt::dynamics::contact::Contact;
 use posture_opt::manipulability::drm::LinkDrm;
 use posture_opt::manipulability::ellipse::Ellipse;
-use posture_opt::manipulability::TaskComponent;
 use posture_opt::problem::posture::posture_from_q;
+use posture_opt::scenario::analyze::PostureAnalysis;
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -161,39 +161,26 @@ pub fn analyze(py: Python<'_>, p: &PyProblem, arg: PostureArg) -> PyResult<Analy
         let drmsi = ws
             .evaluate(model, &q)
             .map_err(|e| PyRuntimeError::new_err(format!("numerical failure: {e}")))?;
-        let nl = ws.links.len();
+        let a = PostureAnalysis::of_workspace(model, &pb.spec.index, ws, q, drmsi);
         Ok(Analysis {
-            drmsi,
-            links: ws.chain.links.iter().map(|l| model.body_name[l.body].clone()).collect(),
-            tip_frames: ws.chain.links.iter().map(|l| l.frame.clone()).collect(),
-            task_link: model.body_name[ws.chain.task_body].clone(),
-            task_frame: ws.chain.task_frame.clone(),
-            task_components: ws
-                .chain
-                .task_components
-                .iter()
-                .map(|c| match c {
-                    TaskComponent::X => "x",
-                    TaskComponent::Z => "z",
-                    TaskComponent::Pitch => "pitch",
-                })
-                .map(String::from)
-                .collect(),
-            task_rank: ws.task_rank(),
-            sigma_unit: if pb.spec.index.normalize_torques {
-                "m/s² per unit normalised torque"
-            } else {
-                "(m/s²)/(N·m)"
-            },
-            contacts: contacts
+            drmsi: a.drmsi,
+            links: a.links,
+            tip_frames: a.tip_frames,
+            task_link: a.task_link,
+            task_frame: a.task_frame,
+            task_components: a.task_components.into_iter().map(String::from).collect(),
+            task_rank: a.task_rank,
+            sigma_unit: a.sigma_unit,
+            contacts: a
+                .contacts
                 .iter()
                 .map(|c| (c.side.name().to_string(), c.kind.name().to_string()))
                 .collect(),
-            structural_ranks: ws.structural_rank.clone(),
-            in_index: (0..nl).map(|k| k + 1 < nl || pb.spec.index.include_task_link).collect(),
-            q,
-            weights: ws.chain.links.iter().map(|l| l.weight).collect(),
-            res: ws.links.clone(),
+            structural_ranks: a.structural_ranks,
+            in_index: a.in_index,
+            q: a.q,
+            weights: a.weights,
+            res: a.res,
         })
     })
 }

@@ -6,6 +6,7 @@ use crate::errors::{invalid, IntoPy};
 use crate::model::PyModel;
 use posture_opt::manipulability::DrmWorkspace;
 use posture_opt::problem::{PostureSpec, Problem};
+use posture_opt::scenario::analyze::load_posture_file;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 use std::path::PathBuf;
@@ -84,11 +85,7 @@ impl PyProblem {
                 "nominal" => Ok(PostureArg::Nominal),
                 "file" => Ok(PostureArg::FileSection),
                 "optimal" => Ok(PostureArg::Optimal),
-                path => {
-                    let spec = PostureSpec::load(std::path::Path::new(path)).py_err()?;
-                    spec.validate(model, path, "(posture file)").py_err()?;
-                    Ok(PostureArg::Spec(spec))
-                }
+                path => Ok(PostureArg::Spec(load_posture_file(model, std::path::Path::new(path)).py_err()?)),
             };
         }
         if let Ok(d) = p.cast::<PyDict>() {
@@ -99,10 +96,7 @@ impl PyProblem {
         }
         if p.extract::<PathBuf>().is_ok() && !p.hasattr("__len__")? {
             let path: PathBuf = p.extract()?;
-            let f = path.display().to_string();
-            let spec = PostureSpec::load(&path).py_err()?;
-            spec.validate(model, &f, "(posture file)").py_err()?;
-            return Ok(PostureArg::Spec(spec));
+            return Ok(PostureArg::Spec(load_posture_file(model, &path).py_err()?));
         }
         if allow_q {
             return Ok(PostureArg::Q(vector(p, model.nv, "posture")?));

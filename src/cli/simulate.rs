@@ -5,7 +5,8 @@
 
 use crate::ProblemArgs;
 use anyhow::{Context, Result};
-use posture_opt::problem::{PostureSpec, Problem};
+use posture_opt::problem::Problem;
+use posture_opt::scenario::analyze::PostureChoice;
 use posture_opt::simulate::{output, walk};
 use std::fmt::Write;
 use std::path::PathBuf;
@@ -56,15 +57,10 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         Some(g) => vec![parse_gain(g)?],
         None => pb.spec.simulation.gains.clone(),
     };
-    let posture: PostureSpec = match args.posture.as_str() {
-        "nominal" => posture_opt::optimize::nominal(&pb)?.0,
-        "file" => pb.spec.posture.clone(),
-        "optimal" => posture_opt::optimize::optimal_posture(&pb).context("--posture optimal")?,
-        file => {
-            let p = PostureSpec::load(std::path::Path::new(file))?;
-            p.validate(&pb.model, file, "(posture file)")?;
-            p
-        }
+    let choice = PostureChoice::parse(&args.posture);
+    let (posture, _) = match choice {
+        PostureChoice::Optimal => choice.resolve(&pb).context("--posture optimal")?,
+        _ => choice.resolve(&pb)?,
     };
     let plan = walk::prepare(&pb, &posture)?;
     let duration = if pb.spec.simulation.duration > 0.0 {

@@ -3,6 +3,7 @@
 
 pub mod bounds;
 pub mod derived;
+mod inputs_report;
 mod overrides;
 pub mod posture;
 

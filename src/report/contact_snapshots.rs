@@ -77,7 +77,7 @@ impl Drawing for Plot<'_, '_> {
     type Layout = ();
     fn draw<DB: DrawingBackend>(&self, root: &Area<DB>, path: &Path) -> Result<()> {
         let inputs = self.0;
-        let pb = inputs.problem;
+        let pb = &inputs.problem;
         let rows = rows(inputs);
         let mut figs: Vec<Vec<Figure>> = rows
             .iter()
@@ -170,9 +170,9 @@ impl Drawing for Plot<'_, '_> {
                 .bold_line_style(BLACK.mix(0.08))
                 .draw()
                 .map_err(derr(path))?;
-            draw::draw_terrain(&mut chart, &pb.spec.terrain, path)?;
+            draw::draw_terrain(&mut chart, pb.terrain, path)?;
             draw::draw_figure(&mut chart, f, None, 2, path)?;
         }
-        draw::legend_row(&legend_row, scale * px_per_m, draw::sigma_unit(pb), path)
+        draw::legend_row(&legend_row, scale * px_per_m, draw::sigma_unit(pb.index), path)
     }
 }

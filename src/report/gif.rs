@@ -94,7 +94,7 @@ struct Plan<'a> {
 impl<'a> Plan<'a> {
     fn new(inputs: &'a ReportInputs<'a>) -> Option<Plan<'a>> {
         let walks = animated(inputs);
-        let pb = inputs.problem;
+        let pb = &inputs.problem;
         let (t0, t1) = walks
             .iter()
             .flat_map(|w| w.snapshots.iter().map(|s| s.0))
@@ -154,7 +154,7 @@ impl<'a> Plan<'a> {
     }
 
     fn frame(&self, root: &DrawingArea<BitMapBackend<'_>, Shift>, k: usize, path: &Path) -> Result<()> {
-        let pb = self.inputs.problem;
+        let pb = &self.inputs.problem;
         let t = self.times[k];
         root.fill(&WHITE).map_err(derr(path))?;
         let speed = if self.speed > 1.0 {
@@ -194,14 +194,14 @@ impl<'a> Plan<'a> {
                 .bold_line_style(BLACK.mix(0.08))
                 .draw()
                 .map_err(derr(path))?;
-            draw::draw_terrain(&mut chart, &pb.spec.terrain, path)?;
+            draw::draw_terrain(&mut chart, pb.terrain, path)?;
             draw::draw_figure(&mut chart, &f, None, 2, path)?;
         }
         let bar = draw::scale_bar(self.scale * px_per_m);
         let text = format!(
             "x, z in m; red: DRME, a semi-axis of σ = {} {} is drawn {:.0} px; ×10ᵏ: drawn 10ᵏ× larger",
             draw::short(bar),
-            draw::sigma_unit(pb),
+            draw::sigma_unit(pb.index),
             bar * self.scale * px_per_m
         );
         note.draw(&Text::new(text, (10, 2), draw::font(draw::TICK - 4)))

@@ -136,16 +136,16 @@ nav a{margin-right:1em}";
 /// (data files are linked only if they exist there).
 /// `stage` holds the rendered figures (read for data URIs when `inputs.embed_images`).
 pub fn page(inputs: &ReportInputs, figures: &[(String, String)], dir: &Path, stage: &Path) -> String {
-    let pb = inputs.problem;
+    let pb = &inputs.problem;
     let mut h = String::new();
-    let name = escape(&pb.spec.name);
+    let name = escape(pb.name);
     let _ = write!(
         h,
         "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>posture-opt report: {name}</title>\
          <style>{STYLE}</style></head><body>\n<h1>posture-opt report: {name}</h1>\n<p>{}</p>\n<p>Problem file: \
          <code>{}</code>{}</p>\n",
-        escape(&pb.spec.description),
-        escape(&pb.file),
+        escape(pb.description),
+        escape(pb.file),
         if pb.overrides.is_empty() {
             String::new()
         } else {

@@ -25,13 +25,38 @@ mod walk_series;
 
 use crate::dynamics::contact::Contact;
 use crate::error::{Error, Result};
+use crate::manipulability::IndexSettings;
+use crate::model::Model;
 use crate::optimize::IterRecord;
-use crate::problem::Problem;
+use crate::terrain::TerrainSpec;
 use std::path::{Path, PathBuf};
 
 pub use draw::PanelMap;
 pub use table::Table;
 pub use walk_series::{SampleTable, WalkSeries};
+
+/// What the report needs of the problem it draws: the robot, the index settings the DRMEs are recomputed with,
+/// the terrain under the figures, the joints drawn as frozen, and what names the run in the HTML. The problem
+/// layer builds it (`Problem::report_inputs`); the report never sees the problem itself.
+#[derive(Clone, Debug)]
+pub struct ReportProblem<'a> {
+    /// The robot (q layout, bodies, feet).
+    pub model: &'a Model,
+    /// DRM / DRMSI settings the figures evaluate the DRMEs with.
+    pub index: &'a IndexSettings,
+    /// The ground drawn under every stick figure (world frame, m).
+    pub terrain: &'a TerrainSpec,
+    /// Names of the joints the optimiser freezes (their bodies are drawn pale, behind the rest).
+    pub frozen_joints: Vec<String>,
+    /// Problem name (the report's title).
+    pub name: &'a str,
+    /// Problem description (the report's first paragraph).
+    pub description: &'a str,
+    /// Problem file name, as loaded (shown in the report and in errors).
+    pub file: &'a str,
+    /// `--set PATH=VALUE` overrides applied on top of the file, in order.
+    pub overrides: &'a [String],
+}
 
 /// A posture to draw with its DRMEs (the paper's Fig. 7). The figure recomputes the DRMEs with a
 /// [`crate::manipulability::drm::DrmWorkspace`] built from the problem's `index` settings and `contacts`.
@@ -52,24 +77,30 @@ pub struct PostureFigure {
 pub struct SweepCurve {
     /// Variable name: a joint name (values in rad) or `waist_height` / another length (values in m).
     pub var: String,
+    /// Values of the variable (rad or m), in sweep order.
     pub values: Vec<f64>,
+    /// Optimum DRMSI at each value (the index's own unit).
     pub drmsi: Vec<f64>,
     /// (value, DRMSI) of the free optimum, marked on the curve.
     pub optimum: Option<(f64, f64)>,
 }
 
-/// Everything the report draws. Empty parts are skipped.
+/// Everything the report draws. Empty parts are skipped. `Problem::report_inputs` gives one with the problem's
+/// part filled and every other part empty; callers fill the rest (`ReportInputs { postures, ..pb.report_inputs() }`).
 pub struct ReportInputs<'a> {
-    pub problem: &'a Problem,
+    /// What the report needs of the problem.
+    pub problem: ReportProblem<'a>,
     /// Postures to compare, typically [nominal, optimal].
     pub postures: Vec<PostureFigure>,
     /// Optimiser history (objective = −DRMSI / DRMSI_nominal; accepted steps only).
     pub history: Vec<IterRecord>,
     /// Iterations the optimiser ran (the history may end earlier: rejected steps leave no record).
     pub iterations: usize,
+    /// Walks to plot (nominal and optimal per gain set, typically).
     pub walks: Vec<WalkSeries>,
     /// Walks over several ladder rises (Fig. 12); may be empty.
     pub rises: Vec<WalkSeries>,
+    /// The waist-height (or another variable's) sweep of the optimum DRMSI, if one was run.
     pub sweep: Option<SweepCurve>,
     /// Summary tables, each written once as an HTML table.
     pub tables: Vec<Table>,
@@ -83,7 +114,26 @@ pub struct ReportInputs<'a> {
     pub data_files: Vec<String>,
 }
 
-impl ReportInputs<'_> {
+impl<'a> ReportInputs<'a> {
+    /// Inputs with `problem` filled and nothing to draw yet (no postures, walks, sweep, tables or notes); the
+    /// problem JSON echoed in the HTML is `problem_json`.
+    pub fn new(problem: ReportProblem<'a>, problem_json: serde_json::Value) -> ReportInputs<'a> {
+        ReportInputs {
+            problem,
+            postures: Vec::new(),
+            history: Vec::new(),
+            iterations: 0,
+            walks: Vec::new(),
+            rises: Vec::new(),
+            sweep: None,
+            tables: Vec::new(),
+            notes: Vec::new(),
+            embed_images: false,
+            problem_json,
+            data_files: Vec::new(),
+        }
+    }
+
     /// DRMSI of the nominal posture (the first posture labelled "nominal", else the first posture), if any.
     pub fn nominal_drmsi(&self) -> Option<f64> {
         self.postures

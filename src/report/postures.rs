@@ -56,7 +56,7 @@ impl Drawing for Plot<'_, '_> {
     type Layout = Layout;
     fn draw<DB: DrawingBackend>(&self, root: &Area<DB>, path: &Path) -> Result<Layout> {
         let inputs = self.0;
-        let pb = inputs.problem;
+        let pb = &inputs.problem;
         let mut figures: Vec<Figure> = inputs
             .postures
             .iter()
@@ -111,11 +111,11 @@ impl Drawing for Plot<'_, '_> {
                 .bold_line_style(BLACK.mix(0.08))
                 .draw()
                 .map_err(derr(path))?;
-            draw::draw_terrain(&mut chart, &pb.spec.terrain, path)?;
+            draw::draw_terrain(&mut chart, pb.terrain, path)?;
             draw::draw_figure(&mut chart, f, None, 3, path)?;
             maps.push(map);
         }
-        draw::legend_row(&legend_row, scale * px_per_m, draw::sigma_unit(pb), path)?;
+        draw::legend_row(&legend_row, scale * px_per_m, draw::sigma_unit(pb.index), path)?;
         Ok(Layout {
             panels: maps,
             figures,

@@ -36,7 +36,7 @@ impl Drawing for Plot<'_, '_> {
         let Some(w) = inputs.animated_walk(false) else {
             return Ok(());
         };
-        let pb = inputs.problem;
+        let pb = &inputs.problem;
         let (margin, xl, yl) = (6u32, 48u32, 58u32);
         let (mut n, mut strip) = (w.snapshots.len().min(MAX_PANELS), None);
         // Fewer, wider panels when the figures need them: each panel's plotting area should be about as wide
@@ -102,10 +102,10 @@ impl Drawing for Plot<'_, '_> {
                 .bold_line_style(BLACK.mix(0.08))
                 .draw()
                 .map_err(derr(path))?;
-            draw::draw_terrain(&mut chart, &pb.spec.terrain, path)?;
+            draw::draw_terrain(&mut chart, pb.terrain, path)?;
             draw::draw_figure(&mut chart, f, None, 2, path)?;
         }
-        draw::legend_row(&legend_row, scale * px_per_m, draw::sigma_unit(pb), path)
+        draw::legend_row(&legend_row, scale * px_per_m, draw::sigma_unit(pb.index), path)
     }
 }
 
@@ -120,7 +120,7 @@ struct Strip {
 }
 
 impl Strip {
-    fn build(pb: &crate::problem::Problem, w: &WalkSeries, n: usize) -> Strip {
+    fn build(pb: &super::ReportProblem, w: &WalkSeries, n: usize) -> Strip {
         let m = w.snapshots.len();
         let picks: Vec<usize> = (0..n).map(|k| if n <= 1 { 0 } else { k * (m - 1) / (n - 1) }).collect();
         let mut figs: Vec<Figure> = picks

@@ -1,6 +1,7 @@
 //! The robot's stick figure with its DRMEs: geometry from forward kinematics and the DRM evaluation, the
 //! drawing on a chart, and the legend strip with the DRME scale bar.
 
+use super::ReportProblem;
 use super::draw::{derr, font, short, Area, Chart, BODY_LEFT, BODY_RIGHT, ELLIPSE, FROZEN, GROUND, TICK};
 use crate::dynamics::contact::Contact;
 use crate::dynamics::kinematics::forward_kinematics;
@@ -8,8 +9,8 @@ use crate::dynamics::Data;
 use crate::error::Result;
 use crate::manipulability::drm::DrmWorkspace;
 use crate::manipulability::ellipse::Ellipse;
+use crate::manipulability::IndexSettings;
 use crate::model::{Model, NONE};
-use crate::problem::Problem;
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -24,12 +25,14 @@ pub struct Figure {
     pub frozen: Vec<([f64; 2], [f64; 2])>,
     /// Joint positions.
     pub joints: Vec<[f64; 2]>,
-    /// DRMEs at the index-link tips (world m, after the drawing scale), and each link's σ₁ (unscaled).
+    /// DRMEs at the index-link tips (world m, after the drawing scale).
     pub ellipses: Vec<Ellipse>,
+    /// Largest unscaled σ₁ over the links (σ's unit, see [`sigma_unit`]).
     pub sigma_max: f64,
-    /// Unscaled σ₁ of each ellipse, and the power-of-ten magnification it is drawn with (1 unless the linear
-    /// scale would draw it too small to see; the figure labels every magnified ellipse "×10ᵏ").
+    /// Unscaled σ₁ of each ellipse.
     pub sigma1: Vec<f64>,
+    /// The power-of-ten magnification each ellipse is drawn with (1 unless the linear scale would draw it too
+    /// small to see; the figure labels every magnified ellipse "×10ᵏ").
     pub magnify: Vec<f64>,
     /// Index-link tips, world m.
     pub tips: Vec<[f64; 2]>,
@@ -121,9 +124,9 @@ pub fn stick(model: &Model, q: &[f64]) -> Figure {
 }
 
 /// Moves the segments of the problem's frozen joints' bodies into [`Figure::frozen`].
-fn split_frozen(problem: &Problem, f: &mut Figure) {
-    let model = &problem.model;
-    let frozen = problem.spec.optimize.frozen_joints(model);
+fn split_frozen(problem: &ReportProblem, f: &mut Figure) {
+    let model = problem.model;
+    let frozen = &problem.frozen_joints;
     let is_frozen = |b: usize| frozen.iter().any(|n| *n == model.joint_name[b]);
     let (mut keep, mut body) = (Vec::new(), Vec::new());
     for (s, &b) in f.segments.iter().zip(&f.segment_body) {
@@ -139,8 +142,8 @@ fn split_frozen(problem: &Problem, f: &mut Figure) {
 
 /// Stick figure plus the DRMEs of the problem's index links for `contacts`, each ellipse's σ scaled by
 /// `scale` (m per unit σ; pass `None` to leave ellipses unscaled, σ in `sigma_max`).
-pub fn posture_figure(problem: &Problem, q: &[f64], contacts: &[Contact], scale: Option<f64>) -> Figure {
-    let model = &problem.model;
+pub fn posture_figure(problem: &ReportProblem, q: &[f64], contacts: &[Contact], scale: Option<f64>) -> Figure {
+    let model = problem.model;
     let mut f = stick(model, q);
     split_frozen(problem, &mut f);
     f.drmsi = f64::NAN;
@@ -148,7 +151,7 @@ pub fn posture_figure(problem: &Problem, q: &[f64], contacts: &[Contact], scale:
     if contacts.is_empty() || model.feet.is_none() {
         return f;
     }
-    if let Ok(mut ws) = DrmWorkspace::new(model, &problem.spec.index, contacts, &problem.file) {
+    if let Ok(mut ws) = DrmWorkspace::new(model, problem.index, contacts, problem.file) {
         ws.geometry = true;
         if let Ok(d) = ws.evaluate(model, q) {
             f.drmsi = d;
@@ -216,9 +219,9 @@ pub fn ellipse_scale(sigma_max: impl IntoIterator<Item = f64>, target: f64) -> f
     }
 }
 
-/// Unit of σ for the legend.
-pub fn sigma_unit(problem: &Problem) -> &'static str {
-    if problem.spec.index.normalize_torques {
+/// Unit of σ for the legend: m/s² per N·m, or per unit torque when the index normalises the torques.
+pub fn sigma_unit(index: &IndexSettings) -> &'static str {
+    if index.normalize_torques {
         "m/s² per unit torque"
     } else {
         "m/s² per N·m"

@@ -1,15 +1,20 @@
-//! Atomic file writes shared by every output.
+//! Atomic file writes shared by every output, and the I/O error every output reports.
 
 use crate::error::{Error, Result};
 use std::path::Path;
 
+/// The library's I/O error for `path` (exit code 1; the message names the file).
+pub fn io_error(path: &Path, err: std::io::Error) -> Error {
+    Error::Io {
+        file: path.display().to_string(),
+        err,
+    }
+}
+
 /// Writes `contents` to `path` atomically: a temporary file in the same folder, then a rename, so a reader never
 /// sees a half-written file. Creates the folder if needed.
 pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<()> {
-    let io = |p: &Path, err| Error::Io {
-        file: p.display().to_string(),
-        err,
-    };
+    let io = io_error;
     let dir = path
         .parent()
         .filter(|d| !d.as_os_str().is_empty())

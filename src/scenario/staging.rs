@@ -1,23 +1,17 @@
 //! Output sets that are atomic as a whole. A run takes a lock beside the output folder (`.<name>.lock`, refusing a
 //! second concurrent run into the same folder), writes its whole set into a staging folder beside it
 //! (`.<name>.staging-<pid>`) and swaps it in at the end with one atomic exchange of the two folders (Linux
-//! `renameat2(RENAME_EXCHANGE)`; elsewhere two renames, undone by the next run if interrupted between them).
+//! `renameat2(RENAME_EXCHANGE)` through rustix; elsewhere two renames, undone by the next run if interrupted between them).
 //! The staging folder (then holding the old set) is deleted last. A failed or killed run leaves the output folder
 //! as it was; its leftovers are deleted by the next run into the same folder. Every set carries a manifest
 //! (`.manifest`: each file's name, size and FNV-1a hash), written last into the staging folder.
 
+use super::files::io_error as io;
 use crate::error::{Error, Result};
 use std::path::{Path, PathBuf};
 
 /// The manifest's file name inside an output folder.
 pub const MANIFEST: &str = ".manifest";
-
-fn io(p: &Path, err: std::io::Error) -> Error {
-    Error::Io {
-        file: p.display().to_string(),
-        err,
-    }
-}
 
 /// The folder's parent and its own name (`out/ladder` → `out`, `ladder`).
 fn split(out: &Path) -> Result<(PathBuf, String)> {
@@ -208,22 +202,9 @@ fn swap(stage: &Path, out: &Path, parent: &Path, name: &str) -> Result<()> {
     }
     #[cfg(target_os = "linux")]
     {
-        use std::os::unix::ffi::OsStrExt;
-        let c = |p: &Path| std::ffi::CString::new(p.as_os_str().as_bytes()).ok();
-        if let (Some(a), Some(b)) = (c(stage), c(out)) {
-            // SAFETY: two valid NUL-terminated paths; renameat2 only reads them.
-            let r = unsafe {
-                libc::renameat2(
-                    libc::AT_FDCWD,
-                    a.as_ptr(),
-                    libc::AT_FDCWD,
-                    b.as_ptr(),
-                    libc::RENAME_EXCHANGE,
-                )
-            };
-            if r == 0 {
-                return Ok(());
-            }
+        use rustix::fs::{renameat_with, RenameFlags, CWD};
+        if renameat_with(CWD, stage, CWD, out, RenameFlags::EXCHANGE).is_ok() {
+            return Ok(());
         }
     }
     let old = parent.join(format!(".{name}.old-{}", std::process::id()));

@@ -53,10 +53,6 @@ pub fn write_outputs(pb: &Problem, runs: &[Run], records: &[RunRecord], out: &Pa
             }
         }
         let inputs = ReportInputs {
-            problem: pb,
-            postures: Vec::new(),
-            history: Vec::new(),
-            iterations: 0,
             walks,
             rises,
             sweep: None,
@@ -64,10 +60,8 @@ pub fn write_outputs(pb: &Problem, runs: &[Run], records: &[RunRecord], out: &Pa
                 "Study: one row per run (DRMSI columns are means over the walk's samples)",
                 &csv,
             )],
-            notes: Vec::new(),
-            embed_images: false,
-            problem_json: pb.json.clone(),
             data_files,
+            ..pb.report_inputs()
         };
         crate::report::write_report(out, &inputs)?;
     }

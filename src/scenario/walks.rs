@@ -325,7 +325,6 @@ pub fn report_inputs<'a>(
         }
     }
     ReportInputs {
-        problem: pb,
         postures,
         history: o.report.history.clone(),
         iterations: o.report.iterations,
@@ -334,8 +333,7 @@ pub fn report_inputs<'a>(
         sweep,
         tables: vec![posture_table, comparison_cells(walks)],
         notes: verdict(walks).lines().map(String::from).collect(),
-        embed_images: false,
-        problem_json: pb.json.clone(),
         data_files,
+        ..pb.report_inputs()
     }
 }

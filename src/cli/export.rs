@@ -2,6 +2,7 @@
 
 use posture_opt::model::{urdf::to_urdf, Model};
 
+/// Writes the model as URDF (joint order = q order) to `output`, or to stdout.
 pub fn urdf(model: &str, output: Option<&std::path::Path>) -> anyhow::Result<()> {
     let m = Model::load(model)?;
     let text = to_urdf(&m);
@@ -11,6 +12,7 @@ pub fn urdf(model: &str, output: Option<&std::path::Path>) -> anyhow::Result<()>
     }
 }
 
+/// Writes the model as MJCF to `output`, or to stdout.
 pub fn mjcf(model: &str, output: Option<&std::path::Path>) -> anyhow::Result<()> {
     let m = Model::load(model)?;
     let text = posture_opt::model::mjcf::to_mjcf(&m);

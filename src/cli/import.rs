@@ -5,6 +5,7 @@ use clap::Args;
 use posture_opt::model::import::{import_urdf, ImportOptions, SoleOption};
 use std::path::PathBuf;
 
+/// Arguments of `posture-opt import urdf`.
 #[derive(Args, Clone, Debug)]
 pub struct UrdfArgs {
     /// The URDF file (meshes are not read).
@@ -53,6 +54,7 @@ fn numbers(s: &str, n: usize, what: &str) -> anyhow::Result<Vec<f64>> {
     }
 }
 
+/// Imports a URDF as a sagittal model file and prints what the reduction did.
 pub fn urdf(a: &UrdfArgs) -> anyhow::Result<()> {
     let mut opts = ImportOptions {
         tilt_tolerance: a.tilt_tolerance,

@@ -4,6 +4,7 @@ use posture_opt::model::{JointKind, Model, NONE};
 use serde_json::json;
 use std::fmt::Write as _;
 
+/// Prints the model's bodies, joints and totals, as text or JSON.
 pub fn run(model: &str, as_json: bool) -> anyhow::Result<()> {
     let mut o = String::new();
     let m = Model::load(model)?;

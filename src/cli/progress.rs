@@ -4,12 +4,14 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Duration;
 
+/// A running spinner; [`Progress::finish`] clears it.
 pub struct Progress {
     done: Arc<AtomicBool>,
     handle: Option<std::thread::JoinHandle<()>>,
 }
 
 impl Progress {
+    /// Starts a spinner showing `message` (none when `quiet`).
     pub fn start(message: &str, quiet: bool) -> Progress {
         let done = Arc::new(AtomicBool::new(false));
         if quiet {
@@ -40,6 +42,7 @@ impl Progress {
         }
     }
 
+    /// Stops and clears the spinner.
     pub fn finish(mut self) {
         self.stop();
     }

@@ -2,6 +2,7 @@
 
 use anyhow::Result;
 
+/// Prints the JSON Schema of `kind` (`problem` or `model`).
 pub fn run(kind: &str) -> Result<()> {
     match posture_opt::schema::schema_json(kind) {
         Some(s) => super::emit(&s),

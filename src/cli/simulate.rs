@@ -11,8 +11,10 @@ use posture_opt::simulate::{output, walk};
 use std::fmt::Write;
 use std::path::PathBuf;
 
+/// Arguments of `posture-opt simulate`.
 #[derive(clap::Args, Debug)]
 pub struct SimulateArgs {
+    /// The problem file and its overrides.
     #[command(flatten)]
     pub problem: ProblemArgs,
     /// `nominal` (the file's posture projected onto the constraints: feet on the terrain, head at its target),
@@ -51,6 +53,7 @@ fn parse_gain(s: &str) -> posture_opt::Result<[f64; 3]> {
     }
 }
 
+/// Walks the chosen posture with each gain set and writes the CSVs, events and summary.json.
 pub fn run(args: &SimulateArgs) -> Result<()> {
     let pb = Problem::load_with(&args.problem.problem, &args.problem.set)?;
     let gains = match &args.gain {

@@ -3,13 +3,15 @@
 use super::progress::Progress;
 use crate::ProblemArgs;
 use anyhow::Result;
-use posture_opt::optimize::{optimize, Method, SolverStatus};
+use posture_opt::optimize::Method;
 use posture_opt::problem::Problem;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
+/// Arguments of `posture-opt solve`.
 #[derive(clap::Args, Debug)]
 pub struct SolveArgs {
+    /// The problem file and its overrides.
     #[command(flatten)]
     pub problem: ProblemArgs,
     /// Output folder (default `out/<problem name>/`).
@@ -26,8 +28,10 @@ pub struct SolveArgs {
     pub embed_images: bool,
 }
 
+/// Arguments of `posture-opt sweep`.
 #[derive(clap::Args, Debug)]
 pub struct SweepArgs {
+    /// The problem file and its overrides.
     #[command(flatten)]
     pub problem: ProblemArgs,
     /// The fixed variable: `waist_height` or a joint name.
@@ -45,8 +49,10 @@ pub struct SweepArgs {
     /// CSV file (default `out/<problem name>/sweep_<var>.csv`).
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Override the file's solver: `sqp` or `nelder_mead`.
     #[arg(long, value_parser = parse_method)]
     pub method: Option<Method>,
+    /// No progress indicator.
     #[arg(long)]
     pub quiet: bool,
 }
@@ -59,6 +65,7 @@ fn parse_method(s: &str) -> std::result::Result<Method, String> {
     }
 }
 
+/// Runs the solve pipeline and swaps its output set into the output folder.
 pub fn solve(args: &SolveArgs) -> Result<()> {
     let t0 = std::time::Instant::now();
     let pb = Problem::load_with(&args.problem.problem, &args.problem.set)?;
@@ -89,51 +96,31 @@ pub fn solve(args: &SolveArgs) -> Result<()> {
     super::emit(&text)
 }
 
+/// Sweeps the optimum DRMSI over one fixed variable and writes the CSV.
 pub fn sweep(args: &SweepArgs) -> Result<()> {
     use posture_opt::scenario::sweep;
     let mut text = String::new();
     let pb = Problem::load_with(&args.problem.problem, &args.problem.set)?;
-    let idx = sweep::variable_index(&pb, &args.var).ok_or_else(|| {
-        posture_opt::Error::invalid(
-            "--var",
-            &args.var,
-            "expected `waist_height` (floating base) or an actuated joint name",
-        )
-    })?;
-    let finite = |v: Option<f64>| v.is_none_or(f64::is_finite);
-    if args.steps.is_some_and(|s| s < 2) || !finite(args.from) || !finite(args.to) {
-        return Err(posture_opt::Error::invalid(
-            "--steps",
-            format!("{:?}", args.steps),
-            "need --steps ≥ 2 and finite --from, --to",
-        )
-        .into());
-    }
-    // The free optimum first: every point is warm-started from it, as solve's sweep figure is.
-    let progress = Progress::start(&format!("optimising {}", pb.spec.name), args.quiet);
-    let free = optimize(&pb, args.method, None)?;
-    progress.finish();
-    if let SolverStatus::Infeasible { constraint, violation } = &free.report.status {
-        return Err(posture_opt::Error::Infeasible {
-            file: pb.file.clone(),
-            constraint: constraint.clone(),
-            violation: *violation,
+    let req = sweep::SweepRequest {
+        var: &args.var,
+        from: args.from,
+        to: args.to,
+        steps: args.steps,
+        method: args.method,
+    };
+    let mut progress: Option<Progress> = None;
+    let run = sweep::run(&pb, &req, &mut |stage| {
+        if let Some(p) = progress.take() {
+            p.finish();
         }
-        .into());
+        progress = Some(Progress::start(stage, args.quiet));
+    });
+    if let Some(p) = progress.take() {
+        p.finish();
     }
-    let at = free.optimal.q[idx];
-    let half = if idx == 1 { 0.04 } else { 0.2 };
-    let values = sweep::values_with(
-        args.from.unwrap_or(at - half),
-        args.to.unwrap_or(at + half),
-        args.steps.unwrap_or(9),
-        at,
-    );
-    let progress = Progress::start(&format!("sweeping {}", args.var), args.quiet);
-    let points = sweep::sweep(&pb, &free, idx, &values, args.method, &mut || {})?;
-    progress.finish();
+    let run = run?;
     let mut csv = String::from("value,drmsi,status,head_error,zmp_margin,max_violation,iterations\n");
-    for p in &points {
+    for p in &run.points {
         let _ = writeln!(
             csv,
             "{},{},{},{},{},{},{}",
@@ -146,23 +133,7 @@ pub fn sweep(args: &SweepArgs) -> Result<()> {
             p.iterations
         );
     }
-    let Some(best) = points
-        .iter()
-        .filter(|p| p.drmsi.is_finite())
-        .max_by(|a, b| a.drmsi.total_cmp(&b.drmsi))
-    else {
-        return Err(posture_opt::Error::Infeasible {
-            file: pb.file.clone(),
-            constraint: format!(
-                "at every {} value from {} to {} (smallest violation shown)",
-                args.var,
-                values[0],
-                values[values.len() - 1]
-            ),
-            violation: points.iter().map(|p| p.max_violation).fold(f64::INFINITY, f64::min),
-        }
-        .into());
-    };
+    let best = &run.points[run.best];
     let out = args.out.clone().unwrap_or_else(|| {
         Path::new("out")
             .join(&pb.spec.name)
@@ -172,12 +143,13 @@ pub fn sweep(args: &SweepArgs) -> Result<()> {
     let _ = write!(text, "{csv}");
     let _ = writeln!(
         text,
-        "best {} = {} (DRMSI {:.6}; the free optimum: {} = {at}, DRMSI {:.6}); wrote {}",
+        "best {} = {} (DRMSI {:.6}; the free optimum: {} = {}, DRMSI {:.6}); wrote {}",
         args.var,
         best.value,
         best.drmsi,
         args.var,
-        free.optimal.drmsi,
+        run.at,
+        run.free.optimal.drmsi,
         out.display()
     );
     super::emit(&text)

@@ -8,9 +8,11 @@ use posture_opt::study::shard::{self, RunRecord, Shard, ShardFile};
 use posture_opt::study::{self, Run};
 use std::path::{Path, PathBuf};
 
+/// Arguments of `posture-opt study`.
 #[derive(clap::Args, Debug)]
 #[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
 pub struct StudyArgs {
+    /// `merge`, or none to run the grid.
     #[command(subcommand)]
     pub command: Option<StudyCommand>,
     /// The problem (absent only with `merge`).
@@ -31,10 +33,12 @@ pub struct StudyArgs {
     /// Only the CSV (no per-run files, no figures): what the determinism check compares.
     #[arg(long)]
     pub csv_only: bool,
+    /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
 }
 
+/// Subcommands of `posture-opt study`.
 #[derive(clap::Subcommand, Debug)]
 pub enum StudyCommand {
     /// Join the `shard.json` of every shard folder into the study.csv, per-run files and figures of a single
@@ -42,6 +46,7 @@ pub enum StudyCommand {
     Merge(MergeArgs),
 }
 
+/// Arguments of `posture-opt study merge`.
 #[derive(clap::Args, Debug)]
 pub struct MergeArgs {
     /// Shard folders, in any order.
@@ -55,6 +60,7 @@ pub struct MergeArgs {
     pub csv_only: bool,
 }
 
+/// Runs the study grid (or one shard of it), or merges shards.
 pub fn run(args: &StudyArgs) -> Result<()> {
     let problem = match (&args.command, &args.problem) {
         (Some(StudyCommand::Merge(m)), _) => return merge(m),

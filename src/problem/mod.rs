@@ -28,6 +28,7 @@ pub struct ProblemSpec {
     /// Identifier used for output folders (`out/<name>/`): 1–64 letters, digits, `-`, `_`, `.`, `+`, not starting
     /// with `.`.
     pub name: String,
+    /// Free text shown in reports.
     #[serde(default)]
     pub description: String,
     /// `default` (the bundled humanoid) or a model file path, relative to the problem file's folder.
@@ -59,8 +60,11 @@ pub struct ProblemSpec {
 /// A loaded problem: the spec, its file name (for errors), its model and the `--set` overrides applied.
 #[derive(Clone, Debug)]
 pub struct Problem {
+    /// The validated spec, model-size defaults applied ([`derived`]).
     pub spec: ProblemSpec,
+    /// The problem file's name as given (errors and outputs name it).
     pub file: String,
+    /// The robot the spec's `model` names, loaded and validated.
     pub model: Model,
     /// `PATH=VALUE` overrides applied on top of the file, in order (echoed in outputs).
     pub overrides: Vec<String>,

@@ -9,12 +9,16 @@ use crate::error::Result;
 use plotters::prelude::*;
 use std::path::Path;
 
+/// `contact_snapshots.png`: the robot with its DRMEs at the surface-contact instants of each gain set's walk (Fig. 9).
 pub struct ContactSnapshots;
 
-/// Most gain sets and instants per gain set drawn; panels per row; panel size, px.
+/// Most gain sets drawn.
 pub const MAX_GAINS: usize = 4;
+/// Most instants drawn per gain set.
 pub const MAX_INSTANTS: usize = 3;
+/// Panels per row.
 pub const COLS: usize = 4;
+/// Panel size (width, height), px.
 pub const CELL: (u32, u32) = (300, 430);
 
 impl Output for ContactSnapshots {

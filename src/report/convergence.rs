@@ -8,6 +8,7 @@ use crate::error::Result;
 use plotters::prelude::*;
 use std::path::Path;
 
+/// `convergence.png`: the iterate's static DRMSI and the constraint violation at every optimiser iteration.
 pub struct Convergence;
 
 impl Output for Convergence {

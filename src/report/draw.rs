@@ -11,9 +11,11 @@ pub use super::stick::*;
 
 /// Figure size of the PNG figures, px.
 pub const FIG: (u32, u32) = (1200, 700);
-/// Font sizes, px.
+/// Title font size, px.
 pub const TITLE: u32 = 26;
+/// Axis-label font size, px.
 pub const LABEL: u32 = 20;
+/// Tick-label font size, px.
 pub const TICK: u32 = 17;
 
 /// DRME outline colour (also the tip marker).
@@ -24,8 +26,9 @@ pub const BODY_RIGHT: RGBColor = RGBColor(20, 20, 20);
 pub const BODY_LEFT: RGBColor = RGBColor(130, 130, 150);
 /// Segments of frozen joints' bodies (drawn behind).
 pub const FROZEN: RGBColor = RGBColor(200, 200, 210);
-/// Terrain fill and edge.
+/// Terrain fill.
 pub const GROUND: RGBColor = RGBColor(205, 180, 140);
+/// Terrain edge.
 pub const GROUND_EDGE: RGBColor = RGBColor(120, 90, 50);
 /// Series palette (tab10).
 pub const PALETTE: [RGBColor; 6] = [
@@ -120,10 +123,12 @@ pub fn derr<E: std::fmt::Display>(path: &Path) -> impl Fn(E) -> Error + '_ {
     }
 }
 
+/// DejaVu Sans at `size` px.
 pub fn font(size: u32) -> TextStyle<'static> {
     ("sans-serif", size).into_font().into()
 }
 
+/// DejaVu Sans Bold at `size` px.
 pub fn bold(size: u32) -> TextStyle<'static> {
     ("sans-serif", size).into_font().style(FontStyle::Bold).into()
 }
@@ -132,9 +137,13 @@ pub fn bold(size: u32) -> TextStyle<'static> {
 /// pixels `px.0..px.1` (left to right), data `y` in `[y.0, y.1]` to pixels `py.1..py.0` (bottom to top).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PanelMap {
+    /// Pixel columns of the plotting area, left and right.
     pub px: (i32, i32),
+    /// Pixel rows of the plotting area, top and bottom.
     pub py: (i32, i32),
+    /// Data range along x, in the panel's unit (s or m).
     pub x: (f64, f64),
+    /// Data range along y, in the panel's unit.
     pub y: (f64, f64),
 }
 

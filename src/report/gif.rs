@@ -9,6 +9,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
 
+/// `walk.gif`: the first gain set's nominal and optimal walks side by side, in real time, with their DRMEs.
 pub struct WalkGif;
 
 /// GIF size, px.

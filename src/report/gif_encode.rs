@@ -78,6 +78,7 @@ fn gerr(file: &str, e: impl std::fmt::Display) -> Error {
 }
 
 impl GifWriter {
+    /// Creates `path` for a looping GIF of `w × h` px frames shown `delay_cs` hundredths of a second each.
     pub fn create(path: &Path, (w, h): (u32, u32), delay_cs: u16) -> Result<GifWriter> {
         let file = path.display().to_string();
         let f = std::fs::File::create(path).map_err(|e| gerr(&file, e))?;
@@ -96,6 +97,7 @@ impl GifWriter {
         })
     }
 
+    /// Appends one frame of packed RGB bytes (`w × h × 3`), mapped to the fixed palette.
     pub fn frame(&mut self, rgb: &[u8]) -> Result<()> {
         let idx: Vec<u8> = rgb
             .chunks_exact(3)

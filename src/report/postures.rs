@@ -8,6 +8,7 @@ use crate::error::Result;
 use plotters::prelude::*;
 use std::path::Path;
 
+/// `postures.png`: the nominal and optimal postures side by side with their DRMEs (the paper's Fig. 7).
 pub struct Postures;
 
 /// Largest DRME major axis as a fraction of the drawn body height.

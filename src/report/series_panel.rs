@@ -12,15 +12,20 @@ use std::path::Path;
 
 /// One curve of a panel.
 pub struct Curve<'w> {
+    /// The walk whose DRMSI series is drawn.
     pub walk: &'w WalkSeries,
+    /// Line colour.
     pub colour: RGBColor,
+    /// Dashed line (the nominal posture's walks).
     pub dashed: bool,
 }
 
 /// Where a panel's data landed: its pixel map and whether y is log10(DRMSI).
 #[derive(Clone, Copy, Debug)]
 pub struct Panel {
+    /// The panel's data-to-pixel map.
     pub map: PanelMap,
+    /// Whether y is log10(DRMSI).
     pub log: bool,
 }
 

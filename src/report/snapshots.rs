@@ -7,6 +7,7 @@ use crate::error::Result;
 use plotters::prelude::*;
 use std::path::Path;
 
+/// `snapshots.png`: a strip of walking snapshots with their DRMEs (the paper's Fig. 8).
 pub struct Snapshots;
 
 /// Most panels in the strip.

@@ -1,8 +1,8 @@
 //! The robot's stick figure with its DRMEs: geometry from forward kinematics and the DRM evaluation, the
 //! drawing on a chart, and the legend strip with the DRME scale bar.
 
-use super::ReportProblem;
 use super::draw::{derr, font, short, Area, Chart, BODY_LEFT, BODY_RIGHT, ELLIPSE, FROZEN, GROUND, TICK};
+use super::ReportProblem;
 use crate::dynamics::contact::Contact;
 use crate::dynamics::kinematics::forward_kinematics;
 use crate::dynamics::Data;

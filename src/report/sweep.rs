@@ -6,6 +6,7 @@ use crate::error::Result;
 use plotters::prelude::*;
 use std::path::Path;
 
+/// `sweep.png`: the optimum DRMSI against a fixed variable, the free optimum marked.
 pub struct Sweep;
 
 impl Output for Sweep {

@@ -3,9 +3,11 @@
 /// Title, text before the table, column headers (units included), rows of cells and notes after it.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Table {
+    /// Heading of the table.
     pub title: String,
     /// Lines printed above the table (solver, status, …).
     pub intro: Vec<String>,
+    /// Column headers, units included.
     pub header: Vec<String>,
     /// Each row as many cells as `header` (shorter rows are padded with empty cells).
     pub rows: Vec<Vec<String>>,

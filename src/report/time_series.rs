@@ -9,7 +9,9 @@ use crate::error::Result;
 use plotters::prelude::*;
 use std::path::Path;
 
+/// `drmsi_time.png`: DRMSI over time of every walk, then one panel per gain set (the paper's Fig. 10).
 pub struct DrmsiTime;
+/// `drmsi_rises.png`: DRMSI over time of the walks over several ladder rises (the paper's Fig. 12).
 pub struct DrmsiRises;
 
 /// The paper's Fig. 10 window, s.
@@ -57,6 +59,7 @@ impl Output for DrmsiRises {
 /// What a figure drew: its DRMSI panels (for `drmsi_time`: the whole walk first, then one per gain set).
 #[derive(Clone, Debug)]
 pub struct Layout {
+    /// The panels drawn, in drawing order.
     pub panels: Vec<Panel>,
 }
 

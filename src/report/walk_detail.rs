@@ -9,6 +9,7 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::Path;
 
+/// `walk_detail.png`: head height and error, the ZMP margin and a gait diagram of the first gain set's walks.
 pub struct WalkDetail;
 
 /// Contact-state names and colours, indexed by the state code (0 none … 4 slip).

@@ -67,7 +67,7 @@ pub fn load_posture_file(model: &Model, path: &Path) -> Result<PostureSpec> {
     Ok(s)
 }
 
-/// The DRMEs, ranks and DRMSI of one posture (the paper's Eqs. (19)–(23) evaluated link by link), in chain order
+/// The DRMEs, ranks and DRMSI of one posture (the paper's Eqs. (9)–(25) evaluated link by link), in chain order
 /// with the prior-task link last. σ in [`PostureAnalysis::sigma_unit`]; tips in the world frame, m.
 #[derive(Clone, Debug)]
 pub struct PostureAnalysis {
@@ -75,7 +75,7 @@ pub struct PostureAnalysis {
     pub q: Vec<f64>,
     /// Contact state, support foot first.
     pub contacts: Vec<Contact>,
-    /// DRMSI of the posture (Eq. (23)), the index's own unit.
+    /// DRMSI of the posture (Eqs. (24)–(25)), the index's own unit.
     pub drmsi: f64,
     /// Link (body) names, chain order, the task link last.
     pub links: Vec<String>,
@@ -241,7 +241,11 @@ impl PostureAnalysis {
 /// whose pitch the contact fixes (surface and toe contacts).
 fn contact_json(model: &Model, c: &Contact) -> serde_json::Value {
     let (body, point) = c.body_and_point(model);
-    let constrained: Vec<&str> = if c.kind.rows() == 3 { vec!["x", "z", "pitch"] } else { vec!["x", "z"] };
+    let constrained: Vec<&str> = if c.kind.rows() == 3 {
+        vec!["x", "z", "pitch"]
+    } else {
+        vec!["x", "z"]
+    };
     json!({
         "side": c.side.name(), "kind": c.kind.name(), "body": model.body_name[body],
         "frame": model.points[point].name, "constrained": constrained,

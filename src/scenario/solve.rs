@@ -30,13 +30,7 @@ pub struct Solved {
 pub fn solve(pb: &Problem, method: Option<Method>, stage: &mut dyn FnMut(&str)) -> Result<Solved> {
     stage(&format!("optimising {}", pb.spec.name));
     let o = optimize(pb, method, None)?;
-    if let SolverStatus::Infeasible { constraint, violation } = &o.report.status {
-        return Err(Error::Infeasible {
-            file: pb.file.clone(),
-            constraint: constraint.clone(),
-            violation: *violation,
-        });
-    }
+    check_feasible(pb, &o)?;
     let mut text = table(pb, &o);
     stage("walking nominal and optimal gaits");
     let walks = walks::simulate_both(pb, &o)?;
@@ -55,6 +49,18 @@ pub fn solve(pb: &Problem, method: Option<Method>, stage: &mut dyn FnMut(&str)) 
         text,
         summary,
     })
+}
+
+/// [`Error::Infeasible`] (exit 3) when the optimisation found no feasible posture.
+pub fn check_feasible(pb: &Problem, o: &Optimization) -> Result<()> {
+    match &o.report.status {
+        SolverStatus::Infeasible { constraint, violation } => Err(Error::Infeasible {
+            file: pb.file.clone(),
+            constraint: constraint.clone(),
+            violation: *violation,
+        }),
+        _ => Ok(()),
+    }
 }
 
 impl Solved {

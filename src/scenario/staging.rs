@@ -1,10 +1,11 @@
 //! Output sets that are atomic as a whole. A run takes a lock beside the output folder (`.<name>.lock`, refusing a
 //! second concurrent run into the same folder), writes its whole set into a staging folder beside it
 //! (`.<name>.staging-<pid>`) and swaps it in at the end with one atomic exchange of the two folders (Linux
-//! `renameat2(RENAME_EXCHANGE)` through rustix; elsewhere two renames, undone by the next run if interrupted between them).
-//! The staging folder (then holding the old set) is deleted last. A failed or killed run leaves the output folder
-//! as it was; its leftovers are deleted by the next run into the same folder. Every set carries a manifest
-//! (`.manifest`: each file's name, size and FNV-1a hash), written last into the staging folder.
+//! `renameat2(RENAME_EXCHANGE)`, through rustix's safe `renameat_with`; elsewhere two renames, undone by the next
+//! run if interrupted between them). The staging folder (then holding the old set) is deleted last. A failed or
+//! killed run leaves the output folder as it was; its leftovers are deleted by the next run into the same folder.
+//! Every set carries a manifest (`.manifest`: each file's name, size and FNV-1a hash), written last into the
+//! staging folder.
 
 use super::files::io_error as io;
 use crate::error::{Error, Result};

@@ -3,7 +3,7 @@
 //! the optimum's own value the sweep reproduces the optimum. `solve`'s sweep figure and the `sweep` command use
 //! this one function.
 
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::optimize::{optimize, spec::Seed, Method, Optimization, SolverStatus};
 use crate::problem::Problem;
 
@@ -15,12 +15,17 @@ pub const SWEEP_STARTS: usize = 3;
 pub struct SweepPoint {
     /// The fixed value (m for the waist height, rad for a joint).
     pub value: f64,
+    /// The solver's status at this point.
     pub status: SolverStatus,
     /// Optimal DRMSI with the variable fixed (NaN when infeasible).
     pub drmsi: f64,
+    /// Head-tip distance from its target at the optimum, m.
     pub head_error: f64,
+    /// Smallest distance of the ZMP inside its interval, m (None without a support polygon).
     pub zmp_margin: Option<f64>,
+    /// Largest constraint violation at the optimum (m or rad).
     pub max_violation: f64,
+    /// Solver iterations.
     pub iterations: usize,
 }
 
@@ -83,4 +88,90 @@ pub fn sweep(
         tick();
     }
     Ok(out)
+}
+
+/// What the `sweep` command asks for.
+#[derive(Clone, Debug)]
+pub struct SweepRequest<'a> {
+    /// The fixed variable: `waist_height` or an actuated joint name.
+    pub var: &'a str,
+    /// First value (default: the free optimum's value − 0.04 m for the waist height, − 0.2 rad for a joint).
+    pub from: Option<f64>,
+    /// Last value (default: the free optimum's value + 0.04 m, or + 0.2 rad).
+    pub to: Option<f64>,
+    /// Number of evenly spaced values (≥ 2, default 9); the free optimum's own value is added when inside.
+    pub steps: Option<usize>,
+    /// The solver, instead of the file's.
+    pub method: Option<Method>,
+}
+
+/// A finished sweep.
+pub struct SweepRun {
+    /// The free optimum every point is warm-started from.
+    pub free: Optimization,
+    /// The free optimum's value of the variable (m or rad).
+    pub at: f64,
+    /// The values swept, in order.
+    pub values: Vec<f64>,
+    /// One point per value.
+    pub points: Vec<SweepPoint>,
+    /// Index into `points` of the feasible point of highest DRMSI.
+    pub best: usize,
+}
+
+/// The `sweep` pipeline: checks the request, finds the free optimum, sweeps the variable over the requested values
+/// warm-started from it, and picks the best point. `stage` is called with a short description before each stage.
+/// An infeasible free optimum, or no feasible point, is [`Error::Infeasible`].
+pub fn run(pb: &Problem, req: &SweepRequest, stage: &mut dyn FnMut(&str)) -> Result<SweepRun> {
+    let idx = variable_index(pb, req.var).ok_or_else(|| {
+        Error::invalid(
+            "--var",
+            req.var,
+            "expected `waist_height` (floating base) or an actuated joint name",
+        )
+    })?;
+    let finite = |v: Option<f64>| v.is_none_or(f64::is_finite);
+    if req.steps.is_some_and(|s| s < 2) || !finite(req.from) || !finite(req.to) {
+        return Err(Error::invalid(
+            "--steps",
+            format!("{:?}", req.steps),
+            "need --steps ≥ 2 and finite --from, --to",
+        ));
+    }
+    // The free optimum first: every point is warm-started from it, as solve's sweep figure is.
+    stage(&format!("optimising {}", pb.spec.name));
+    let free = optimize(pb, req.method, None)?;
+    super::solve::check_feasible(pb, &free)?;
+    let at = free.optimal.q[idx];
+    let half = if idx == 1 { 0.04 } else { 0.2 };
+    let values = values_with(
+        req.from.unwrap_or(at - half),
+        req.to.unwrap_or(at + half),
+        req.steps.unwrap_or(9),
+        at,
+    );
+    stage(&format!("sweeping {}", req.var));
+    let points = sweep(pb, &free, idx, &values, req.method, &mut || {})?;
+    let best = (0..points.len())
+        .filter(|&i| points[i].drmsi.is_finite())
+        .max_by(|&a, &b| points[a].drmsi.total_cmp(&points[b].drmsi));
+    let Some(best) = best else {
+        return Err(Error::Infeasible {
+            file: pb.file.clone(),
+            constraint: format!(
+                "at every {} value from {} to {} (smallest violation shown)",
+                req.var,
+                values[0],
+                values[values.len() - 1]
+            ),
+            violation: points.iter().map(|p| p.max_violation).fold(f64::INFINITY, f64::min),
+        });
+    };
+    Ok(SweepRun {
+        free,
+        at,
+        values,
+        points,
+        best,
+    })
 }

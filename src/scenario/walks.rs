@@ -13,9 +13,13 @@ use serde_json::json;
 /// One walk: which posture, which gain, and the run with its metrics and their dt-vs-dt/2 noise (or why it could
 /// not run).
 pub struct Walk {
+    /// `nominal` or `optimal`.
     pub posture: &'static str,
+    /// Visual-lifting gain K_p = diag[k_x, k_y, k_z], N/m.
     pub gain: [f64; 3],
+    /// The run, or why it could not run.
     pub result: std::result::Result<WalkResult, String>,
+    /// The walk's metrics and their dt-vs-dt/2 noise (None when it did not run).
     pub metrics: Option<Measured>,
 }
 
@@ -249,6 +253,7 @@ pub fn verdict(walks: &[Walk]) -> String {
     }
 }
 
+/// The `walks` array of summary.json: per walk its posture, gain, CSV name, metrics, noise and summary (or error).
 pub fn walks_json(walks: &[Walk]) -> serde_json::Value {
     json!(walks
         .iter()
@@ -277,6 +282,8 @@ pub fn waist_sweep(pb: &Problem, o: &Optimization) -> Option<SweepCurve> {
     })
 }
 
+/// The report's inputs for a solve: both postures, the optimiser's history, every walk that ran as a series, the
+/// sweep, the posture and walk tables and the verdict.
 pub fn report_inputs<'a>(
     pb: &'a Problem,
     o: &Optimization,

@@ -1,0 +1,214 @@
+//! Keeps the crate's layering true (docs/architecture.md): every `crate::<module>` reference in the library's code
+//! goes from a top-level module to one in a lower layer (or beside it), the module graph has no cycle, and no file
+//! in `src/` is over 400 lines. Reads the sources with std::fs only.
+//!
+//! What counts: `crate::<top-level module>` in code, per file of the library (`src/main.rs` and `src/cli/` are the
+//! binary, outside it). Comments (doc links included) and `#[cfg(test)]` code (from that line to the end of the file)
+//! do not count, nor `use super::…`. `crate::Error`, `crate::Result` and `crate::Model` are the root re-exports of
+//! `error` and `model`.
+//!
+//! The three graph and size checks are ignored until the re-layering branches of issue 10 are merged (they fail
+//! on files other branches move); run them with `cargo test --test layers -- --include-ignored`.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::{Path, PathBuf};
+
+/// The layers, bottom to top; modules in one entry sit beside each other (an edge between them is allowed, a cycle
+/// is not).
+const LAYERS: &[&[&str]] = &[
+    &["error", "json_keys"],
+    &["model"],
+    &["terrain"],
+    &["dynamics"],
+    &["posture"],
+    &["manipulability"],
+    &["optimize"],
+    &["gait"],
+    &["simulate"],
+    &["study"],
+    &["report"],
+    &["problem", "schema"],
+    &["scenario"],
+];
+
+/// Longest file in `src/`, lines.
+const MAX_LINES: usize = 400;
+
+fn rank(module: &str) -> Option<usize> {
+    LAYERS.iter().position(|l| l.contains(&module))
+}
+
+fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
+    let mut entries: Vec<_> = std::fs::read_dir(dir).unwrap().flatten().map(|e| e.path()).collect();
+    entries.sort();
+    for p in entries {
+        if p.is_dir() {
+            rust_files(&p, out);
+        } else if p.extension().is_some_and(|e| e == "rs") {
+            out.push(p);
+        }
+    }
+}
+
+fn src() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("src")
+}
+
+/// The top-level module a library file belongs to (`src/report/stick.rs` → `report`); `None` for the crate root
+/// and the binary.
+fn module_of(rel: &Path) -> Option<String> {
+    let first = rel.components().next()?.as_os_str().to_str()?.to_string();
+    let m = first.strip_suffix(".rs").unwrap_or(&first).to_string();
+    (!["lib", "main", "cli"].contains(&m.as_str())).then_some(m)
+}
+
+/// The line without its `//` comment (a `//` inside a string literal is kept).
+fn code_of(line: &str) -> &str {
+    let mut in_str = false;
+    let b = line.as_bytes();
+    for i in 0..b.len() {
+        match b[i] {
+            b'"' if i == 0 || b[i - 1] != b'\\' => in_str = !in_str,
+            b'/' if !in_str && b.get(i + 1) == Some(&b'/') => return &line[..i],
+            _ => {}
+        }
+    }
+    line
+}
+
+/// The top-level module each `crate::` path on a line of code names.
+fn targets(code: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut rest = code;
+    while let Some(i) = rest.find("crate::") {
+        let before = rest[..i].chars().last();
+        rest = &rest[i + "crate::".len()..];
+        if before.is_some_and(|c| c.is_alphanumeric() || c == '_') {
+            continue; // `my_crate::`, not the crate root
+        }
+        let ident: String = rest.chars().take_while(|c| c.is_alphanumeric() || *c == '_').collect();
+        let m = match ident.as_str() {
+            "Error" | "Result" => "error".to_string(),
+            "Model" => "model".to_string(),
+            _ => ident,
+        };
+        if !m.is_empty() {
+            out.push(m);
+        }
+    }
+    out
+}
+
+/// An edge of the module graph and where it is: (from, to) → [(file, line number, line)].
+type Edges = BTreeMap<(String, String), Vec<(String, usize, String)>>;
+
+fn edges() -> Edges {
+    let root = src();
+    let mut files = Vec::new();
+    rust_files(&root, &mut files);
+    let top: BTreeSet<String> = files
+        .iter()
+        .filter_map(|p| module_of(p.strip_prefix(&root).unwrap()))
+        .collect();
+    let mut edges = Edges::new();
+    for p in &files {
+        let rel = p.strip_prefix(&root).unwrap();
+        let Some(from) = module_of(rel) else { continue };
+        let text = std::fs::read_to_string(p).unwrap();
+        for (n, line) in text.lines().enumerate() {
+            if line.trim_start().starts_with("#[cfg(test)]") {
+                break;
+            }
+            for to in targets(code_of(line)) {
+                if to != from && top.contains(&to) {
+                    let at = (format!("src/{}", rel.display()), n + 1, line.trim().to_string());
+                    edges.entry((from.clone(), to)).or_default().push(at);
+                }
+            }
+        }
+    }
+    edges
+}
+
+fn show(at: &[(String, usize, String)]) -> String {
+    at.iter()
+        .map(|(f, n, l)| format!("    {f}:{n}: {l}"))
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+#[test]
+fn every_module_has_a_layer() {
+    let mut files = Vec::new();
+    rust_files(&src(), &mut files);
+    let unplaced: BTreeSet<String> = files
+        .iter()
+        .filter_map(|p| module_of(p.strip_prefix(src()).unwrap()))
+        .filter(|m| rank(m).is_none())
+        .collect();
+    assert!(
+        unplaced.is_empty(),
+        "top-level modules missing from LAYERS: {unplaced:?}"
+    );
+}
+
+#[test]
+#[ignore = "enabled at merge"]
+fn the_module_graph_has_no_cycle() {
+    let edges = edges();
+    let mut graph: BTreeMap<&str, BTreeSet<&str>> = BTreeMap::new();
+    for (a, b) in edges.keys() {
+        graph.entry(a).or_default().insert(b);
+    }
+    let reaches = |from: &str, to: &str| {
+        let (mut seen, mut stack) = (BTreeSet::new(), vec![from]);
+        while let Some(x) = stack.pop() {
+            if x == to {
+                return true;
+            }
+            if seen.insert(x) {
+                stack.extend(graph.get(x).into_iter().flatten().copied());
+            }
+        }
+        false
+    };
+    let cycles: Vec<String> = edges
+        .iter()
+        .filter(|((a, b), _)| reaches(b, a))
+        .map(|((a, b), at)| format!("{a} -> {b} (and back) at\n{}", show(at)))
+        .collect();
+    assert!(cycles.is_empty(), "module cycles:\n{}", cycles.join("\n"));
+}
+
+#[test]
+#[ignore = "enabled at merge"]
+fn every_import_goes_down_the_layers() {
+    let upward: Vec<String> = edges()
+        .iter()
+        .filter(|((a, b), _)| match (rank(a), rank(b)) {
+            (Some(ra), Some(rb)) => rb > ra,
+            _ => true,
+        })
+        .map(|((a, b), at)| format!("{a} -> {b} goes up at\n{}", show(at)))
+        .collect();
+    assert!(
+        upward.is_empty(),
+        "imports against the layer order (docs/architecture.md):\n{}",
+        upward.join("\n")
+    );
+}
+
+#[test]
+#[ignore = "enabled at merge"]
+fn no_source_file_is_over_400_lines() {
+    let mut files = Vec::new();
+    rust_files(&src(), &mut files);
+    let long: Vec<String> = files
+        .iter()
+        .filter_map(|p| {
+            let n = std::fs::read_to_string(p).unwrap().lines().count();
+            (n > MAX_LINES).then(|| format!("{} ({n} lines)", p.strip_prefix(src()).unwrap().display()))
+        })
+        .collect();
+    assert!(long.is_empty(), "files over {MAX_LINES} lines: {long:?}");
+}

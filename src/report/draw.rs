@@ -62,6 +62,7 @@ pub type Area<DB> = DrawingArea<DB, Shift>;
 pub trait Drawing {
     /// What the drawing reports back (pixel maps for tests and captions).
     type Layout;
+    /// Draws the figure on `root`; `file` names the output in errors.
     fn draw<DB: DrawingBackend>(&self, root: &Area<DB>, file: &Path) -> Result<Self::Layout>;
 }
 

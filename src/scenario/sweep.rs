@@ -53,7 +53,7 @@ pub fn values_with(from: f64, to: f64, steps: usize, at: f64) -> Vec<f64> {
     v
 }
 
-/// Optimal DRMSI at each value of q[`index`], warm-started from the free optimum `free`.
+/// Optimal DRMSI at each value of q at position `index`, warm-started from the free optimum `free`.
 pub fn sweep(
     pb: &Problem,
     free: &Optimization,

@@ -5,13 +5,16 @@
 
 use crate::ProblemArgs;
 use anyhow::{Context, Result};
-use posture_opt::problem::{PostureSpec, Problem};
+use posture_opt::problem::Problem;
+use posture_opt::scenario::analyze::PostureChoice;
 use posture_opt::simulate::{output, walk};
 use std::fmt::Write;
 use std::path::PathBuf;
 
+/// Arguments of `posture-opt simulate`.
 #[derive(clap::Args, Debug)]
 pub struct SimulateArgs {
+    /// The problem file and its overrides.
     #[command(flatten)]
     pub problem: ProblemArgs,
     /// `nominal` (the file's posture projected onto the constraints: feet on the terrain, head at its target),
@@ -50,21 +53,17 @@ fn parse_gain(s: &str) -> posture_opt::Result<[f64; 3]> {
     }
 }
 
+/// Walks the chosen posture with each gain set and writes the CSVs, events and summary.json.
 pub fn run(args: &SimulateArgs) -> Result<()> {
     let pb = Problem::load_with(&args.problem.problem, &args.problem.set)?;
     let gains = match &args.gain {
         Some(g) => vec![parse_gain(g)?],
         None => pb.spec.simulation.gains.clone(),
     };
-    let posture: PostureSpec = match args.posture.as_str() {
-        "nominal" => posture_opt::optimize::nominal(&pb.optimize_inputs())?.0,
-        "file" => pb.spec.posture.clone(),
-        "optimal" => posture_opt::optimize::optimal_posture(&pb.optimize_inputs()).context("--posture optimal")?,
-        file => {
-            let p = PostureSpec::load(std::path::Path::new(file))?;
-            p.validate(&pb.model, file, "(posture file)")?;
-            p
-        }
+    let choice = PostureChoice::parse(&args.posture);
+    let (posture, _) = match choice {
+        PostureChoice::Optimal => choice.resolve(&pb).context("--posture optimal")?,
+        _ => choice.resolve(&pb)?,
     };
     let plan = walk::prepare(&pb.walk_inputs(), &posture)?;
     let duration = if pb.spec.simulation.duration > 0.0 {

@@ -9,12 +9,16 @@ use crate::error::Result;
 use plotters::prelude::*;
 use std::path::Path;
 
+/// `contact_snapshots.png`: the robot with its DRMEs at the surface-contact instants of each gain set's walk (Fig. 9).
 pub struct ContactSnapshots;
 
-/// Most gain sets and instants per gain set drawn; panels per row; panel size, px.
+/// Most gain sets drawn.
 pub const MAX_GAINS: usize = 4;
+/// Most instants drawn per gain set.
 pub const MAX_INSTANTS: usize = 3;
+/// Panels per row.
 pub const COLS: usize = 4;
+/// Panel size (width, height), px.
 pub const CELL: (u32, u32) = (300, 430);
 
 impl Output for ContactSnapshots {
@@ -77,7 +81,7 @@ impl Drawing for Plot<'_, '_> {
     type Layout = ();
     fn draw<DB: DrawingBackend>(&self, root: &Area<DB>, path: &Path) -> Result<()> {
         let inputs = self.0;
-        let pb = inputs.problem;
+        let pb = &inputs.problem;
         let rows = rows(inputs);
         let mut figs: Vec<Vec<Figure>> = rows
             .iter()
@@ -170,9 +174,9 @@ impl Drawing for Plot<'_, '_> {
                 .bold_line_style(BLACK.mix(0.08))
                 .draw()
                 .map_err(derr(path))?;
-            draw::draw_terrain(&mut chart, &pb.spec.terrain, path)?;
+            draw::draw_terrain(&mut chart, pb.terrain, path)?;
             draw::draw_figure(&mut chart, f, None, 2, path)?;
         }
-        draw::legend_row(&legend_row, scale * px_per_m, draw::sigma_unit(pb), path)
+        draw::legend_row(&legend_row, scale * px_per_m, draw::sigma_unit(pb.index), path)
     }
 }

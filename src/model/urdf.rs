@@ -74,7 +74,9 @@ pub fn robot(model: &Model) -> urdf_rs::Robot {
             parent: link_name(&model.body_name[p.body]),
             child: link_name(&p.name),
             axis: urdf_rs::Axis::default(),
-            limit: no_limit(),
+            // urdf-rs writes a `<limit>` on every joint and reads none without `velocity`: its default (all 0)
+            // is what its reader gets for a fixed joint without one.
+            limit: urdf_rs::JointLimit::default(),
             calibration: None,
             dynamics: None,
             mimic: None,
@@ -120,7 +122,7 @@ fn movable_joint(model: &Model, i: usize) -> urdf_rs::Joint {
             upper,
             effort,
             velocity: VELOCITY_LIMIT,
-            ..no_limit()
+            ..urdf_rs::JointLimit::default()
         },
         calibration: None,
         dynamics: Some(urdf_rs::Dynamics {
@@ -161,22 +163,10 @@ fn pose(p: [f64; 2]) -> urdf_rs::Pose {
     }
 }
 
+/// A `<parent>`/`<child>` reference to link `name`.
 fn link_name(name: &str) -> urdf_rs::LinkName {
     urdf_rs::LinkName {
         link: name.to_string(),
-    }
-}
-
-/// A `<limit>` with every bound infinite (urdf-rs writes none of them; velocity 0 is "none" in URDF).
-fn no_limit() -> urdf_rs::JointLimit {
-    urdf_rs::JointLimit {
-        lower: f64::NEG_INFINITY,
-        upper: f64::INFINITY,
-        effort: f64::INFINITY,
-        velocity: f64::INFINITY,
-        acceleration: f64::INFINITY,
-        deceleration: f64::INFINITY,
-        jerk: f64::INFINITY,
     }
 }
 

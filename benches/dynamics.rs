@@ -8,7 +8,7 @@ use std::hint::black_box;
 
 fn state(model: &Model) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
     let n = model.nv;
-    let mut q = posture_opt::dynamics::neutral(&model);
+    let mut q = posture_opt::dynamics::neutral(model);
     for (i, qi) in q.iter_mut().enumerate() {
         *qi += 0.3 * ((i as f64) * 1.7).sin();
     }

@@ -12,10 +12,10 @@ use posture_opt::gait::preview::PreviewController;
 use posture_opt::gait::swing::EDGE_CLEARANCE;
 use posture_opt::gait::GaitSpec;
 use posture_opt::problem::Problem;
-use posture_opt::terrain::TerrainGeometry;
 use posture_opt::simulate::controller::{Controller, Targets};
 use posture_opt::simulate::integrator::Actuation;
 use posture_opt::simulate::{walk, SimulationSpec};
+use posture_opt::terrain::TerrainGeometry;
 use std::path::Path;
 
 fn load(file: &str, set: &[&str]) -> Problem {

@@ -33,9 +33,7 @@ pub fn standing_height(model: &Model) -> f64 {
     let q = neutral(model);
     let mut d = Data::new(model);
     kinematics::forward_kinematics(model, &mut d, &q);
-    let zs: Vec<f64> = (0..model.points.len())
-        .map(|p| d.point_position(model, p)[1])
-        .collect();
+    let zs: Vec<f64> = (0..model.points.len()).map(|p| d.point_position(model, p)[1]).collect();
     let lo = model
         .contact_point_indices()
         .map(|p| zs[p])

@@ -21,8 +21,8 @@ pub mod spatial;
 pub mod zmp;
 
 use crate::model::Model;
-use nalgebra::{DMatrix, DVector};
 pub use configuration::{check_standing, neutral, standing_height};
+use nalgebra::{DMatrix, DVector};
 pub use spatial::{Force, Inertia, Motion, Sym3};
 
 /// Mutable workspace for one model. Fields are filled by the functions of the sibling modules; each function's

@@ -14,12 +14,12 @@ use super::preview::PreviewController;
 use super::swing::{smoothstep, Swing};
 use super::GaitSpec;
 use crate::dynamics::contact::Side;
+use crate::dynamics::contact_consistent::contact_consistent;
 use crate::dynamics::{com, kinematics, zmp, Data};
 use crate::error::{Error, Result};
 use crate::model::Model;
 use crate::problem::PostureSpec;
 use crate::terrain::TerrainGeometry;
-use crate::dynamics::contact_consistent::contact_consistent;
 use crate::terrain::TerrainSpec;
 
 /// Gait phase.

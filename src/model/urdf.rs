@@ -165,9 +165,7 @@ fn pose(p: [f64; 2]) -> urdf_rs::Pose {
 
 /// A `<parent>`/`<child>` reference to link `name`.
 fn link_name(name: &str) -> urdf_rs::LinkName {
-    urdf_rs::LinkName {
-        link: name.to_string(),
-    }
+    urdf_rs::LinkName { link: name.to_string() }
 }
 
 /// `s` safe inside an XML comment (no `--`).

@@ -69,7 +69,14 @@ pub(super) fn index_bodies<'a>(file: &str, spec: &'a ModelSpec) -> Result<HashMa
     for (k, b) in spec.bodies.iter().enumerate() {
         let f = |name: &str| format!("bodies[{k}].{name}");
         if b.name.is_empty() || RESERVED_BODY_NAMES.contains(&b.name.as_str()) {
-            return Err(Error::invalid(file, f("name"), format!("must be a non-empty name other than the reserved `world`, `base_x_link`, `base_z_link` (got {:?})", b.name)));
+            return Err(Error::invalid(
+                file,
+                f("name"),
+                format!(
+                    "must be a non-empty name other than the reserved `world`, `base_x_link`, `base_z_link` (got {:?})",
+                    b.name
+                ),
+            ));
         }
         if body_index.insert(&b.name, k).is_some() {
             return Err(Error::invalid(

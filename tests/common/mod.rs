@@ -29,7 +29,7 @@ impl Rng {
 
 /// A random configuration inside the joint limits (base within ±0.5 m, ±0.5 rad around standing).
 pub fn random_q(model: &Model, rng: &mut Rng) -> Vec<f64> {
-    let mut q = posture_opt::dynamics::neutral(&model);
+    let mut q = posture_opt::dynamics::neutral(model);
     for i in 0..model.nv {
         if model.actuated[i] {
             q[i] = rng.uniform(model.lower[i], model.upper[i]);

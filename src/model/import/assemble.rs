@@ -135,8 +135,7 @@ fn kept_joint(tree: &Tree, bodies: &[Body], k: usize, sign: f64, tilt: f64, out:
     let pb = bodies[b].parent.unwrap();
     let o = bodies[b].origin - bodies[pb].origin;
     let (mut lo, mut hi) = (j.limit.lower, j.limit.upper);
-    let continuous =
-        j.joint_type == urdf_rs::JointType::Continuous || !(lo.is_finite() && hi.is_finite()) || lo >= hi;
+    let continuous = j.joint_type == urdf_rs::JointType::Continuous || !(lo.is_finite() && hi.is_finite()) || lo >= hi;
     if continuous {
         lo = -CONTINUOUS_LIMIT;
         hi = CONTINUOUS_LIMIT;
@@ -205,7 +204,8 @@ fn locked_joint(tree: &Tree, k: usize, out: &mut Assembly) {
             a[1].abs().min(1.0).acos()
         )
     };
-    out.report.push(format!("  locked {:<28} at {:<8} ({reason})", j.name, tree.value[k]));
+    out.report
+        .push(format!("  locked {:<28} at {:<8} ({reason})", j.name, tree.value[k]));
     out.locked.push(LockedJoint {
         name: j.name.clone(),
         value: tree.value[k],
@@ -215,7 +215,12 @@ fn locked_joint(tree: &Tree, k: usize, out: &mut Assembly) {
 
 /// Our body specs (frames at the reference posture, CoM and tip in the body frame) and the links merged into
 /// each.
-fn body_specs(tree: &Tree, bodies: &[Body], tip_local: &[[f64; 2]], out: &mut Assembly) -> (Vec<BodySpec>, Vec<MergedBody>) {
+fn body_specs(
+    tree: &Tree,
+    bodies: &[Body],
+    tip_local: &[[f64; 2]],
+    out: &mut Assembly,
+) -> (Vec<BodySpec>, Vec<MergedBody>) {
     let robot = tree.robot;
     let mut body_specs = Vec::new();
     let mut merged = Vec::new();

@@ -97,10 +97,7 @@ impl<'a> Tree<'a> {
             let &k = self.joint_index.get(name.as_str()).ok_or_else(|| {
                 bad(
                     &field,
-                    format!(
-                        "no joint {name:?} in the URDF; movable joints: {}",
-                        movable_list(robot)
-                    ),
+                    format!("no joint {name:?} in the URDF; movable joints: {}", movable_list(robot)),
                 )
             })?;
             if !v.is_finite() {

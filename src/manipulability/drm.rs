@@ -220,7 +220,7 @@ impl DrmWorkspace {
     }
 
     /// B rows: `wt`'s columns become M_c⁻¹ Jᵀ (J M⁻¹ by the sparse LᵀDL, then the contact correction), rows
-    /// `nbase..` scaled by the torque limits when normalising (Eqs. 9–13's B_j = J_j M_c⁻¹ Sᵀ [T]).
+    /// `nbase..` scaled by the torque limits when normalising (Eqs. 9–13: B_j = J_j M_c⁻¹ Sᵀ, times T).
     fn constrained_rows(&mut self, model: &Model) -> std::result::Result<(), String> {
         let n = model.nv;
         let nl = self.chain.links.len();
@@ -371,7 +371,8 @@ impl DrmWorkspace {
         self.task_rank
     }
 
-    /// B_j = J_j M_c⁻¹ Sᵀ [T] of link k (2 × n_actuated) at the last evaluation (allocates).
+    /// B_j = J_j M_c⁻¹ Sᵀ (times T = diag τ_max when normalising) of link k (2 × n_actuated) at the last
+    /// evaluation (allocates).
     pub fn link_b(&self, k: usize) -> DMatrix<f64> {
         self.b_rows(2 * k, 2)
     }

@@ -7,8 +7,6 @@
 //! do not count, nor `use super::…`. `crate::Error`, `crate::Result` and `crate::Model` are the root re-exports of
 //! `error` and `model`.
 //!
-//! The three graph and size checks are ignored until the re-layering branches of issue 10 are merged (they fail
-//! on files other branches move); run them with `cargo test --test layers -- --include-ignored`.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -153,7 +151,6 @@ fn every_module_has_a_layer() {
 }
 
 #[test]
-#[ignore = "enabled at merge"]
 fn the_module_graph_has_no_cycle() {
     let edges = edges();
     let mut graph: BTreeMap<&str, BTreeSet<&str>> = BTreeMap::new();
@@ -181,7 +178,6 @@ fn the_module_graph_has_no_cycle() {
 }
 
 #[test]
-#[ignore = "enabled at merge"]
 fn every_import_goes_down_the_layers() {
     let upward: Vec<String> = edges()
         .iter()
@@ -199,7 +195,6 @@ fn every_import_goes_down_the_layers() {
 }
 
 #[test]
-#[ignore = "enabled at merge"]
 fn no_source_file_is_over_400_lines() {
     let mut files = Vec::new();
     rust_files(&src(), &mut files);

@@ -227,7 +227,7 @@ impl Ik {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::problem::PostureSpec;
+    use crate::posture::PostureSpec;
 
     /// The task Jacobian equals central differences of the task residual.
     #[test]

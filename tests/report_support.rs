@@ -12,6 +12,7 @@ use posture_opt::problem::Problem;
 use posture_opt::report::{PostureFigure, ReportInputs, SweepCurve, WalkSeries};
 use std::path::Path;
 
+/// The bundled ladder problem (problems/ladder.json).
 pub fn ladder() -> Problem {
     let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/ladder.json");
     Problem::load(&p).expect("problems/ladder.json loads")
@@ -20,12 +21,17 @@ pub fn ladder() -> Problem {
 /// What the report needs of an optimisation (plain data, shareable between test threads).
 #[derive(Clone, Debug)]
 pub struct Solved {
+    /// The projected nominal posture's report.
     pub nominal: PointReport,
+    /// The optimum's report.
     pub optimal: PointReport,
+    /// The optimiser's accepted iterations.
     pub history: Vec<IterRecord>,
+    /// The contact state the index is evaluated in (support foot first).
     pub contacts: Vec<Contact>,
 }
 
+/// Optimises `pb` with its own solver settings.
 pub fn solve(pb: &Problem) -> Solved {
     let o = optimize(&pb.optimize_inputs(), None, None).expect("ladder optimises");
     Solved {

@@ -11,10 +11,10 @@ use super::preview::PreviewController;
 use super::swing::smoothstep;
 use super::GaitSpec;
 use crate::dynamics::contact::Side;
+use crate::dynamics::contact_consistent::contact_consistent;
 use crate::dynamics::{com, kinematics, zmp, Data};
 use crate::error::{Error, Result};
 use crate::model::Model;
-use crate::dynamics::contact_consistent::contact_consistent;
 
 /// Relaxation of each second-stage correction (1: the full preview correction).
 const RELAX: f64 = 1.0;

@@ -1,7 +1,7 @@
 //! The study layer's inputs from a problem file: one [`StudyPoint`] per distinct (overrides, posture) pair.
 
-use crate::posture::posture_from_q;
 use super::Problem;
+use crate::posture::posture_from_q;
 use crate::study::StudyPoint;
 use std::path::Path;
 

@@ -4,9 +4,9 @@
 pub mod bounds;
 pub mod derived;
 mod inputs_optimize;
+mod inputs_report;
 mod inputs_study;
 mod inputs_walk;
-mod inputs_report;
 mod overrides;
 
 use crate::error::{from_json_str, read_file, Error, Result};

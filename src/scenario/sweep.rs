@@ -5,6 +5,7 @@
 
 use crate::error::{Error, Result};
 use crate::optimize::{optimize, spec::Seed, Method, Optimization, SolverStatus};
+use crate::posture::WAIST_HEIGHT;
 use crate::problem::Problem;
 
 /// Starts per sweep point (the warm start from the free optimum comes on top).
@@ -29,11 +30,16 @@ pub struct SweepPoint {
     pub iterations: usize,
 }
 
+/// Default sweep half-range around the free optimum for the waist height, m.
+pub const HALF_RANGE_WAIST: f64 = 0.04;
+/// Default sweep half-range around the free optimum for a joint angle, rad.
+pub const HALF_RANGE_JOINT: f64 = 0.2;
+
 /// The q index a sweep variable names: `waist_height` (base z, floating base only) or an actuated joint.
 pub fn variable_index(pb: &Problem, var: &str) -> Option<usize> {
     let m = &pb.model;
     if var == "waist_height" {
-        m.floating_base.then_some(1)
+        m.floating_base.then_some(WAIST_HEIGHT)
     } else {
         m.joint_index(var).filter(|&i| m.actuated[i])
     }
@@ -70,7 +76,7 @@ pub fn sweep(
         .collect();
     quick.spec.optimize.solver.seeds.push(Seed {
         joints,
-        waist_height: pb.model.floating_base.then_some(free.optimal.q[1]),
+        waist_height: pb.model.floating_base.then_some(free.optimal.q[WAIST_HEIGHT]),
     });
     let mut out = Vec::with_capacity(values.len());
     for &v in values {
@@ -143,7 +149,11 @@ pub fn run(pb: &Problem, req: &SweepRequest, stage: &mut dyn FnMut(&str)) -> Res
     let free = optimize(&pb.optimize_inputs(), req.method, None)?;
     super::solve::check_feasible(pb, &free)?;
     let at = free.optimal.q[idx];
-    let half = if idx == 1 { 0.04 } else { 0.2 };
+    let half = if idx == WAIST_HEIGHT {
+        HALF_RANGE_WAIST
+    } else {
+        HALF_RANGE_JOINT
+    };
     let values = values_with(
         req.from.unwrap_or(at - half),
         req.to.unwrap_or(at + half),

@@ -264,7 +264,12 @@ pub fn walks_json(walks: &[Walk]) -> serde_json::Value {
 pub fn waist_sweep(pb: &Problem, o: &Optimization) -> Option<SweepCurve> {
     let index = super::sweep::variable_index(pb, "waist_height")?;
     let h = o.optimal.waist_height;
-    let values = super::sweep::values_with(h - 0.04, h + 0.04, 9, h);
+    let values = super::sweep::values_with(
+        h - super::sweep::HALF_RANGE_WAIST,
+        h + super::sweep::HALF_RANGE_WAIST,
+        9,
+        h,
+    );
     let points = super::sweep::sweep(pb, o, index, &values, None, &mut || {}).ok()?;
     let feasible: Vec<_> = points.iter().filter(|p| p.drmsi.is_finite()).collect();
     (!feasible.is_empty()).then(|| SweepCurve {

@@ -67,6 +67,8 @@ fn solve3(a: [[f64; 3]; 3], b: [f64; 3]) -> Option<[f64; 3]> {
 }
 
 impl Squat {
+    /// The squat geometry of `model` with the effective vertical head stiffness target `target`, N/m (the joint
+    /// PD's k_PD,z at the head along the squat direction).
     pub fn new(model: &Model, target: f64) -> Squat {
         let mut s = Squat {
             target,

@@ -12,10 +12,10 @@ pub const MIN_VERTICAL_FORCE: f64 = 1e-12;
 
 /// Contact-consistent joint torques for a required ground wrench: `τ = τ_rnea − Σ_s J_sᵀ F_s`, where the ground
 /// wrench `w` (world, moment about the origin: what the contacts must supply, e.g. the root force of RNEA) is
-/// shared by the feet with `weights` (Σ = 1); foot s carries the force `w_s·(w.x, w.z)` at a point of its sole,
-/// the foot centres (mid heel–toe tip, at the current kinematics in `data`) shifted by one common offset so that
-/// the moments add up to `w.n`. Writes `out` (nv; base rows are left as computed, ≈ 0) and returns the largest
-/// |base row| (the static/dynamic consistency residual).
+/// shared by the feet with `weights` (right, left; Σ = 1); foot s carries the force `w_s·(w.x, w.z)` at a point
+/// of its sole, the foot centres (mid heel–toe tip, at the current kinematics in `data`) shifted by one common
+/// offset so that the moments add up to `w.n`. Writes `out` (nv; base rows are left as computed, ≈ 0) and
+/// returns the largest |base row| (the static/dynamic consistency residual, N or N·m). Allocation-free.
 pub fn contact_consistent(
     model: &Model,
     data: &Data,

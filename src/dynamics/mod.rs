@@ -1,6 +1,6 @@
 //! Rigid-body dynamics of the planar tree, one module per quantity (Pinocchio style): a read-only
-//! [`Model`](crate::model::Model) and this reusable [`Data`] workspace. After `Data::new` no function here
-//! allocates.
+//! [`Model`] and this reusable [`Data`] workspace. After `Data::new` no function here allocates, except the
+//! [`configuration`] helpers (reference configurations, run once per model), which build their own `Data`.
 //!
 //! Conventions: q = v (nq = nv, no quaternions in the plane); every spatial quantity is in world coordinates
 //! (see [`spatial`]). Equation of motion (the paper's Eq. 1):

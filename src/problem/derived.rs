@@ -14,7 +14,7 @@
 //! | `simulation.contact.{stiffness,damping,tangential_stiffness,tangential_damping}` | s_M (same sinking under the weight) |
 //!
 //! with s_M = M / M₀. L is the leg length: the hip joint's height above the sole with the robot standing
-//! straight (the highest joint between the base and a foot, at [`Model::neutral`]); M the total mass. The CoM
+//! straight (the highest joint between the base and a foot, at [`crate::dynamics::neutral`]); M the total mass. The CoM
 //! height of the cart-table model is the chosen posture's own (in the gait plan), and the torque limits are the
 //! model's `effort` (from the URDF's `<limit effort>` for an imported robot). For the bundled humanoid s_L = s_M
 //! = 1 exactly, so its defaults are unchanged.

@@ -31,7 +31,7 @@
 //! naming the joint. `mimic`: locked at multiplier·value + offset of its master, which must be locked too (a
 //! mimic of a kept joint would couple two of our joints: an error naming both).
 //!
-//! **Feet and head** are in [`feet`].
+//! **Feet and head** are found as the `feet` submodule describes (sole from the collision geometry, head link).
 
 mod assemble;
 mod bodies;

@@ -2,7 +2,7 @@
 //! (DRMSI) of Shen, Li, Tian, Izawa, Minami and Matsuno.
 //!
 //! Layers, bottom to top, each importing only from the layers below it: [`error`] (with [`json_keys`]) →
-//! [`model`] → [`terrain`] → [`dynamics`] → posture → [`manipulability`] → [`optimize`] → [`gait`] →
+//! [`model`] → [`terrain`] → [`dynamics`] → [`posture`] → [`manipulability`] → [`optimize`] → [`gait`] →
 //! [`simulate`] → [`study`] → [`report`] → [`problem`] (with [`schema`]) → [`scenario`]; the command line sits on
 //! top, in the binary. Specs go down, the loaded problem stays up: every layer's entry point takes the model, its
 //! own validated spec, the terrain and the posture it needs, and [`problem::Problem`] hands them out. The layer
@@ -11,6 +11,7 @@
 //! actuated joints] for a floating base.
 
 #![forbid(unsafe_code)]
+#![warn(missing_docs)]
 
 pub mod dynamics;
 pub mod error;

@@ -68,7 +68,8 @@ pub fn study<'py>(
         let runs = grid::expand(&pb.spec.study, &pb.spec.simulation.gains);
         let results = grid::run_all(&runs, threads, &|| {}, &|ov, which| {
             posture_opt::problem::Problem::study_point(&path, &set, ov, which)
-        }).py_err()?;
+        })
+        .py_err()?;
         cancel.check()?;
         write_study(&pb, &runs, &results, csv_only, &out2)
     })?;

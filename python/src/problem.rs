@@ -4,7 +4,7 @@ use crate::analysis::{analyze, Analysis};
 use crate::convert::{json_to_py, py_to_json, vector};
 use crate::errors::{invalid, IntoPy};
 use crate::model::PyModel;
-use posture_opt::manipulability::DrmWorkspace;
+use posture_opt::manipulability::{DrmCache, DrmWorkspace};
 use posture_opt::problem::{PostureSpec, Problem};
 use posture_opt::scenario::analyze::load_posture_file;
 use pyo3::prelude::*;
@@ -17,7 +17,7 @@ use std::sync::{Arc, Mutex};
 pub struct PyProblem {
     pub pb: Arc<Problem>,
     /// DRM workspaces built so far, one per contact state (building one costs a generic-posture evaluation).
-    workspaces: Mutex<Vec<DrmWorkspace>>,
+    workspaces: Mutex<DrmCache>,
     /// The nominal posture (the file's projected onto the constraints), computed on first use.
     nominal: Mutex<Option<PostureSpec>>,
 }
@@ -40,8 +40,8 @@ pub enum PostureArg {
 impl PyProblem {
     pub fn new(pb: Problem) -> Self {
         PyProblem {
+            workspaces: Mutex::new(DrmCache::new(&pb.spec.index)),
             pb: Arc::new(pb),
-            workspaces: Mutex::new(Vec::new()),
             nominal: Mutex::new(None),
         }
     }
@@ -62,15 +62,8 @@ impl PyProblem {
         f: impl FnOnce(&mut DrmWorkspace) -> PyResult<T>,
     ) -> PyResult<T> {
         let mut cache = self.workspaces.lock().unwrap_or_else(|p| p.into_inner());
-        let k = match cache.iter().position(|w| w.contacts == contacts) {
-            Some(k) => k,
-            None => {
-                let pb = &self.pb;
-                cache.push(DrmWorkspace::new(&pb.model, &pb.spec.index, contacts, &pb.file).py_err()?);
-                cache.len() - 1
-            }
-        };
-        f(&mut cache[k])
+        let pb = &self.pb;
+        f(cache.workspace(&pb.model, contacts, &pb.file).py_err()?)
     }
 
     /// `None` / `"nominal"` / `"file"` / `"optimal"` / a posture dict / a posture file path / a q array.
@@ -85,7 +78,9 @@ impl PyProblem {
                 "nominal" => Ok(PostureArg::Nominal),
                 "file" => Ok(PostureArg::FileSection),
                 "optimal" => Ok(PostureArg::Optimal),
-                path => Ok(PostureArg::Spec(load_posture_file(model, std::path::Path::new(path)).py_err()?)),
+                path => Ok(PostureArg::Spec(
+                    load_posture_file(model, std::path::Path::new(path)).py_err()?,
+                )),
             };
         }
         if let Ok(d) = p.cast::<PyDict>() {

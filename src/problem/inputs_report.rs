@@ -15,6 +15,9 @@ impl Problem {
             description: &self.spec.description,
             file: &self.file,
             overrides: &self.overrides,
+            drm: std::sync::Arc::new(std::sync::Mutex::new(crate::manipulability::DrmCache::new(
+                &self.spec.index,
+            ))),
         }
     }
 

@@ -28,7 +28,9 @@ impl Problem {
             let (posture, point) = crate::optimize::nominal(&pb.optimize_inputs()).map_err(|e| e.to_string())?;
             (posture, point.drmsi)
         };
+        let drm = crate::simulate::walk_cache(&pb.model, &pb.spec.index, &pb.file);
         Ok(StudyPoint {
+            drm,
             model: pb.model,
             terrain: pb.spec.terrain,
             index: pb.spec.index,

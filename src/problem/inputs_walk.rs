@@ -14,6 +14,7 @@ impl Problem {
             gait: &self.spec.gait,
             simulation: &self.spec.simulation,
             file: &self.file,
+            drm: None,
         }
     }
 

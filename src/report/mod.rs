@@ -56,6 +56,9 @@ pub struct ReportProblem<'a> {
     pub file: &'a str,
     /// `--set PATH=VALUE` overrides applied on top of the file, in order.
     pub overrides: &'a [String],
+    /// The DRM workspaces every figure of the report evaluates its DRMEs with, one per contact state, built on
+    /// first use and shared by all figures and GIF frames (behind a lock: figures may be drawn in parallel).
+    pub drm: std::sync::Arc<std::sync::Mutex<crate::manipulability::DrmCache>>,
 }
 
 /// A posture to draw with its DRMEs (the paper's Fig. 7). The figure recomputes the DRMEs with a

@@ -7,7 +7,6 @@ use crate::dynamics::contact::Contact;
 use crate::dynamics::kinematics::forward_kinematics;
 use crate::dynamics::Data;
 use crate::error::Result;
-use crate::manipulability::drm::DrmWorkspace;
 use crate::manipulability::ellipse::Ellipse;
 use crate::manipulability::IndexSettings;
 use crate::model::{Model, NONE};
@@ -151,7 +150,8 @@ pub fn posture_figure(problem: &ReportProblem, q: &[f64], contacts: &[Contact], 
     if contacts.is_empty() || model.feet.is_none() {
         return f;
     }
-    if let Ok(mut ws) = DrmWorkspace::new(model, problem.index, contacts, problem.file) {
+    let mut cache = problem.drm.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+    if let Some(ws) = cache.get_mut(model, contacts, problem.file) {
         ws.geometry = true;
         if let Ok(d) = ws.evaluate(model, q) {
             f.drmsi = d;

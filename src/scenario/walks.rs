@@ -42,11 +42,17 @@ pub fn simulate_both(pb: &Problem, o: &Optimization) -> crate::Result<Vec<Walk>>
             jobs.push((label, gain, plan.clone()));
         }
     }
+    // One set of DRM workspaces for every walk (each clones it) instead of one per walk.
+    let drm = crate::simulate::walk_cache(&pb.model, &pb.spec.index, &pb.file);
+    let inputs = crate::simulate::WalkInputs {
+        drm: Some(&drm),
+        ..pb.walk_inputs()
+    };
     Ok(jobs
         .into_par_iter()
         .map(|(label, gain, plan)| {
             let run = match plan.as_ref() {
-                Ok(plan) => metrics::measure(&pb.walk_inputs(), plan, gain, &mut |_, _| {}).map_err(|e| e.to_string()),
+                Ok(plan) => metrics::measure(&inputs, plan, gain, &mut |_, _| {}).map_err(|e| e.to_string()),
                 Err(e) => Err(e.clone()),
             };
             let (result, metrics) = match run {

@@ -18,6 +18,7 @@
 pub mod contact;
 pub mod controller;
 mod drm_cache;
+pub use drm_cache::walk_cache;
 pub mod integrator;
 pub mod lifting;
 pub mod metrics;
@@ -60,6 +61,9 @@ pub struct WalkInputs<'a> {
     pub simulation: &'a SimulationSpec,
     /// The problem file's name, for errors.
     pub file: &'a str,
+    /// DRM workspaces of the walk's contact states to start from ([`walk_cache`], shared by every
+    /// walk of one problem: each walk clones them instead of building its own); `None` builds them per walk.
+    pub drm: Option<&'a crate::manipulability::DrmCache>,
 }
 
 /// The paper's three visual-lifting gain sets K_p = diag[k_x, k_y, k_z], N/m (Section 5, Fig. 9).

@@ -4,7 +4,7 @@
 
 use super::contact::{ContactModel, FootContact, FootState};
 use super::controller::{Controller, Targets};
-use super::drm_cache::DrmCache;
+use super::drm_cache::WalkDrm;
 use super::integrator::{Actuation, Plant};
 use super::lifting::StiffnessMeter;
 use super::record::{SampleMeta, SampleScalars, SampleState, WalkRecord};
@@ -40,7 +40,7 @@ pub(crate) struct Walker<'a> {
     pub ctrl: Controller,
     pub kpd: StiffnessMeter,
     act: Actuation,
-    drm: DrmCache,
+    drm: WalkDrm,
     zdata: Data,
     qref: Vec<f64>,
     vref: Vec<f64>,
@@ -106,7 +106,7 @@ impl<'a> Walker<'a> {
             ctrl,
             kpd: StiffnessMeter::new(n),
             act: Actuation::passive(model),
-            drm: DrmCache::new(model, inputs.index, file),
+            drm: WalkDrm::new(model, inputs.index, file, inputs.drm),
             zdata: Data::new(model),
             qref: vec![0.0; n],
             vref: vec![0.0; n],

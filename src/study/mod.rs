@@ -197,6 +197,9 @@ pub struct StudyPoint {
     pub posture: PostureSpec,
     /// DRMSI of that posture itself (static, its contact state).
     pub posture_drmsi: f64,
+    /// The DRM workspaces of the walk's contact states ([`crate::simulate::walk_cache`]), shared by this point's
+    /// walks.
+    pub drm: crate::manipulability::DrmCache,
 }
 
 impl StudyPoint {
@@ -209,6 +212,7 @@ impl StudyPoint {
             gait: &self.gait,
             simulation: &self.simulation,
             file: &self.file,
+            drm: Some(&self.drm),
         }
     }
 }

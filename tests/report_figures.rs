@@ -5,7 +5,7 @@
 mod support;
 
 use posture_opt::manipulability::drm::DrmWorkspace;
-use posture_opt::report::{self, draw, postures, time_series, PanelMap};
+use posture_opt::report::{self, draw, postures, stick, time_series, PanelMap};
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
@@ -205,8 +205,8 @@ fn postures_have_equal_axes_and_the_ellipse_colour_at_every_link_tip() {
             let major_px = 2.0 * e.semi_axes[0] * sx;
             assert!(major_px >= 4.0, "panel {k} link {j}: major axis drawn {major_px:.2} px");
             // Only what the linear scale would draw under the minimum is magnified, by the least power of ten.
-            assert_eq!(m > 1.0, major_px / m < draw::MIN_MAJOR_PX, "panel {k} link {j}");
-            assert!(m == 1.0 || major_px / 10.0 < draw::MIN_MAJOR_PX);
+            assert_eq!(m > 1.0, major_px / m < stick::MIN_MAJOR_PX, "panel {k} link {j}");
+            assert!(m == 1.0 || major_px / 10.0 < stick::MIN_MAJOR_PX);
             // The outline points carry the colour.
             for p in e.outline(12) {
                 let (x, y) = panel.to_pixel(p);

@@ -2,7 +2,7 @@
 //! weights, support foot, ground level and the feet's ankle targets.
 
 use super::footsteps::{FootGeometry, Footstep};
-use super::plan::{Phase, StepPlan};
+use super::plan_parts::{Phase, StepPlan};
 use super::swing::{smoothstep, Swing};
 use super::GaitSpec;
 use crate::dynamics::contact::Side;

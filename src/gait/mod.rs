@@ -22,6 +22,7 @@ pub mod footsteps;
 pub mod ik;
 mod layout;
 pub mod plan;
+mod plan_parts;
 pub mod preview;
 pub mod swing;
 mod whole_body;

@@ -6,7 +6,7 @@
 
 use super::ik::{Ik, IkTargets};
 use super::layout::Layout;
-use super::plan::{PlanSample, PostureRef};
+use super::plan_parts::{PlanSample, PostureRef};
 use super::preview::PreviewController;
 use super::swing::smoothstep;
 use super::GaitSpec;

@@ -75,7 +75,7 @@ pub struct DrmWorkspace {
     /// G⁻¹ J_c M⁻¹ J_rᵀ of each link/task row r, kept for the gradient.
     pub(super) ci: ConstrainedInertia,
     /// Gradient scratch (see [`super::gradient`]).
-    pub(super) grad: super::gradient::GradScratch,
+    pub(super) grad: super::grad_scratch::GradScratch,
     /// Orthonormal basis of the task's row space (na × ≤3) and its rank.
     pub(super) q: DMatrix<f64>,
     pub(super) task_rank: usize,
@@ -125,7 +125,7 @@ impl DrmWorkspace {
             jt: DMatrix::zeros(model.nv, cols),
             wt: DMatrix::zeros(model.nv, cols),
             ci: ConstrainedInertia::new(ncontact, cols - ncontact),
-            grad: super::gradient::GradScratch::new(model.nv, na, cols, ncontact),
+            grad: super::grad_scratch::GradScratch::new(model.nv, na, cols, ncontact),
             q: DMatrix::zeros(na, 3),
             task_rank: 0,
             u: DVector::zeros(na),

@@ -27,61 +27,13 @@
 //! Cost: one more multi-right-hand-side solve with M's sparse factor and the two recursions, ≈ 3–4 evaluations.
 
 use super::drm::DrmWorkspace;
+pub use super::grad_scratch::GradScratch;
 use super::kernels::{axpy, dot};
 use super::settings::{unit_ball_volume, TaskComponent, VolumeConstant};
 use crate::dynamics::derivatives::{inertia_derivative_contract, point_jacobian_derivative_contract};
-use crate::dynamics::{ltdl, Motion};
+use crate::dynamics::ltdl;
 use crate::model::Model;
-use nalgebra::{DMatrix, DVector, Matrix3};
-
-/// Scratch of the gradient, sized once with the workspace.
-#[derive(Clone, Debug)]
-pub struct GradScratch {
-    /// B̄ (n_actuated × link/task rows), column r the adjoint of B_r.
-    bbar: DMatrix<f64>,
-    /// Ē as right-hand-side rows (link/task rows × n), solved in place to rows of M⁻¹Ē.
-    ebar: DMatrix<f64>,
-    /// Columns F_r = M_c⁻¹ Ē_r (n × link/task rows).
-    f: DMatrix<f64>,
-    /// Columns M_c⁻¹ J_rᵀ without the torque normalisation (n × link/task rows).
-    mw: DMatrix<f64>,
-    /// h'_r per column (contacts × link/task rows).
-    hp: DMatrix<f64>,
-    /// Adjoint of each Jacobian row (n × all rows).
-    jbar: DMatrix<f64>,
-    /// F and M_c⁻¹Jᵀ transposed (link/task rows × n): a dof's entries over all rows contiguous.
-    fr: DMatrix<f64>,
-    mr: DMatrix<f64>,
-    /// Inertia adjoint (n × n), filled on ancestor pairs only.
-    hm: DMatrix<f64>,
-    /// Per-link vectors (n_actuated × 6): Λ rows u, v; QR directions q₁, q₂; Λ̄ rows.
-    rows: DMatrix<f64>,
-    motions: Vec<Motion>,
-    tmp: DVector<f64>,
-    out: Vec<f64>,
-}
-
-impl GradScratch {
-    /// For `n` dofs, `na` actuated ones, `cols` stacked Jacobian rows of which `ncontact` are contact rows.
-    pub fn new(n: usize, na: usize, cols: usize, ncontact: usize) -> GradScratch {
-        let c0 = cols - ncontact;
-        GradScratch {
-            bbar: DMatrix::zeros(na, c0),
-            ebar: DMatrix::zeros(c0, n),
-            f: DMatrix::zeros(n, c0),
-            mw: DMatrix::zeros(n, c0),
-            hp: DMatrix::zeros(ncontact.max(1), c0),
-            jbar: DMatrix::zeros(n, cols),
-            fr: DMatrix::zeros(c0, n),
-            mr: DMatrix::zeros(c0, n),
-            hm: DMatrix::zeros(n, n),
-            rows: DMatrix::zeros(na, 6),
-            motions: vec![Motion::ZERO; n],
-            tmp: DVector::zeros(ncontact.max(1)),
-            out: vec![0.0; n],
-        }
-    }
-}
+use nalgebra::Matrix3;
 
 impl DrmWorkspace {
     /// Evaluates DRMSI at `q` (as [`DrmWorkspace::evaluate`], whose results it leaves in the workspace) and

@@ -9,6 +9,7 @@ pub mod cache;
 pub mod chain;
 pub mod drm;
 pub mod ellipse;
+mod grad_scratch;
 pub mod gradient;
 mod kernels;
 pub mod settings;

@@ -18,6 +18,7 @@ mod run;
 pub mod solver;
 pub mod spec;
 pub mod sqp;
+pub mod status;
 
 use crate::manipulability::IndexSettings;
 use crate::model::Model;
@@ -26,8 +27,9 @@ use crate::terrain::TerrainSpec;
 pub use point::{evaluate_point, PointReport};
 pub use posture::PostureProblem;
 pub use run::{nominal, optimal_posture, optimize, Optimization};
-pub use solver::{solver_for, IterRecord, NelderMeadSolver, Solver, SolverReport, SolverSettings, SolverStatus, Sqp};
+pub use solver::{solver_for, NelderMeadSolver, Solver, Sqp};
 pub use spec::{Method, OptimizeSpec};
+pub use status::{IterRecord, SolverReport, SolverSettings, SolverStatus};
 
 /// What the optimiser reads: borrowed from a loaded problem (`Problem::optimize_inputs`), every part validated
 /// there ([`OptimizeSpec::validate`], [`IndexSettings::validate`], [`PostureSpec::validate`]).

@@ -4,14 +4,14 @@
 
 use super::problem::{violation, ConstrainedProblem};
 use super::project::project;
-use super::{IterRecord, SolverReport, SolverSettings, SolverStatus};
+use super::status::{IterRecord, SolverReport, SolverSettings, SolverStatus};
 use argmin::core::{CostFunction, Executor, State};
 use argmin::solver::neldermead::NelderMead;
 use nalgebra::DMatrix;
 use std::cell::RefCell;
 
 /// Iterations per restart per `max_iterations` (the budget is max(this × max_iterations, [`NM_ITERS_PER_DIM`] ×
-/// tangent dimension) per restart, over [`super::solver::NM_RESTARTS`] restarts).
+/// tangent dimension) per restart, over [`super::status::NM_RESTARTS`] restarts).
 pub const NM_ITERS_PER_MAX: u64 = 5;
 /// Minimum iterations per restart per dimension of the equality constraints' tangent space.
 pub const NM_ITERS_PER_DIM: u64 = 60;

@@ -4,8 +4,9 @@
 use super::point::{evaluate_point, PointReport};
 use super::posture::PostureProblem;
 use super::problem::ConstrainedProblem;
-use super::solver::{solver_for, SolverReport, SolverSettings, SolverStatus};
+use super::solver::solver_for;
 use super::spec::Method;
+use super::status::{SolverReport, SolverSettings, SolverStatus};
 use super::{nominal_q, project, sqp, OptimizeInputs};
 use crate::error::{Error, Result};
 use crate::manipulability::DrmCache;

@@ -7,7 +7,7 @@
 use super::problem::{violation, ConstrainedProblem};
 use super::project::project;
 use super::qp::{self, QpStatus};
-use super::{IterRecord, SolverReport, SolverSettings, SolverStatus};
+use super::status::{IterRecord, SolverReport, SolverSettings, SolverStatus};
 use nalgebra::{DMatrix, DVector};
 
 /// Minimises `p` from `x0`.

@@ -2,7 +2,8 @@
 //! DRMEs at the surface-contact instants inside the Fig. 10 window, side by side ([`COLS`] panels a row, gain
 //! set by gain set), all panels at one equal-axes scale and one ellipse scale.
 
-use super::draw::{self, derr, Area, Drawing, Figure, PanelMap};
+use super::draw::{self, derr, Area, Drawing, PanelMap};
+use super::stick::{self, Figure};
 use super::time_series::WINDOW;
 use super::{Output, ReportInputs, WalkSeries};
 use crate::error::Result;
@@ -90,15 +91,15 @@ impl Drawing for Plot<'_, '_> {
                     .iter()
                     .map(|&i| {
                         let (_, q, c) = &w.contact_snapshots[i];
-                        draw::posture_figure(pb, q, c, None)
+                        stick::posture_figure(pb, q, c, None)
                     })
                     .collect()
             })
             .collect();
         let all = || figs.iter().flatten();
-        let height = all().map(draw::body_height).fold(0.0, f64::max).max(0.1);
+        let height = all().map(stick::body_height).fold(0.0, f64::max).max(0.1);
         let semi = 0.5 * super::postures::BODY_FRACTION * height;
-        let scale = draw::ellipse_scale(all().map(|f| f.sigma_max), semi);
+        let scale = stick::ellipse_scale(all().map(|f| f.sigma_max), semi);
         // Common window: the widest body (plus the ellipse room) and the z range of all.
         let (mut wx, mut z0, mut z1) = (0.0f64, f64::INFINITY, f64::NEG_INFINITY);
         for f in figs.iter_mut().flatten() {
@@ -110,7 +111,7 @@ impl Drawing for Plot<'_, '_> {
                 z0 = z0.min(b[2]);
                 z1 = z1.max(b[3]);
             }
-            draw::rescale(f, scale);
+            stick::rescale(f, scale);
         }
         if !z0.is_finite() {
             (wx, z0, z1) = (0.6, 0.0, 1.6);
@@ -158,7 +159,7 @@ impl Drawing for Plot<'_, '_> {
                 draw::equal_axes_chart(&area, [cx - 0.5 * wx, cx + 0.5 * wx, z0, z1], margin, xl, yl, path)?;
             let map = PanelMap::of(&chart);
             px_per_m = (map.px.1 - map.px.0) as f64 / (map.x.1 - map.x.0);
-            draw::magnify_small(f, px_per_m);
+            stick::magnify_small(f, px_per_m);
             let lab = |v: &f64| format!("{v:.1}");
             chart
                 .configure_mesh()
@@ -175,8 +176,8 @@ impl Drawing for Plot<'_, '_> {
                 .draw()
                 .map_err(derr(path))?;
             draw::draw_terrain(&mut chart, pb.terrain, path)?;
-            draw::draw_figure(&mut chart, f, None, 2, path)?;
+            stick::draw_figure(&mut chart, f, None, 2, path)?;
         }
-        draw::legend_row(&legend_row, scale * px_per_m, draw::sigma_unit(pb.index), path)
+        stick::legend_row(&legend_row, scale * px_per_m, stick::sigma_unit(pb.index), path)
     }
 }

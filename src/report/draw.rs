@@ -1,13 +1,11 @@
-//! Shared drawing pieces: font registration, error mapping, the world→pixel map of a chart panel, the robot's
-//! stick figure, terrain and DRME ellipses.
+//! Shared drawing pieces: font registration, error mapping, the world→pixel map of a chart panel, terrain and
+//! DRME ellipses (the robot's stick figure is [`super::stick`]).
 
 use crate::error::{Error, Result};
 use crate::terrain::TerrainSpec;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
-
-pub use super::stick::*;
 
 /// Figure size of the PNG figures, px.
 pub const FIG: (u32, u32) = (1200, 700);

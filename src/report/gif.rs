@@ -1,8 +1,9 @@
 //! `walk.gif`: the nominal and the optimal walk of the first gain set side by side, in real time at
 //! [`FPS`] frames per second, with terrain, DRMEs, the time and each walk's DRMSI at that instant.
 
-use super::draw::{self, derr, Figure};
+use super::draw::{self, derr};
 use super::snapshots::interp;
+use super::stick::{self, Figure};
 use super::{Output, ReportInputs, WalkSeries};
 use crate::error::Result;
 use plotters::coord::Shift;
@@ -120,15 +121,15 @@ impl<'a> Plan<'a> {
                     .map(|&t| {
                         let i = w.snapshots.partition_point(|s| s.0 <= t + 1e-9).max(1) - 1;
                         let (ts, q, c) = &w.snapshots[i];
-                        (*ts, draw::posture_figure(pb, q, c, None))
+                        (*ts, stick::posture_figure(pb, q, c, None))
                     })
                     .collect()
             })
             .collect();
         let all = || figs.iter().flatten().map(|f| &f.1);
-        let height = all().map(draw::body_height).fold(0.0, f64::max).max(0.1);
+        let height = all().map(stick::body_height).fold(0.0, f64::max).max(0.1);
         let semi = 0.5 * super::postures::BODY_FRACTION * height;
-        let scale = draw::ellipse_scale(all().map(|f| f.sigma_max), semi);
+        let scale = stick::ellipse_scale(all().map(|f| f.sigma_max), semi);
         let mut bb = [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY];
         for (_, f) in figs.iter_mut().flatten() {
             let mut body = f.clone();
@@ -137,7 +138,7 @@ impl<'a> Plan<'a> {
             if b.iter().all(|v| v.is_finite()) {
                 bb = [bb[0].min(b[0]), bb[1].max(b[1]), bb[2].min(b[2]), bb[3].max(b[3])];
             }
-            draw::rescale(f, scale);
+            stick::rescale(f, scale);
         }
         if !bb.iter().all(|v| v.is_finite()) {
             bb = [-0.5, 0.5, 0.0, 1.6];
@@ -185,7 +186,7 @@ impl<'a> Plan<'a> {
             let map = super::PanelMap::of(&chart);
             px_per_m = (map.px.1 - map.px.0) as f64 / (map.x.1 - map.x.0);
             let mut f = f.clone();
-            draw::magnify_small(&mut f, px_per_m);
+            stick::magnify_small(&mut f, px_per_m);
             chart
                 .configure_mesh()
                 .label_style(draw::font(draw::TICK - 4))
@@ -196,13 +197,13 @@ impl<'a> Plan<'a> {
                 .draw()
                 .map_err(derr(path))?;
             draw::draw_terrain(&mut chart, pb.terrain, path)?;
-            draw::draw_figure(&mut chart, &f, None, 2, path)?;
+            stick::draw_figure(&mut chart, &f, None, 2, path)?;
         }
-        let bar = draw::scale_bar(self.scale * px_per_m);
+        let bar = stick::scale_bar(self.scale * px_per_m);
         let text = format!(
             "x, z in m; red: DRME, a semi-axis of σ = {} {} is drawn {:.0} px; ×10ᵏ: drawn 10ᵏ× larger",
             draw::short(bar),
-            draw::sigma_unit(pb.index),
+            stick::sigma_unit(pb.index),
             bar * self.scale * px_per_m
         );
         note.draw(&Text::new(text, (10, 2), draw::font(draw::TICK - 4)))

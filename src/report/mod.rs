@@ -16,7 +16,7 @@ mod html;
 pub mod postures;
 pub mod series_panel;
 mod snapshots;
-mod stick;
+pub mod stick;
 mod sweep;
 mod table;
 pub mod time_series;

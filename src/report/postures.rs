@@ -1,8 +1,9 @@
 //! `postures.png` / `.svg`: the postures side by side with their DRMEs at the index-link tips (the paper's Fig. 7),
 //! equal axes, one ellipse scale for all panels: the largest DRME's major axis is [`BODY_FRACTION`] of the body
-//! height; an ellipse that scale would draw under [`draw::MIN_MAJOR_PX`] is magnified by a labelled power of ten.
+//! height; an ellipse that scale would draw under [`stick::MIN_MAJOR_PX`] is magnified by a labelled power of ten.
 
-use super::draw::{self, derr, Area, Drawing, Figure, PanelMap};
+use super::draw::{self, derr, Area, Drawing, PanelMap};
+use super::stick::{self, Figure};
 use super::{Output, ReportInputs};
 use crate::error::Result;
 use plotters::prelude::*;
@@ -61,11 +62,11 @@ impl Drawing for Plot<'_, '_> {
         let mut figures: Vec<Figure> = inputs
             .postures
             .iter()
-            .map(|p| draw::posture_figure(pb, &p.q, &p.contacts, None))
+            .map(|p| stick::posture_figure(pb, &p.q, &p.contacts, None))
             .collect();
-        let height = figures.iter().map(draw::body_height).fold(0.0, f64::max).max(0.1);
+        let height = figures.iter().map(stick::body_height).fold(0.0, f64::max).max(0.1);
         let semi = 0.5 * BODY_FRACTION * height;
-        let scale = draw::ellipse_scale(figures.iter().map(|f| f.sigma_max), semi);
+        let scale = stick::ellipse_scale(figures.iter().map(|f| f.sigma_max), semi);
         // One world box for all panels: the bodies padded by the largest semi-axis (ellipses sit at the tips).
         let mut bb = [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY];
         for f in &mut figures {
@@ -73,7 +74,7 @@ impl Drawing for Plot<'_, '_> {
             body.ellipses.clear();
             let b = body.bbox();
             bb = [bb[0].min(b[0]), bb[1].max(b[1]), bb[2].min(b[2]), bb[3].max(b[3])];
-            draw::rescale(f, scale);
+            stick::rescale(f, scale);
         }
         if !bb.iter().all(|v| v.is_finite()) {
             bb = [-0.5, 0.5, 0.0, 1.6];
@@ -99,7 +100,7 @@ impl Drawing for Plot<'_, '_> {
             let mut chart = draw::equal_axes_chart(&area, bb, margin, xl, yl, path)?;
             let map = PanelMap::of(&chart);
             px_per_m = (map.px.1 - map.px.0) as f64 / (map.x.1 - map.x.0);
-            draw::magnify_small(f, px_per_m);
+            stick::magnify_small(f, px_per_m);
             chart
                 .configure_mesh()
                 .x_desc("x (m)")
@@ -113,10 +114,10 @@ impl Drawing for Plot<'_, '_> {
                 .draw()
                 .map_err(derr(path))?;
             draw::draw_terrain(&mut chart, pb.terrain, path)?;
-            draw::draw_figure(&mut chart, f, None, 3, path)?;
+            stick::draw_figure(&mut chart, f, None, 3, path)?;
             maps.push(map);
         }
-        draw::legend_row(&legend_row, scale * px_per_m, draw::sigma_unit(pb.index), path)?;
+        stick::legend_row(&legend_row, scale * px_per_m, stick::sigma_unit(pb.index), path)?;
         Ok(Layout {
             panels: maps,
             figures,

@@ -1,7 +1,8 @@
 //! `snapshots.png`: a strip of walking snapshots with their DRMEs (the paper's Fig. 8): one panel per snapshot,
 //! each centred on the robot, all with the same equal-axes scale and the same ellipse scale.
 
-use super::draw::{self, derr, Area, Drawing, Figure, PanelMap};
+use super::draw::{self, derr, Area, Drawing, PanelMap};
+use super::stick::{self, Figure};
 use super::{Output, ReportInputs, WalkSeries};
 use crate::error::Result;
 use plotters::prelude::*;
@@ -88,7 +89,7 @@ impl Drawing for Plot<'_, '_> {
                 draw::equal_axes_chart(&area, [cx - 0.5 * wx, cx + 0.5 * wx, z0, z1], margin, xl, yl, path)?;
             let map = PanelMap::of(&chart);
             px_per_m = (map.px.1 - map.px.0) as f64 / (map.x.1 - map.x.0);
-            draw::magnify_small(f, px_per_m);
+            stick::magnify_small(f, px_per_m);
             let lab = |v: &f64| format!("{v:.1}");
             chart
                 .configure_mesh()
@@ -104,9 +105,9 @@ impl Drawing for Plot<'_, '_> {
                 .draw()
                 .map_err(derr(path))?;
             draw::draw_terrain(&mut chart, pb.terrain, path)?;
-            draw::draw_figure(&mut chart, f, None, 2, path)?;
+            stick::draw_figure(&mut chart, f, None, 2, path)?;
         }
-        draw::legend_row(&legend_row, scale * px_per_m, draw::sigma_unit(pb.index), path)
+        stick::legend_row(&legend_row, scale * px_per_m, stick::sigma_unit(pb.index), path)
     }
 }
 
@@ -126,14 +127,14 @@ impl Strip {
         let picks: Vec<usize> = (0..n).map(|k| if n <= 1 { 0 } else { k * (m - 1) / (n - 1) }).collect();
         let mut figs: Vec<Figure> = picks
             .iter()
-            .map(|&i| draw::posture_figure(pb, &w.snapshots[i].1, &w.snapshots[i].2, None))
+            .map(|&i| stick::posture_figure(pb, &w.snapshots[i].1, &w.snapshots[i].2, None))
             .collect();
-        let scale = draw::ellipse_scale(
+        let scale = stick::ellipse_scale(
             figs.iter().map(|f| f.sigma_max),
-            0.4 * super::postures::BODY_FRACTION * figs.first().map(draw::body_height).unwrap_or(1.0),
+            0.4 * super::postures::BODY_FRACTION * figs.first().map(stick::body_height).unwrap_or(1.0),
         );
         for f in &mut figs {
-            draw::rescale(f, scale);
+            stick::rescale(f, scale);
         }
         // Common window size: the widest figure; each panel is centred on its own figure.
         let (mut wx, mut z0, mut z1) = (0.0f64, f64::INFINITY, f64::NEG_INFINITY);

@@ -86,10 +86,11 @@ impl TerrainSpec {
         if self.kind == TerrainKind::Flat || x < self.start {
             return 0.0;
         }
-        let j = ((x - self.start) / self.tread).floor() as i64 + 1; // segment 1, 2, …
         let up = self.steps_up as i64;
         let total = up + self.steps_down as i64;
-        let j = j.min(total);
+        // Segment 1, 2, …, clamped in f64 first: a far `start` (|x − start| / tread beyond i64) must not
+        // overflow the integer (found by tests/fuzz_loaders.rs with start = −3.5e273).
+        let j = (((x - self.start) / self.tread).floor() + 1.0).min(total as f64) as i64;
         let lv = if j <= up { j } else { up - (j - up) };
         lv.max(0) as f64
     }
@@ -107,5 +108,30 @@ impl TerrainSpec {
         (0..self.steps_up + self.steps_down)
             .map(|k| self.start + k as f64 * self.tread)
             .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Regression: `level` added 1 to a saturated `as i64` cast and overflowed for a ladder starting 3.5e273 m
+    /// behind x; past the last step the surface is the top of the ladder (no steps down) or the ground.
+    #[test]
+    fn far_ladder_start_does_not_overflow() {
+        let mut t = TerrainSpec {
+            kind: TerrainKind::Ladder,
+            rise: 0.02,
+            tread: 0.3,
+            start: -3.513457946148971e273,
+            steps_up: 3,
+            steps_down: 0,
+        };
+        assert_eq!(t.height(0.0), 3.0 * 0.02);
+        t.steps_down = 3;
+        assert_eq!(t.height(0.0), 0.0);
+        t.start = 0.5;
+        assert_eq!(t.height(0.0), 0.0);
+        assert_eq!(t.height(0.5 + 0.3 * 1.5), 2.0 * 0.02);
     }
 }

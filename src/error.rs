@@ -65,6 +65,20 @@ impl Error {
         }
     }
 
+    /// `Ok` when `ok`, else an invalid-input error naming `<section>.<field>` of `file`, the value `v` and what
+    /// is `allowed` ("must be {allowed} (got {v:?})").
+    pub fn check(file: &str, section: &str, field: &str, ok: bool, v: impl fmt::Debug, allowed: &str) -> Result<()> {
+        if ok {
+            Ok(())
+        } else {
+            Err(Error::invalid(
+                file,
+                format!("{section}.{field}"),
+                format!("must be {allowed} (got {v:?})"),
+            ))
+        }
+    }
+
     /// Process exit code for this error: 1 for I/O failures, 2 for bad input (parse or validation), 3 for an
     /// infeasible problem, 4 for numerical failures (the binary's other codes are in the module docs).
     pub fn exit_code(&self) -> i32 {

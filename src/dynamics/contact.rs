@@ -189,7 +189,8 @@ impl ConstrainedInertia {
         }
         for a in 0..k {
             for b in 0..k {
-                self.g[(a, b)] = Self::dot(&jt[(c0 + a) * n..(c0 + a + 1) * n], &wt[(c0 + b) * n..(c0 + b + 1) * n]);
+                self.g[(a, b)] =
+                    super::dense::dot(&jt[(c0 + a) * n..(c0 + a + 1) * n], &wt[(c0 + b) * n..(c0 + b + 1) * n]);
             }
         }
         if !ltdl::dense_cholesky_in_place(&mut self.g, k) {
@@ -199,7 +200,7 @@ impl ConstrainedInertia {
         for col in 0..c0 {
             let wc = &mut head[col * n..(col + 1) * n];
             for a in 0..k {
-                self.h[a] = Self::dot(&jt[(c0 + a) * n..(c0 + a + 1) * n], wc);
+                self.h[a] = super::dense::dot(&jt[(c0 + a) * n..(c0 + a + 1) * n], wc);
             }
             ltdl::dense_cholesky_solve(&self.g, k, &mut self.h[..k]);
             for a in 0..k {
@@ -228,25 +229,5 @@ impl ConstrainedInertia {
     /// contact column a in row r's correction.
     pub fn coefficients(&self) -> &DMatrix<f64> {
         &self.hc
-    }
-
-    /// Dot product with four independent accumulators (breaks the add-latency chain; these vectors are ~20 long).
-    #[inline]
-    fn dot(a: &[f64], b: &[f64]) -> f64 {
-        let n = a.len().min(b.len());
-        let (a, b) = (&a[..n], &b[..n]);
-        let mut acc = [0.0; 4];
-        let mut ca = a.chunks_exact(4);
-        let mut cb = b.chunks_exact(4);
-        for (x, y) in (&mut ca).zip(&mut cb) {
-            for k in 0..4 {
-                acc[k] += x[k] * y[k];
-            }
-        }
-        let mut tail = 0.0;
-        for (x, y) in ca.remainder().iter().zip(cb.remainder()) {
-            tail += x * y;
-        }
-        (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
     }
 }

@@ -12,6 +12,7 @@ pub mod configuration;
 pub mod contact;
 pub mod contact_consistent;
 pub mod crba;
+pub mod dense;
 pub mod derivatives;
 pub mod jacobian;
 pub mod kinematics;

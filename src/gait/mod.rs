@@ -146,15 +146,7 @@ impl Default for IkSpec {
 }
 
 fn check(file: &str, field: &str, ok: bool, v: impl std::fmt::Debug, allowed: &str) -> Result<()> {
-    if ok {
-        Ok(())
-    } else {
-        Err(Error::invalid(
-            file,
-            format!("gait.{field}"),
-            format!("must be {allowed} (got {v:?})"),
-        ))
-    }
+    Error::check(file, "gait", field, ok, v, allowed)
 }
 
 impl GaitSpec {

@@ -5,15 +5,7 @@ use crate::error::{Error, Result};
 
 /// `Ok` when `ok`, else an invalid-input error naming `simulation.<field>`, the value and what is allowed.
 fn check(file: &str, field: &str, ok: bool, v: impl std::fmt::Debug, allowed: &str) -> Result<()> {
-    if ok {
-        Ok(())
-    } else {
-        Err(Error::invalid(
-            file,
-            format!("simulation.{field}"),
-            format!("must be {allowed} (got {v:?})"),
-        ))
-    }
+    Error::check(file, "simulation", field, ok, v, allowed)
 }
 
 impl SimulationSpec {

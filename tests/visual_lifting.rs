@@ -186,6 +186,9 @@ fn acceptance_matrix() {
         ("ladder0.02", "ladder.json", vec![VL, "terrain.rise=0.02"]),
         ("ladder0.04", "ladder.json", vec![VL, "terrain.rise=0.04"]),
     ] {
+        let extra = std::env::var("VL_SET").unwrap_or_default();
+        let mut set = set;
+        set.extend(extra.split(';').filter(|s| !s.is_empty()));
         let pb = load(file, &set);
         let (nominal, _) = posture_opt::optimize::nominal(&pb.optimize_inputs()).unwrap();
         let o = posture_opt::optimize::optimize(&pb.optimize_inputs(), None, None).unwrap();

@@ -125,6 +125,8 @@ pub struct Controller {
     /// The squat softening torques of the last call (nv; 0 in tracking mode).
     pub tau_squat: Vec<f64>,
     gdata: Data,
+    fk: Data,
+    qs: Vec<f64>,
 }
 
 impl Controller {
@@ -144,6 +146,8 @@ impl Controller {
             squat: super::squat::Squat::new(model, spec.head_stiffness_target),
             tau_squat: vec![0.0; model.nv],
             gdata: Data::new(model),
+            fk: Data::new(model),
+            qs: vec![0.0; model.nv],
         })
     }
 
@@ -192,6 +196,8 @@ impl Controller {
             for s in 0..2 {
                 let a = super::lifting::load_share(targets.weights[s]);
                 let support = s == targets.support.index();
+                self.squat
+                    .swing_references(model, data, &mut self.fk, &mut self.qs, s, a, q, &mut act.q_ref);
                 self.squat.apply(
                     model,
                     data,

@@ -26,8 +26,12 @@
 //! **Swing leg**: its references are squatted with the robot, `q_ref ← q_ref − (1 − a_s) δ n_s`, δ the waist's
 //! sag below its planned height, so the swing foot keeps its planned clearance and lands at the sagged height.
 
-use crate::dynamics::{Data, Force};
+use crate::dynamics::{kinematics, Data, Force};
+use crate::posture::{BASE_PITCH, BASE_X, WAIST_HEIGHT};
 use crate::model::{Model, NONE};
+
+/// Newton iterations of [`Squat::swing_references`] (quadratic convergence: 3 reach 1e-12 m at a 10 cm sag).
+const SWING_IK_ITERATIONS: usize = 4;
 
 /// Per-leg state of the squat softening (allocation-free: fixed-size arrays).
 #[derive(Clone, Debug, Default)]
@@ -44,6 +48,8 @@ pub struct Squat {
     pub alpha: [f64; 2],
     /// Squat direction of each leg at the last call, rad per metre of waist rise.
     pub n: [[f64; 3]; 2],
+    /// The foot body of each leg.
+    pub foot: [usize; 2],
 }
 
 fn solve3(a: [[f64; 3]; 3], b: [f64; 3]) -> Option<[f64; 3]> {
@@ -80,6 +86,7 @@ impl Squat {
             return s;
         };
         s.valid = true;
+        s.foot = [feet[0].foot, feet[1].foot];
         for side in 0..2 {
             let mut chain = Vec::new();
             let mut j = feet[side].foot;
@@ -96,6 +103,71 @@ impl Squat {
             }
         }
         s
+    }
+
+    /// The swing-leg references of leg `side` with load share `a` (`support`: the other, loaded foot). Its three
+    /// joint references in `q_ref` (the plan's, nv) are blended, by 1 − a, towards those that put the foot at
+    /// the plan's pose (x, z, pitch) *relative to where the robot is*: from the actual base pose (x, z, pitch of
+    /// `q`), at the planned stride from the support foot's actual ball (x shifted by its drift from the plan),
+    /// at the plan's height above the terrain. So the swing foot keeps its planned clearance however far the
+    /// robot has squatted or pitched, and lands at the planned stride. Solved by Newton on the leg's forward
+    /// kinematics. `data`: the actual kinematics; `fk`, `qs`: scratch (a [`Data`] and nv values).
+    #[allow(clippy::too_many_arguments)]
+    pub fn swing_references(
+        &self,
+        model: &Model,
+        data: &Data,
+        fk: &mut Data,
+        qs: &mut [f64],
+        side: usize,
+        a: f64,
+        q: &[f64],
+        q_ref: &mut [f64],
+    ) {
+        let Some(feet) = model.feet else {
+            return;
+        };
+        if !self.valid || a >= 1.0 {
+            return;
+        }
+        let (js, foot) = (self.joints[side], self.foot[side]);
+        let ball = feet[1 - side].ball;
+        qs.copy_from_slice(q_ref);
+        kinematics::forward_kinematics(model, fk, qs);
+        let drift = data.point_position(model, ball)[0] - fk.point_position(model, ball)[0];
+        let (mut target, target_angle) = (fk.origin[foot], fk.angle[foot]);
+        target[0] += drift;
+        for k in [BASE_X, WAIST_HEIGHT, BASE_PITCH] {
+            qs[k] = q[k];
+        }
+        for _ in 0..SWING_IK_ITERATIONS {
+            kinematics::forward_kinematics(model, fk, qs);
+            let p = fk.origin[foot];
+            let r = [target[0] - p[0], target[1] - p[1], target_angle - fk.angle[foot]];
+            if r.iter().all(|e| e.abs() < 1e-12) {
+                break;
+            }
+            let (fx, fz, fm) = (
+                Force::at_point(p, [1.0, 0.0]),
+                Force::at_point(p, [0.0, 1.0]),
+                Force::new(1.0, 0.0, 0.0),
+            );
+            let mut jf = [[0.0; 3]; 3];
+            for (c, &j) in js.iter().enumerate() {
+                jf[0][c] = fk.s[j].dot(fx);
+                jf[1][c] = fk.s[j].dot(fz);
+                jf[2][c] = fk.s[j].dot(fm);
+            }
+            let Some(d) = solve3(jf, r) else {
+                return;
+            };
+            for k in 0..3 {
+                qs[js[k]] += d[k];
+            }
+        }
+        for &j in &js {
+            q_ref[j] = a * q_ref[j] + (1.0 - a) * qs[j];
+        }
     }
 
     /// Applies the softening, the feed-forward projection and the swing-leg squat for leg `side` with load share
@@ -169,10 +241,6 @@ impl Squat {
         self.alpha[side] = alpha;
         if support {
             self.k_pd = 1.0 / (cs + (1.0 - alpha) / (alpha * c));
-        }
-        // Swing-leg squat (before the PD error is read).
-        for k in 0..3 {
-            q_ref[js[k]] -= (1.0 - a) * sag * n[k];
         }
         let parent_w = |j: usize| {
             let p = model.parent[j];

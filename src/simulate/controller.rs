@@ -192,10 +192,9 @@ impl Controller {
         }
         self.tau_squat.fill(0.0);
         if self.lifting_mode {
-            let sag = targets.q_ref[1] - q[1];
+            self.squat.k_pd = 0.0;
             for s in 0..2 {
                 let a = super::lifting::load_share(targets.weights[s]);
-                let support = s == targets.support.index();
                 self.squat
                     .swing_references(model, data, &mut self.fk, &mut self.qs, s, a, q, &mut act.q_ref);
                 self.squat.apply(
@@ -206,12 +205,11 @@ impl Controller {
                     &self.gains.kp,
                     &self.gains.kd,
                     q,
-                    sag,
+                    targets.weights[s],
                     &mut act.q_ref,
                     targets.v_ref,
                     &mut self.tau_g,
                     &mut self.tau_squat,
-                    support,
                 );
             }
         }

@@ -184,12 +184,11 @@ impl Squat {
         kp: &[f64],
         kd: &[f64],
         q: &[f64],
-        sag: f64,
+        w: f64,
         q_ref: &mut [f64],
         v_ref: &[f64],
         tau_ff: &mut [f64],
         tau_soft: &mut [f64],
-        support: bool,
     ) {
         if !self.valid {
             return;
@@ -236,12 +235,11 @@ impl Squat {
                 }
             }
         }
-        let r = c * (1.0 / self.target - cs);
+        let target = self.target * w;
+        let r = c * (1.0 / target - cs);
         let alpha = if r > 0.0 { 1.0 / (1.0 + r) } else { 1.0 };
         self.alpha[side] = alpha;
-        if support {
-            self.k_pd = 1.0 / (cs + (1.0 - alpha) / (alpha * c));
-        }
+        self.k_pd += a / (cs + (1.0 - alpha) / (alpha * c));
         let parent_w = |j: usize| {
             let p = model.parent[j];
             if p == NONE {

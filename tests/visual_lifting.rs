@@ -20,6 +20,14 @@ fn load(file: &str, set: &[&str]) -> Problem {
 
 const VL: &str = "simulation.control.mode=visual_lifting";
 
+/// The visual-lifting settings of `problems/gain-study.json` and `ladder-study.json` (checked below).
+const VL_STUDY: [&str; 4] = [
+    VL,
+    "simulation.control.trunk=[8000,200]",
+    "simulation.control.neck=[1000,10]",
+    "simulation.dt=5e-5",
+];
+
 fn walk_measured(pb: &Problem, posture: &PostureSpec, kz: f64) -> (WalkResult, Measured) {
     let plan = walk::prepare(&pb.walk_inputs(), posture).unwrap();
     metrics::measure(&pb.walk_inputs(), &plan, [20.0, 290.0, kz], &mut |_, _| {}).unwrap()
@@ -159,7 +167,7 @@ fn the_robot_squats_and_k_z_lifts_it() {
             "sag {}",
             m.value.head_sag_surface_mean
         );
-        assert!((s.head_vertical_stiffness_pd / 4000.0 - 1.0).abs() < 0.05);
+        assert!((s.head_vertical_stiffness_pd / 2450.0 - 1.0).abs() < 0.05);
     }
     let (a, b) = (&runs[0].1.value, &runs[1].1.value);
     assert!(a.head_sag_surface_mean - b.head_sag_surface_mean > 1e-3);
@@ -171,20 +179,25 @@ fn the_robot_squats_and_k_z_lifts_it() {
 /// sag decreasing, the waist rising), 1000 vs 1100 differing by ≥ 1 mm and by > 10× the dt-vs-dt/2 noise of
 /// each. Prints the table (`-- --ignored --nocapture`).
 ///
-/// Ignored: NOT MET. At the default k_PD,z = 4000 N/m the projected nominal walks all 8 steps on the three
-/// terrains, but the 1000 → 1100 differences are 0.4–1.25 mm (≥ 1 mm, > 10× noise only partly on even); the
-/// optimum (a straighter, trunk-leaning posture) lands ≈ 1 cm per step ahead of its plan and fails the 5 cm
-/// step check after 4–5 steps. Softer (3000 N/m: ≈ 1.6 mm) the even walk completes only 2–3 steps and the
-/// ladder 0.02 nominal falls; a swing-foot x correction for the drift broke the touchdowns (tried, reverted).
+/// Ignored in `cargo test` (36 walks at dt = 5e-5 s: minutes unoptimised); `.ci/run` runs it in release.
+/// `VL_SET` (';'-separated settings) overrides for exploring.
 #[test]
 #[ignore]
 fn acceptance_matrix() {
     let mut failures = Vec::new();
     println!("terrain posture k_z | steps fell | sag_mm waist_mm drmsi | noise: sag_mm waist_mm drmsi | k_PD,z");
     for (terrain, file, set) in [
-        ("even", "even.json", vec![VL]),
-        ("ladder0.02", "ladder.json", vec![VL, "terrain.rise=0.02"]),
-        ("ladder0.04", "ladder.json", vec![VL, "terrain.rise=0.04"]),
+        ("even", "even.json", VL_STUDY.to_vec()),
+        (
+            "ladder0.02",
+            "ladder.json",
+            [&VL_STUDY[..], &["terrain.rise=0.02"]].concat(),
+        ),
+        (
+            "ladder0.04",
+            "ladder.json",
+            [&VL_STUDY[..], &["terrain.rise=0.04"]].concat(),
+        ),
     ] {
         let extra = std::env::var("VL_SET").unwrap_or_default();
         let mut set = set;
@@ -280,5 +293,19 @@ fn probe() {
             "{kz}: fell {} {:?} {:?} {:?}",
             r.summary.fell, r.summary.fall_time, r.summary.fall_reason, m
         );
+    }
+}
+
+/// The acceptance settings are the study files' (so the README's studies run the mode the matrix checks).
+#[test]
+fn study_files_use_the_acceptance_settings() {
+    for file in ["gain-study.json", "ladder-study.json"] {
+        let pb = load(file, &[]);
+        let want = load(file, &VL_STUDY);
+        assert_eq!(
+            pb.spec.simulation.control, want.spec.simulation.control,
+            "{file}: control"
+        );
+        assert_eq!(pb.spec.simulation.dt, want.spec.simulation.dt, "{file}: dt");
     }
 }

@@ -174,11 +174,14 @@ pub struct ControlSpec {
     /// `visual_lifting` only: the effective vertical stiffness of the joint PD at the head tip along the squat,
     /// k_PD,z = 1/C_zz with C = J_h K⁻¹ J_hᵀ (J_h the head-tip (x, z) Jacobian over the support-chain joints with
     /// the support foot fixed, K the chain's joint stiffness: the group kp, softened on the support leg along its
-    /// squat direction only, see [`squat`]), N/m, held at every control step. Default 4000 N/m: the softest round
-    /// value at which the projected nominal walks all 8 steps on even and ladder (rise 0.02, 0.04) at k_z 1000–1100
-    /// (3000 N/m completes 2–3 steps on even, falls on ladder 0.02). Measured there: the head sags 66–75 mm at
-    /// surface contact, δz ≈ F_eq/(k_PD,z + k_z), and k_z 1000 → 1100 lifts the head by 0.7–1.25 mm and the waist
-    /// by 0.4–1.2 mm. An upper bound: a chain already softer is not stiffened. Must be > 0.
+    /// squat direction only, see [`squat`]), N/m, held at every control step (each loaded leg soft to the target
+    /// times its planned load weight, so the legs together give the target in double support too). Default
+    /// 2450 N/m, the order of k_z = 1000–1100: with the trunk at [8000, 200], the neck at [1000, 10] and dt = 5e-5
+    /// s (the settings of `problems/gain-study.json` and `ladder-study.json`) the nominal and the optimal
+    /// postures walk ≥ 6 of 8 steps on even ground and both ladders (rise 0.02, 0.04) at k_z 1000–1100, and
+    /// k_z 1000 → 1100 lifts the head by 1.6–2.8 mm and the waist by 1.06–2.6 mm, > 10× their dt-vs-dt/2 noise
+    /// (measured, `tests/visual_lifting.rs`). Softer (2000 N/m) the nominal falls; stiffer (3000 N/m) the optimal
+    /// waist rises by < 1 mm. An upper bound: a chain already softer is not stiffened. Must be > 0.
     pub head_stiffness_target: f64,
 }
 
@@ -230,7 +233,7 @@ impl Default for ControlSpec {
             torque_limits: true,
             feedforward: Feedforward::InverseDynamics,
             mode: ControlMode::Tracking,
-            head_stiffness_target: 4000.0,
+            head_stiffness_target: 2450.0,
         }
     }
 }

@@ -23,12 +23,19 @@
 //! carries squats the robot straight down, held only by the soft PD along n and by Eq. 27's k_z δz. The rest of
 //! the feed-forward (balance about the ankle, trunk pitch, swing leg) is the plan's.
 //!
-//! **Swing leg**: its references are squatted with the robot, `q_ref ← q_ref − (1 − a_s) δ n_s`, δ the waist's
-//! sag below its planned height, so the swing foot keeps its planned clearance and lands at the sagged height.
+//! **Swing leg** ([`Squat::swing_references`]): its references are re-solved at every step by Newton on the
+//! leg's forward kinematics, from the robot's actual base pose, so that the swing foot is at the plan's pose at
+//! the planned stride from the support foot's actual ball: it keeps its planned clearance however far the robot
+//! has squatted or pitched (a linear step along n left it ≈ 1 cm low at a 6 cm sag, touching down early).
+//!
+//! **Double support**: each loaded leg is made soft to the target times its planned load weight w_s (α solved
+//! per leg), so the legs in parallel give k_PD,z ≈ the target throughout the gait instead of twice it: the
+//! vertical stiffness no longer jumps at each liftoff, which cut the walks' vertical oscillation and their
+//! dt-vs-dt/2 noise.
 
 use crate::dynamics::{kinematics, Data, Force};
-use crate::posture::{BASE_PITCH, BASE_X, WAIST_HEIGHT};
 use crate::model::{Model, NONE};
+use crate::posture::{BASE_PITCH, BASE_X, WAIST_HEIGHT};
 
 /// Newton iterations of [`Squat::swing_references`] (quadratic convergence: 3 reach 1e-12 m at a 10 cm sag).
 const SWING_IK_ITERATIONS: usize = 4;
@@ -42,7 +49,8 @@ pub struct Squat {
     pub valid: bool,
     /// Target k_PD,z, N/m.
     pub target: f64,
-    /// k_PD,z along n of the last support leg, N/m (NaN before any call).
+    /// k_PD,z of the last control step, N/m: Σ over the legs of load share × the leg chain's stiffness at the
+    /// head (NaN before any call).
     pub k_pd: f64,
     /// α of each leg at the last call.
     pub alpha: [f64; 2],
@@ -170,10 +178,10 @@ impl Squat {
         }
     }
 
-    /// Applies the softening, the feed-forward projection and the swing-leg squat for leg `side` with load share
-    /// `a` (see the module doc): modifies `q_ref` (the leg's entries), projects `tau_ff` and adds the softening torque to `tau_soft` (nv). `kp`, `kd`: the
-    /// stiff group gains; `q`: the configuration whose kinematics are in `data`; `sag`: the waist's sag below
-    /// its planned height, m.
+    /// Applies the softening and the feed-forward projection for leg `side` with load share `a` (see the module
+    /// doc): reads `q_ref`, projects `tau_ff`, adds the softening torque to `tau_soft` (nv) and adds the leg's
+    /// share a·k_leg to `k_pd` (the caller zeroes it). `kp`, `kd`: the
+    /// stiff group gains; `q`: the configuration whose kinematics are in `data`; `w`: the leg's planned load weight.
     #[allow(clippy::too_many_arguments)]
     pub fn apply(
         &mut self,

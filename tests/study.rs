@@ -25,10 +25,9 @@ fn gain_study_is_identical_on_one_and_two_threads() {
     let rows = study::parse_csv(&one);
     assert_eq!(rows.len(), 6, "3 gain sets × 2 postures");
     for r in &rows {
-        // The study runs in visual_lifting mode: the nominal walks every step; the optimal postures (first
-        // version of the mode) land ahead of their plan and complete at least 4 of 8 steps, without falling.
-        let min_steps = if r.posture == "nominal" { 8 } else { 4 };
-        assert!(r.ok && !r.fell && r.steps_completed >= min_steps, "{r:?}");
+        // The study runs in visual_lifting mode (issue 11's acceptance: ≥ 6 of 8 steps without a fall; the
+        // nominal, squatted by 12 cm, lands ≈ 8 mm per step ahead of its plan and misses the 5 cm check once).
+        assert!(r.ok && !r.fell && r.steps_completed >= 6, "{r:?}");
         let (v, n) = (r.walk.value, r.walk.noise);
         assert!(v.drmsi_mean.is_finite() && v.drmsi_mean > 0.0);
         // The dt-vs-dt/2 noise is measured (finite, not zero) and small against the value.

@@ -349,3 +349,31 @@ fn ladder_terrain_heights() {
     let flat = TerrainSpec::default();
     assert_eq!(flat.height(1.0), 0.0);
 }
+
+/// The chain kinematics (the visual-lifting swing-leg solve) gives bit-identical poses and axes to the full
+/// forward kinematics on every body of the chain, and leaves the other bodies alone.
+#[test]
+fn chain_kinematics_equal_full_kinematics_on_the_chain() {
+    let model = Model::default_humanoid();
+    let foot = model.feet.unwrap()[0].foot;
+    let mut chain = kinematics::chain_to_root(&model, foot);
+    assert_eq!(chain[0], foot);
+    chain.reverse();
+    let mut rng = Rng::new(11);
+    let (mut full, mut part) = (Data::new(&model), Data::new(&model));
+    for _ in 0..10 {
+        let q = rng.vec(model.nv, -0.5, 0.5);
+        kinematics::forward_kinematics(&model, &mut full, &q);
+        let before = part.origin.clone();
+        kinematics::forward_kinematics_chain(&model, &mut part, &q, &chain);
+        for i in 0..model.nv {
+            if chain.contains(&i) {
+                assert_eq!(part.origin[i], full.origin[i], "body {i}");
+                assert_eq!(part.angle[i], full.angle[i], "body {i}");
+                assert_eq!(part.s[i], full.s[i], "body {i}");
+            } else {
+                assert_eq!(part.origin[i], before[i], "body {i} off the chain");
+            }
+        }
+    }
+}

@@ -131,6 +131,71 @@ fn squat_direction_is_vertical_soft_to_the_target_and_free_of_feedforward() {
     }
 }
 
+/// The swing leg's references put the swing foot, seen from the robot's *actual* base pose, at the plan's pose
+/// shifted by the support foot's drift: checked by forward kinematics with the base lowered 6 cm, moved 1 cm
+/// forward and pitched 0.02 rad (a linear step along n would leave the foot off by millimetres).
+#[test]
+fn swing_references_hold_the_planned_stride_and_clearance_from_the_actual_base() {
+    let pb = load("even.json", &VL_STUDY);
+    let model = &pb.model;
+    let (nominal, _) = posture_opt::optimize::nominal(&pb.optimize_inputs()).unwrap();
+    let plan = walk::prepare(&pb.walk_inputs(), &nominal).unwrap();
+    let spec = &pb.spec.simulation.control;
+    let mut ctrl = Controller::new(model, spec, [20.0, 290.0, 1050.0], &pb.file).unwrap();
+    let t = plan.steps[0].t_liftoff + 0.2;
+    let (mut qr, mut vr, mut ff) = (vec![0.0; model.nv], vec![0.0; model.nv], vec![0.0; model.nv]);
+    plan.reference(t, &mut qr, &mut vr);
+    plan.feedforward(t, &mut ff);
+    let w = plan.weights(t);
+    let swing = plan.steps[0].side;
+    assert_eq!(w[swing.index()], 0.0, "single support at t = {t}");
+    let mut q = qr.clone();
+    q[0] += 0.01;
+    q[1] -= 0.06;
+    q[2] += 0.02;
+    let contact =
+        posture_opt::simulate::contact::ContactModel::new(model, &pb.spec.simulation.contact, &pb.spec.terrain);
+    let mut plant = Plant::new(model, contact, 1e-4, &q, &vec![0.0; model.nv]);
+    plant.sense(model);
+    let targets = Targets {
+        q_ref: &qr,
+        v_ref: &vr,
+        head: plan.head(t),
+        support: swing.other(),
+        weights: w,
+        tau_ff: Some(&ff),
+    };
+    let mut act = Actuation::passive(model);
+    ctrl.compute(model, &plant.qh, &plant.data, &targets, [false, false], &mut act);
+    let feet = model.feet.unwrap();
+    let (sw, st) = (feet[swing.index()], feet[swing.other().index()]);
+    let pose = |q: &[f64]| {
+        let mut d = Data::new(model);
+        kinematics::forward_kinematics(model, &mut d, q);
+        (d.origin[sw.foot], d.angle[sw.foot], d.point_position(model, st.ball))
+    };
+    let (p_plan, a_plan, ball_plan) = pose(&qr);
+    let mut q_check = q.clone();
+    for &j in &ctrl.squat.joints[swing.index()] {
+        q_check[j] = act.q_ref[j];
+    }
+    let (p, a, ball) = pose(&q_check);
+    let drift = ball[0] - ball_plan[0];
+    assert!(drift.abs() > 1e-3, "the test moves the support foot: drift {drift}");
+    assert!(
+        (p[0] - (p_plan[0] + drift)).abs() < 1e-9,
+        "x {} vs {}",
+        p[0],
+        p_plan[0] + drift
+    );
+    assert!((p[1] - p_plan[1]).abs() < 1e-9, "z {} vs {}", p[1], p_plan[1]);
+    assert!((a - a_plan).abs() < 1e-9, "pitch {a} vs {a_plan}");
+    // The support leg keeps the plan's references.
+    for &j in &ctrl.squat.joints[swing.other().index()] {
+        assert_eq!(act.q_ref[j], qr[j], "{}", model.joint_name[j]);
+    }
+}
+
 /// Tracking holds the head to a fraction of a millimetre; in `visual_lifting` the robot squats by centimetres
 /// under gravity, walks the whole plan, and a larger k_z holds the head and the waist higher.
 #[test]

@@ -8,35 +8,61 @@ use crate::model::{JointKind, Model, NONE};
 pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64]) {
     debug_assert_eq!(q.len(), model.nv);
     for i in 0..model.nv {
-        let p = model.parent[i];
-        let (pang, pcs, porg) = if p == NONE {
-            (0.0, (1.0, 0.0), [0.0, 0.0])
-        } else {
-            (data.angle[p], data.cs[p], data.origin[p])
-        };
-        let o = rotate(pcs, model.joint_origin[i]);
-        let mut org = [porg[0] + o[0], porg[1] + o[1]];
-        match model.joint_kind[i] {
-            JointKind::Revolute => {
-                let ang = pang + q[i];
-                data.angle[i] = ang;
-                data.cs[i] = (ang.cos(), ang.sin());
-                data.origin[i] = org;
-                // Unit rotation about the joint point p: v_O = −ω × p = (−p_z, p_x).
-                data.s[i] = Motion::new(1.0, -org[1], org[0]);
-            }
-            JointKind::Prismatic(axis) => {
-                let a = rotate(pcs, axis);
-                org[0] += a[0] * q[i];
-                org[1] += a[1] * q[i];
-                data.angle[i] = pang;
-                data.cs[i] = pcs;
-                data.origin[i] = org;
-                data.s[i] = Motion::new(0.0, a[0], a[1]);
-            }
-        }
+        joint_pose(model, data, q, i);
         let c = data.body_point(i, model.com[i]);
         data.inertia[i] = Inertia::from_body(model.mass[i], c, model.inertia[i]);
+    }
+}
+
+/// Positions of the bodies of `chain` only (dof indices, each after its parent: a root-first path such as a
+/// leg's, [`chain_to_root`] reversed). Writes `angle`, `cs`, `origin` and `s` of those bodies, the same numbers
+/// as [`forward_kinematics`]; bodies off the chain and `inertia` are left as they were.
+pub fn forward_kinematics_chain(model: &Model, data: &mut Data, q: &[f64], chain: &[usize]) {
+    for &i in chain {
+        joint_pose(model, data, q, i);
+    }
+}
+
+/// The dofs from `body` up to the root, `body` first.
+pub fn chain_to_root(model: &Model, body: usize) -> Vec<usize> {
+    let mut chain = Vec::new();
+    let mut j = body;
+    while j != NONE {
+        chain.push(j);
+        j = model.parent[j];
+    }
+    chain
+}
+
+/// Pose and joint axis of body `i` from its parent's (already computed).
+#[inline]
+fn joint_pose(model: &Model, data: &mut Data, q: &[f64], i: usize) {
+    let p = model.parent[i];
+    let (pang, pcs, porg) = if p == NONE {
+        (0.0, (1.0, 0.0), [0.0, 0.0])
+    } else {
+        (data.angle[p], data.cs[p], data.origin[p])
+    };
+    let o = rotate(pcs, model.joint_origin[i]);
+    let mut org = [porg[0] + o[0], porg[1] + o[1]];
+    match model.joint_kind[i] {
+        JointKind::Revolute => {
+            let ang = pang + q[i];
+            data.angle[i] = ang;
+            data.cs[i] = (ang.cos(), ang.sin());
+            data.origin[i] = org;
+            // Unit rotation about the joint point p: v_O = −ω × p = (−p_z, p_x).
+            data.s[i] = Motion::new(1.0, -org[1], org[0]);
+        }
+        JointKind::Prismatic(axis) => {
+            let a = rotate(pcs, axis);
+            org[0] += a[0] * q[i];
+            org[1] += a[1] * q[i];
+            data.angle[i] = pang;
+            data.cs[i] = pcs;
+            data.origin[i] = org;
+            data.s[i] = Motion::new(0.0, a[0], a[1]);
+        }
     }
 }
 

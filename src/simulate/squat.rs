@@ -58,6 +58,8 @@ pub struct Squat {
     pub n: [[f64; 3]; 2],
     /// The foot body of each leg.
     pub foot: [usize; 2],
+    /// Each foot's dofs from the root down to the foot (root first, for the chain kinematics).
+    pub chain: [Vec<usize>; 2],
 }
 
 fn solve3(a: [[f64; 3]; 3], b: [f64; 3]) -> Option<[f64; 3]> {
@@ -95,6 +97,11 @@ impl Squat {
         };
         s.valid = true;
         s.foot = [feet[0].foot, feet[1].foot];
+        s.chain = std::array::from_fn(|side| {
+            let mut c = kinematics::chain_to_root(model, feet[side].foot);
+            c.reverse();
+            c
+        });
         for side in 0..2 {
             let mut chain = Vec::new();
             let mut j = feet[side].foot;
@@ -141,7 +148,8 @@ impl Squat {
         let (js, foot) = (self.joints[side], self.foot[side]);
         let ball = feet[1 - side].ball;
         qs.copy_from_slice(q_ref);
-        kinematics::forward_kinematics(model, fk, qs);
+        kinematics::forward_kinematics_chain(model, fk, qs, &self.chain[1 - side]);
+        kinematics::forward_kinematics_chain(model, fk, qs, &self.chain[side]);
         let drift = data.point_position(model, ball)[0] - fk.point_position(model, ball)[0];
         let (mut target, target_angle) = (fk.origin[foot], fk.angle[foot]);
         target[0] += drift;
@@ -149,7 +157,7 @@ impl Squat {
             qs[k] = q[k];
         }
         for _ in 0..SWING_IK_ITERATIONS {
-            kinematics::forward_kinematics(model, fk, qs);
+            kinematics::forward_kinematics_chain(model, fk, qs, &self.chain[side]);
             let p = fk.origin[foot];
             let r = [target[0] - p[0], target[1] - p[1], target_angle - fk.angle[foot]];
             if r.iter().all(|e| e.abs() < 1e-12) {

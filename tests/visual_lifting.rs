@@ -21,9 +21,10 @@ fn load(file: &str, set: &[&str]) -> Problem {
 const VL: &str = "simulation.control.mode=visual_lifting";
 
 /// The visual-lifting settings of `problems/gain-study.json` and `ladder-study.json` (checked below).
-const VL_STUDY: [&str; 4] = [
+const VL_STUDY: [&str; 5] = [
     VL,
-    "simulation.control.trunk=[8000,200]",
+    "simulation.control.leg=[3000,85]",
+    "simulation.control.trunk=[8000,300]",
     "simulation.control.neck=[1000,10]",
     "simulation.dt=5e-5",
 ];

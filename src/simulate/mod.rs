@@ -176,12 +176,13 @@ pub struct ControlSpec {
     /// the support foot fixed, K the chain's joint stiffness: the group kp, softened on the support leg along its
     /// squat direction only, see [`squat`]), N/m, held at every control step (each loaded leg soft to the target
     /// times its planned load weight, so the legs together give the target in double support too). Default
-    /// 2450 N/m, the order of k_z = 1000–1100: with the trunk at [8000, 200], the neck at [1000, 10] and dt = 5e-5
-    /// s (the settings of `problems/gain-study.json` and `ladder-study.json`) the nominal and the optimal
-    /// postures walk ≥ 6 of 8 steps on even ground and both ladders (rise 0.02, 0.04) at k_z 1000–1100, and
-    /// k_z 1000 → 1100 lifts the head by 1.6–2.8 mm and the waist by 1.06–2.6 mm, > 10× their dt-vs-dt/2 noise
-    /// (measured, `tests/visual_lifting.rs`). Softer (2000 N/m) the nominal falls; stiffer (3000 N/m) the optimal
-    /// waist rises by < 1 mm. An upper bound: a chain already softer is not stiffened. Must be > 0.
+    /// 2450 N/m, the order of k_z = 1000–1100: with the legs at [3000, 85], the trunk at [8000, 300], the neck at
+    /// [1000, 10] and dt = 5e-5 s (the settings of `problems/gain-study.json` and `ladder-study.json`) the nominal
+    /// and the optimal postures walk ≥ 7 of 8 steps on even ground and both ladders (rise 0.02, 0.04) at k_z
+    /// 1000–1100, and k_z 1000 → 1100 lifts the head by 1.7–2.8 mm and the waist by 1.2–2.6 mm, > 10× their
+    /// dt-vs-dt/2 noise (measured, `tests/visual_lifting.rs`). Softer (2000 N/m) the nominal falls; stiffer
+    /// (3000 N/m) the optimal waist rises by < 1 mm. An upper bound: a chain already softer is not stiffened.
+    /// Must be > 0.
     pub head_stiffness_target: f64,
 }
 

@@ -62,6 +62,23 @@ pub struct Squat {
     pub chain: [Vec<usize>; 2],
 }
 
+/// `sign` × the (x, z, pitch) rates of world point `p` per unit rate of the three joints `js` (rows x, z,
+/// pitch; the kinematics in `data`).
+fn point_jacobian(data: &Data, js: [usize; 3], p: [f64; 2], sign: f64) -> [[f64; 3]; 3] {
+    let f = [
+        Force::at_point(p, [1.0, 0.0]),
+        Force::at_point(p, [0.0, 1.0]),
+        Force::new(1.0, 0.0, 0.0),
+    ];
+    let mut jac = [[0.0; 3]; 3];
+    for (c, &j) in js.iter().enumerate() {
+        for (row, fr) in jac.iter_mut().zip(&f) {
+            row[c] = sign * data.s[j].dot(*fr);
+        }
+    }
+    jac
+}
+
 fn solve3(a: [[f64; 3]; 3], b: [f64; 3]) -> Option<[f64; 3]> {
     let det = |m: [[f64; 3]; 3]| {
         m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
@@ -163,18 +180,7 @@ impl Squat {
             if r.iter().all(|e| e.abs() < 1e-12) {
                 break;
             }
-            let (fx, fz, fm) = (
-                Force::at_point(p, [1.0, 0.0]),
-                Force::at_point(p, [0.0, 1.0]),
-                Force::new(1.0, 0.0, 0.0),
-            );
-            let mut jf = [[0.0; 3]; 3];
-            for (c, &j) in js.iter().enumerate() {
-                jf[0][c] = fk.s[j].dot(fx);
-                jf[1][c] = fk.s[j].dot(fz);
-                jf[2][c] = fk.s[j].dot(fm);
-            }
-            let Some(d) = solve3(jf, r) else {
+            let Some(d) = solve3(point_jacobian(fk, js, p, 1.0), r) else {
                 return;
             };
             for k in 0..3 {
@@ -212,17 +218,8 @@ impl Squat {
         let js = self.joints[side];
         let waist = (0..model.nv).rfind(|&i| !model.actuated[i]).unwrap_or(0);
         let pw = data.origin[waist];
-        let (fx, fz, fm) = (
-            Force::at_point(pw, [1.0, 0.0]),
-            Force::at_point(pw, [0.0, 1.0]),
-            Force::new(1.0, 0.0, 0.0),
-        );
-        let mut jw = [[0.0; 3]; 3];
-        for (c, &j) in js.iter().enumerate() {
-            jw[0][c] = -data.s[j].dot(fx);
-            jw[1][c] = -data.s[j].dot(fz);
-            jw[2][c] = -data.s[j].dot(fm);
-        }
+        // With the foot fixed, a leg joint moves the waist the opposite way to the foot.
+        let jw = point_jacobian(data, js, pw, -1.0);
         let Some(n) = solve3(jw, [0.0, 1.0, 0.0]) else {
             return;
         };

@@ -4,6 +4,7 @@
 //! terrains × postures × k_z with the dt-vs-dt/2 noise of `simulate::metrics::measure`.
 
 use posture_opt::dynamics::{kinematics, Data};
+use posture_opt::gait::plan::GaitPlan;
 use posture_opt::posture::posture_from_q;
 use posture_opt::problem::{PostureSpec, Problem};
 use posture_opt::simulate::controller::{Controller, Targets};
@@ -34,6 +35,14 @@ fn walk_measured(pb: &Problem, posture: &PostureSpec, kz: f64) -> (WalkResult, M
     metrics::measure(&pb.walk_inputs(), &plan, [20.0, 290.0, kz], &mut |_, _| {}).unwrap()
 }
 
+/// The plan's joint references, rates, feed-forward and load weights at `t`.
+fn plan_at(plan: &GaitPlan, nv: usize, t: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>, [f64; 2]) {
+    let (mut qr, mut vr, mut ff) = (vec![0.0; nv], vec![0.0; nv], vec![0.0; nv]);
+    plan.reference(t, &mut qr, &mut vr);
+    plan.feedforward(t, &mut ff);
+    (qr, vr, ff, plan.weights(t))
+}
+
 /// In single support the squat direction n of the stance leg raises the head by 1 m per unit keeping the waist's
 /// x and pitch (checked by forward kinematics), the chain's vertical stiffness along it is the target, the
 /// stance leg's feed-forward does no work along n and the swing leg keeps the plan's feed-forward.
@@ -47,10 +56,7 @@ fn squat_direction_is_vertical_soft_to_the_target_and_free_of_feedforward() {
     assert_eq!(spec.mode, ControlMode::VisualLifting);
     let mut ctrl = Controller::new(model, spec, [20.0, 290.0, 1050.0], &pb.file).unwrap();
     let t = plan.steps[0].t_liftoff + 0.1;
-    let (mut qr, mut vr, mut ff) = (vec![0.0; model.nv], vec![0.0; model.nv], vec![0.0; model.nv]);
-    plan.reference(t, &mut qr, &mut vr);
-    plan.feedforward(t, &mut ff);
-    let w = plan.weights(t);
+    let (qr, vr, ff, w) = plan_at(&plan, model.nv, t);
     let stance = plan.steps[0].side.other();
     assert_eq!(w[stance.index()], 1.0, "single support at t = {t}");
     let mut plant = Plant::new(
@@ -144,10 +150,7 @@ fn swing_references_hold_the_planned_stride_and_clearance_from_the_actual_base()
     let spec = &pb.spec.simulation.control;
     let mut ctrl = Controller::new(model, spec, [20.0, 290.0, 1050.0], &pb.file).unwrap();
     let t = plan.steps[0].t_liftoff + 0.2;
-    let (mut qr, mut vr, mut ff) = (vec![0.0; model.nv], vec![0.0; model.nv], vec![0.0; model.nv]);
-    plan.reference(t, &mut qr, &mut vr);
-    plan.feedforward(t, &mut ff);
-    let w = plan.weights(t);
+    let (qr, vr, ff, w) = plan_at(&plan, model.nv, t);
     let swing = plan.steps[0].side;
     assert_eq!(w[swing.index()], 0.0, "single support at t = {t}");
     let mut q = qr.clone();

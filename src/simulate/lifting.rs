@@ -5,9 +5,10 @@
 //! feed-forward τ_ff' with its component along each loaded leg's squat direction n removed, the explicit rank-one
 //! softening τ_soft that makes the loaded leg soft along n only (k_PD,z at the head = `head_stiffness_target`),
 //! and τ_h = J_hᵀ K_p δψ (Eq. 27, see [`super::controller`]); the swing leg's references are re-solved from the
-//! actual base pose so that the swing foot follows the plan's stride and clearance. The details and the formulas are in [`super::squat`]. Gravity then squats the robot straight down
-//! (waist, trunk and head together, the trunk upright) until the soft PD and k_z δz carry the weight the
-//! feed-forward no longer carries: δz ≈ F_eq / (k_PD,z + k_z).
+//! actual base pose so that the swing foot follows the plan's stride and clearance. The details and the formulas
+//! are in [`super::squat`]. Gravity then squats the robot straight down (waist, trunk and head together, the
+//! trunk upright) until the soft PD and k_z δz carry the weight the feed-forward no longer carries:
+//! δz ≈ F_eq / (k_PD,z + k_z).
 
 use super::controller::Controller;
 use super::record::WalkRecord;

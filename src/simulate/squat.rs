@@ -56,8 +56,6 @@ pub struct Squat {
     pub alpha: [f64; 2],
     /// Squat direction of each leg at the last call, rad per metre of waist rise.
     pub n: [[f64; 3]; 2],
-    /// The foot body of each leg.
-    pub foot: [usize; 2],
     /// Each foot's dofs from the root down to the foot (root first, for the chain kinematics).
     pub chain: [Vec<usize>; 2],
 }
@@ -113,31 +111,21 @@ impl Squat {
             return s;
         };
         s.valid = true;
-        s.foot = [feet[0].foot, feet[1].foot];
-        s.chain = std::array::from_fn(|side| {
-            let mut c = kinematics::chain_to_root(model, feet[side].foot);
-            c.reverse();
-            c
-        });
         for side in 0..2 {
-            let mut chain = Vec::new();
-            let mut j = feet[side].foot;
-            while j != NONE {
-                if model.actuated[j] {
-                    chain.push(j);
-                }
-                j = model.parent[j];
-            }
-            if chain.len() == 3 {
-                s.joints[side] = [chain[0], chain[1], chain[2]];
+            let mut chain = kinematics::chain_to_root(model, feet[side].foot);
+            let legs: Vec<usize> = chain.iter().copied().filter(|&j| model.actuated[j]).collect();
+            if let [ankle, knee, hip] = legs[..] {
+                s.joints[side] = [ankle, knee, hip];
             } else {
                 s.valid = false;
             }
+            chain.reverse();
+            s.chain[side] = chain;
         }
         s
     }
 
-    /// The swing-leg references of leg `side` with load share `a` (`support`: the other, loaded foot). Its three
+    /// The swing-leg references of leg `side` with load share `a` (the other foot is the support). Its three
     /// joint references in `q_ref` (the plan's, nv) are blended, by 1 − a, towards those that put the foot at
     /// the plan's pose (x, z, pitch) *relative to where the robot is*: from the actual base pose (x, z, pitch of
     /// `q`), at the planned stride from the support foot's actual ball (x shifted by its drift from the plan),
@@ -162,7 +150,7 @@ impl Squat {
         if !self.valid || a >= 1.0 {
             return;
         }
-        let (js, foot) = (self.joints[side], self.foot[side]);
+        let (js, foot) = (self.joints[side], feet[side].foot);
         let ball = feet[1 - side].ball;
         qs.copy_from_slice(q_ref);
         kinematics::forward_kinematics_chain(model, fk, qs, &self.chain[1 - side]);

@@ -216,7 +216,7 @@ fn visual_lifting_torque_is_the_support_chain_jacobian_transpose() {
         let mut taus = Vec::new();
         for ky in [290.0, 0.0] {
             let kp = [20.0, ky, 1050.0];
-            let mut ctrl = Controller::new(model, &spec, kp, &pb.file).unwrap();
+            let mut ctrl = Controller::new(model, &spec, kp, 1050.0, &pb.file).unwrap();
             let mut act = Actuation::passive(model);
             let t = Targets {
                 q_ref: &q,

@@ -131,7 +131,7 @@ fn standing_still_under_pd_drifts_less_than_a_millimetre() {
     let sim = &pb.spec.simulation;
     let contact = ContactModel::new(&model, &sim.contact, &pb.spec.terrain);
     let mut plant = Plant::new(&model, contact, sim.dt, &q0, &vec![0.0; n]);
-    let mut ctrl = Controller::new(&model, &sim.control, [20.0, 290.0, 1050.0], &pb.file).unwrap();
+    let mut ctrl = Controller::new(&model, &sim.control, [20.0, 290.0, 1050.0], 1050.0, &pb.file).unwrap();
     let mut act = Actuation::passive(&model);
     let vref = vec![0.0; n];
     let (_, hp) = model.head.unwrap();
@@ -205,7 +205,7 @@ fn sliding_feet_obey_coulomb_friction() {
     v[0] = v0;
     let contact = ContactModel::new(&model, &sim.contact, &pb.spec.terrain);
     let mut plant = Plant::new(&model, contact, sim.dt, &q0, &v);
-    let mut ctrl = Controller::new(&model, &sim.control, [0.0; 3], &pb.file).unwrap();
+    let mut ctrl = Controller::new(&model, &sim.control, [0.0; 3], 1050.0, &pb.file).unwrap();
     let mut act = Actuation::passive(&model);
     let (mut d, vref) = (Data::new(&model), vec![0.0; n]);
     kinematics::forward_kinematics(&model, &mut d, &q0);

@@ -26,7 +26,7 @@ fn simulation_steps_do_not_allocate() {
     let sim = &pb.spec.simulation;
     let contact = ContactModel::new(model, &sim.contact, &pb.spec.terrain);
     let mut plant = Plant::new(model, contact, sim.dt, &plan.samples[0].q, &vec![0.0; n]);
-    let mut ctrl = Controller::new(model, &sim.control, [20.0, 290.0, 1050.0], &pb.file).unwrap();
+    let mut ctrl = Controller::new(model, &sim.control, [20.0, 290.0, 1050.0], 1050.0, &pb.file).unwrap();
     let mut act = Actuation::passive(model);
     let (mut qref, mut vref, mut tff) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     let surface = |side| Contact {

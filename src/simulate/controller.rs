@@ -124,15 +124,20 @@ pub struct Controller {
     pub squat: super::squat::Squat,
     /// The squat softening torques of the last call (nv; 0 in tracking mode).
     pub tau_squat: Vec<f64>,
+    /// The lifting design (`visual_lifting`; zero force and offset in `tracking`).
+    pub design: super::lifting::LiftDesign,
     gdata: Data,
     fk: Data,
     qs: Vec<f64>,
 }
 
 impl Controller {
-    /// A controller with visual-lifting gain `kp_head` (K_p diagonal, N/m); errors name unknown joints of `control.joints` in `file`.
-    pub fn new(model: &Model, spec: &ControlSpec, kp_head: [f64; 3], file: &str) -> Result<Self> {
+    /// A controller with visual-lifting gain `kp_head` (K_p diagonal, N/m) whose lifting design is made at
+    /// the gain `design_kz` (k_z*, N/m, [`super::SimulationSpec::design_gain_z`]); errors name unknown joints
+    /// of `control.joints` in `file`.
+    pub fn new(model: &Model, spec: &ControlSpec, kp_head: [f64; 3], design_kz: f64, file: &str) -> Result<Self> {
         let gains = JointGains::new(model, spec, file)?;
+        let design = super::lifting::LiftDesign::new(model, spec, design_kz);
         Ok(Controller {
             gains,
             kp_head,
@@ -143,8 +148,9 @@ impl Controller {
             head_error: [0.0; 2],
             base_residual: 0.0,
             lifting_mode: spec.mode == super::ControlMode::VisualLifting,
-            squat: super::squat::Squat::new(model, spec.head_stiffness_target),
+            squat: super::squat::Squat::new(model, design.servo_stiffness),
             tau_squat: vec![0.0; model.nv],
+            design,
             gdata: Data::new(model),
             fk: Data::new(model),
             qs: vec![0.0; model.nv],
@@ -196,7 +202,7 @@ impl Controller {
             for s in 0..2 {
                 let a = super::lifting::load_share(targets.weights[s]);
                 self.squat
-                    .swing_references(model, data, &mut self.fk, &mut self.qs, s, a, q, &mut act.q_ref);
+                    .swing_references(model, &mut self.fk, &mut self.qs, s, a, q, &mut act.q_ref);
                 self.squat.apply(
                     model,
                     data,
@@ -206,38 +212,30 @@ impl Controller {
                     &self.gains.kd,
                     q,
                     targets.weights[s],
-                    &mut act.q_ref,
+                    &act.q_ref,
                     targets.v_ref,
+                    (&mut self.fk, &mut self.qs),
                     &mut self.tau_g,
                     &mut self.tau_squat,
                 );
             }
         }
-        // Visual lifting.
+        // Visual lifting (Eq. 27), and the design lifting force taken out of the feed-forward.
         if let (Some((head_body, head_point)), Some(feet)) = (model.head, feet) {
             let ph = data.point_position(model, head_point);
             let d = [targets.head[0] - ph[0], targets.head[1] - ph[1]];
             self.head_error = d;
-            let f = Force::at_point(ph, [self.kp_head[0] * d[0], self.kp_head[2] * d[1]]);
             let ft = feet[targets.support.index()];
-            let support_body = if toe_support[targets.support.index()] {
+            let support = if toe_support[targets.support.index()] {
                 ft.toe
             } else {
                 ft.foot
             };
-            let mut j = head_body;
-            while j != NONE {
-                if model.actuated[j] {
-                    self.tau_h[j] += data.s[j].dot(f);
-                }
-                j = model.parent[j];
-            }
-            let mut j = support_body;
-            while j != NONE {
-                if model.actuated[j] {
-                    self.tau_h[j] -= data.s[j].dot(f);
-                }
-                j = model.parent[j];
+            let f = Force::at_point(ph, [self.kp_head[0] * d[0], self.kp_head[2] * d[1]]);
+            chain_torque(model, data, head_body, support, f, &mut self.tau_h);
+            if self.design.force != 0.0 {
+                let f = Force::at_point(ph, [0.0, -self.design.force]);
+                chain_torque(model, data, head_body, support, f, &mut self.tau_g);
             }
         }
         for i in 0..n {
@@ -246,6 +244,20 @@ impl Controller {
             } else {
                 0.0
             };
+        }
+    }
+}
+
+/// Adds to `out` the generalised force of the spatial force `f` applied to `head_body` and −`f` applied to
+/// `support_body` (on the actuated dofs): `J_hᵀ F` with the support body fixed, the base rows cancelling.
+fn chain_torque(model: &Model, data: &Data, head_body: usize, support_body: usize, f: Force, out: &mut [f64]) {
+    for (start, sign) in [(head_body, 1.0), (support_body, -1.0)] {
+        let mut j = start;
+        while j != NONE {
+            if model.actuated[j] {
+                out[j] += sign * data.s[j].dot(f);
+            }
+            j = model.parent[j];
         }
     }
 }

@@ -17,6 +17,48 @@ use crate::dynamics::{kinematics, Data, Force};
 use crate::error::{Error, Result};
 use crate::model::{Model, NONE};
 
+/// The lifting design of a walk (`visual_lifting`): the servo's vertical stiffness at the head and the share of
+/// the weight that visual lifting carries when the designed posture is the loaded equilibrium at k_z*.
+///
+/// The servo (k_s) and the lifting (k_z*) are springs in parallel at the head; sharing the weight W = m g in
+/// proportion to their stiffness, the lifting carries F* = W k_z* / (k_s + k_z*). The controller's
+/// feed-forward is the plan's less J_hᵀ (0, F*) and the setpoint ψ_d sits F*/k_z* above the planned head,
+/// so at k_z = k_z* the posture walked is the posture planned; at another k_z the head settles by
+/// ≈ (k_z − k_z*)(F*/k_z*) / (k_s + k_z) higher. In `tracking` mode force and offset are 0.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct LiftDesign {
+    /// The servo's vertical stiffness at the head, k_s = m (2π f_s)², N/m.
+    pub servo_stiffness: f64,
+    /// The design gain k_z*, N/m.
+    pub design_gain: f64,
+    /// The design lifting force F*, N (0 in `tracking` mode).
+    pub force: f64,
+    /// ψ_d,z − the planned head height, F*/k_z*, m (0 in `tracking` mode).
+    pub offset: f64,
+    /// F* / (m g): the share of the weight the lifting carries at the design.
+    pub share: f64,
+}
+
+impl LiftDesign {
+    /// The design for `model` with the `control` section `spec` at design gain `kz` (N/m).
+    pub fn new(model: &Model, spec: &super::ControlSpec, kz: f64) -> LiftDesign {
+        let m = model.total_mass();
+        let w = 2.0 * std::f64::consts::PI * spec.servo_frequency;
+        let ks = m * w * w;
+        let mut d = LiftDesign {
+            servo_stiffness: ks,
+            design_gain: kz,
+            ..LiftDesign::default()
+        };
+        if spec.mode == super::ControlMode::VisualLifting && kz > 0.0 {
+            d.share = kz / (ks + kz);
+            d.force = d.share * m * model.gravity;
+            d.offset = d.force / kz;
+        }
+        d
+    }
+}
+
 /// Planned load weight below which a leg counts as (partly) swinging, see [`load_share`].
 pub const LOAD_RAMP: f64 = 0.3;
 
@@ -138,10 +180,14 @@ impl StiffnessMeter {
 /// Means over the surface-contact samples (single support, support foot flat, other foot in the air) of a walk.
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
 pub struct SurfaceMeans {
-    /// |ψ_d − ψ| (head-tip position error), m.
+    /// |planned head − ψ| (the head task's error, against the designed head), m.
     pub head_error: f64,
-    /// ψ_d,z − ψ_z (positive: the head below its target), m.
+    /// ψ_d,z − ψ_z, the lifting error (k_z times it is the lifting force), m.
     pub head_sag: f64,
+    /// Planned head z − ψ_z (positive: the head below its designed height), m.
+    pub head_below_design: f64,
+    /// Lifting force k_z (ψ_d,z − ψ_z), N.
+    pub lifting_force: f64,
     /// Waist (base body origin) height above the terrain under the support foot, m.
     pub waist_height: f64,
     /// Mean DRMSI over the finite surface-contact samples.
@@ -150,8 +196,9 @@ pub struct SurfaceMeans {
     pub count: usize,
 }
 
-/// [`SurfaceMeans`] of a run's record (the samples the summary's `drmsi.surface_contact` is taken over).
-pub fn surface_means(model: &Model, r: &WalkRecord) -> SurfaceMeans {
+/// [`SurfaceMeans`] of a run's record (the samples the summary's `drmsi.surface_contact` is taken over), for
+/// lifting gain `gain` and the setpoint's offset above the planned head `offset` (m).
+pub fn surface_means(model: &Model, r: &WalkRecord, gain: [f64; 3], offset: f64) -> SurfaceMeans {
     let waist = (0..model.nv).rfind(|&i| !model.actuated[i]).unwrap_or(0);
     let mut data = Data::new(model);
     let mut q = vec![0.0; model.nv];
@@ -164,7 +211,7 @@ pub fn surface_means(model: &Model, r: &WalkRecord) -> SurfaceMeans {
         q.copy_from_slice(r.q(i));
         kinematics::forward_kinematics(model, &mut data, &q);
         n += 1;
-        he += s.head_err[0].hypot(s.head_err[1]);
+        he += s.head_err[0].hypot(s.head_err[1] - offset);
         sag += s.head_err[1];
         wh += data.origin[waist][1] - s.zmp_plane_z;
         if s.drmsi.is_finite() {
@@ -176,6 +223,8 @@ pub fn surface_means(model: &Model, r: &WalkRecord) -> SurfaceMeans {
     SurfaceMeans {
         head_error: he / k,
         head_sag: sag / k,
+        head_below_design: sag / k - offset,
+        lifting_force: gain[2] * sag / k,
         waist_height: wh / k,
         drmsi: dr / nd.max(1) as f64,
         count: n,

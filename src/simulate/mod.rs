@@ -97,6 +97,19 @@ pub struct SimulationSpec {
     pub fall: FallSpec,
 }
 
+impl SimulationSpec {
+    /// The design lifting gain k_z* (N/m): `control.design_gain`, else the median k_z of `gains` (the lower
+    /// middle one for an even count).
+    pub fn design_gain_z(&self) -> f64 {
+        if let Some(k) = self.control.design_gain {
+            return k;
+        }
+        let mut kz: Vec<f64> = self.gains.iter().map(|g| g[2]).collect();
+        kz.sort_by(f64::total_cmp);
+        kz.get(kz.len().saturating_sub(1) / 2).copied().unwrap_or(0.0)
+    }
+}
+
 impl Default for SimulationSpec {
     fn default() -> Self {
         SimulationSpec {
@@ -168,33 +181,37 @@ pub struct ControlSpec {
     pub torque_limits: bool,
     /// Feed-forward torque (see [`controller`]). Default `inverse_dynamics`.
     pub feedforward: Feedforward,
-    /// Controller mode. Default `tracking` (stiff joint PD + feed-forward; the head is held by the joints and the
-    /// lifting gain hardly matters). `visual_lifting`: Eq. 27 is the mechanism, see [`lifting`].
+    /// Controller mode. Default `visual_lifting`: compliant leg servos, Eq. 27 carries a share of the weight
+    /// and the lifting gains set the head height, see [`lifting`]. `tracking`: stiff joint PD + the plan's
+    /// feed-forward hold the head; the lifting force is below 1 % of the weight and the gain sets cannot differ.
     pub mode: ControlMode,
-    /// `visual_lifting` only: the effective vertical stiffness of the joint PD at the head tip along the squat,
-    /// k_PD,z = 1/C_zz with C = J_h K⁻¹ J_hᵀ (J_h the head-tip (x, z) Jacobian over the support-chain joints with
-    /// the support foot fixed, K the chain's joint stiffness: the group kp, softened on the support leg along its
-    /// squat direction only, see [`squat`]), N/m, held at every control step (each loaded leg soft to the target
-    /// times its planned load weight, so the legs together give the target in double support too). Default
-    /// 2450 N/m, the order of k_z = 1000–1100: with the legs at [3000, 85], the trunk at [8000, 300], the neck at
-    /// [1000, 10] and dt = 5e-5 s (the settings of `problems/gain-study.json` and `ladder-study.json`) the nominal
-    /// and the optimal postures walk ≥ 7 of 8 steps on even ground and both ladders (rise 0.02, 0.04) at k_z
-    /// 1000–1100, and k_z 1000 → 1100 lifts the head by 1.7–2.8 mm and the waist by 1.2–2.6 mm, > 10× their
-    /// dt-vs-dt/2 noise (measured, `tests/visual_lifting.rs`). Softer (2000 N/m) the nominal falls; stiffer
-    /// (3000 N/m) the optimal waist rises by < 1 mm. An upper bound: a chain already softer is not stiffened.
-    /// Must be > 0.
-    pub head_stiffness_target: f64,
+    /// `visual_lifting` only: the servo model's vertical natural frequency f_s, Hz. The leg servos are modelled
+    /// as a compliant leg (stiff joint position servos, soft along the leg's squat direction only, see
+    /// [`squat`]) whose vertical stiffness at the head is k_s = m (2π f_s)², m the robot's mass: the robot
+    /// standing on its servos alone would bob vertically at f_s. Default 1.0 Hz (k_s = 2535 N/m for the 64.2 kg
+    /// humanoid): the order of the paper's lifting gains (k_z = 1000–1100 N/m, a lifting-only frequency of
+    /// 0.63 Hz), which Eq. 27 needs to matter (δz ≈ F / (k_s + k_z)); a compliant, torque-controlled humanoid, not
+    /// a stiff position-servoed one. Not fixed by the paper: `study` sweeps it (`study.servo_frequencies`) and
+    /// the README's verdicts are given over ×0.5 … ×2 of k_s. Must be in [0.1, 20] Hz.
+    pub servo_frequency: f64,
+    /// `visual_lifting` only: the lifting gain k_z* (N/m) at which the designed posture is the loaded
+    /// equilibrium. The weight is shared by the servo and the lifting as springs in parallel at the head, so
+    /// the lifting carries F* = m g k_z* / (k_s + k_z*) at the design; the plan's feed-forward carries the rest
+    /// (its torques minus J_hᵀ (0, F*)) and the lifting setpoint ψ_d sits F*/k_z* above the designed head.
+    /// Default (absent): the median k_z of `simulation.gains` (1050 N/m for the paper's sets). Must be > 0.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub design_gain: Option<f64>,
 }
 
 /// The controller mode (`simulation.control.mode`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum ControlMode {
-    /// Stiff joint PD on the references plus the feed-forward on every joint, visual lifting on top. Default.
-    #[default]
+    /// Stiff joint PD on the references plus the feed-forward on every joint, visual lifting on top (inert).
     Tracking,
-    /// Compliant joint PD on the posture's references, no feed-forward on the chain from the loaded feet to the
-    /// head, τ_h = J_hᵀ K_p δψ holds the head up (see [`lifting`]).
+    /// Compliant leg servos on the posture's references, the plan's feed-forward less the design lifting force,
+    /// τ_h = J_hᵀ K_p δψ carrying its share of the weight (see [`lifting`]). Default.
+    #[default]
     VisualLifting,
 }
 
@@ -233,8 +250,9 @@ impl Default for ControlSpec {
             joints: BTreeMap::new(),
             torque_limits: true,
             feedforward: Feedforward::InverseDynamics,
-            mode: ControlMode::Tracking,
-            head_stiffness_target: 2450.0,
+            mode: ControlMode::VisualLifting,
+            servo_frequency: 1.0,
+            design_gain: None,
         }
     }
 }

@@ -11,22 +11,25 @@
 //!
 //! α ∈ (0, 1] chosen at every control step so that the head's vertical stiffness of the joint PD over the support
 //! chain, k_PD,z = 1/C_zz, C = J_h K⁻¹ J_hᵀ = C_s + (1 − α)/(α c) (Sherman–Morrison, C_s the diagonal chain's
-//! compliance), equals `head_stiffness_target`. The damping is treated alike with D_s = diag(kd), √α (the
+//! compliance), equals the servo stiffness k_s (`control.servo_frequency`). The damping is treated alike with D_s = diag(kd), √α (the
 //! damping ratio along n is kept). The plant integrates the diagonal K_s, D_s implicitly; the rank-one
 //! softening is applied here as an explicit torque, blended by the leg's load share a_s:
 //!
 //! `τ_soft = −a_s (1 − α) u (uᵀ(q_ref − q))/c − a_s (1 − √α) u_d (u_dᵀ(q̇_ref − q̇))/c_d`.
 //!
-//! **Feed-forward**: the plan's torques everywhere, except that on each loaded leg their component along n is
-//! removed, `τ_ff ← τ_ff − a_s (nᵀτ_ff / c) u` (τ_ff here the plan's torques only, not Eq. 27's τ_h): then nᵀτ_ff = 0 in single support, the feed-forward does no work
-//! along the squat, and K δq = (nᵀτ_ff/c) u has the solution δq ∝ n: the weight the feed-forward no longer
-//! carries squats the robot straight down, held only by the soft PD along n and by Eq. 27's k_z δz. The rest of
-//! the feed-forward (balance about the ankle, trunk pitch, swing leg) is the plan's.
+//! **Feed-forward as a leg spring's preload**: the plan's torques (less the design lifting force, taken out by
+//! [`super::controller`]) carry the leg's share of the weight, so the leg deflects along n only by what the plan
+//! does not predict (walking dynamics, the lifting's change with the gain). Along n the feed-forward acts as a
+//! constant vertical force, the plan's f = n_planᵀ τ_ff (n_plan the squat direction at the planned
+//! configuration), not as constant joint torques: `τ_ff ← τ_ff + a_s (f − nᵀτ_ff) u / c`. Constant torques
+//! push harder as the leg straightens (the knee's lever arm shrinks): a negative vertical stiffness of order
+//! W cos(θ/2) / (2 l sin²(θ/2)), 4 kN/m at the optimal posture's knee, more than k_s + k_z, which made the
+//! optimal walks creep upward at k_z = 1100 (2 cm over 8 steps) before this preload.
 //!
 //! **Swing leg** ([`Squat::swing_references`]): its references are re-solved at every step by Newton on the
-//! leg's forward kinematics, from the robot's actual base pose, so that the swing foot is at the plan's pose at
-//! the planned stride from the support foot's actual ball: it keeps its planned clearance however far the robot
-//! has squatted or pitched (a linear step along n left it ≈ 1 cm low at a 6 cm sag, touching down early).
+//! leg's forward kinematics, from the robot's actual base pose, so that the swing foot is at the plan's pose in
+//! the world: it keeps its clearance whatever the head and waist do and lands on its planned foothold (landing
+//! errors ≤ 0.5 mm on the bundled problems; a stride relative to the support foot instead let them grow).
 //!
 //! **Double support**: each loaded leg is made soft to the target times its planned load weight w_s (α solved
 //! per leg), so the legs in parallel give k_PD,z ≈ the target throughout the gait instead of twice it: the
@@ -127,16 +130,14 @@ impl Squat {
 
     /// The swing-leg references of leg `side` with load share `a` (the other foot is the support). Its three
     /// joint references in `q_ref` (the plan's, nv) are blended, by 1 − a, towards those that put the foot at
-    /// the plan's pose (x, z, pitch) *relative to where the robot is*: from the actual base pose (x, z, pitch of
-    /// `q`), at the planned stride from the support foot's actual ball (x shifted by its drift from the plan),
-    /// at the plan's height above the terrain. So the swing foot keeps its planned clearance however far the
-    /// robot has squatted or pitched, and lands at the planned stride. Solved by Newton on the leg's forward
-    /// kinematics. `data`: the actual kinematics; `fk`, `qs`: scratch (a [`Data`] and nv values).
+    /// the plan's pose (x, z, pitch) in the world, reached from the actual base pose (x, z, pitch of `q`): the
+    /// swing foot keeps its planned clearance however far the robot has risen, sagged or pitched, and lands on
+    /// its planned foothold, so landing errors do not accumulate from step to step. Solved by Newton on the
+    /// leg's forward kinematics. `fk`, `qs`: scratch (a [`Data`] and nv values).
     #[allow(clippy::too_many_arguments)]
     pub fn swing_references(
         &self,
         model: &Model,
-        data: &Data,
         fk: &mut Data,
         qs: &mut [f64],
         side: usize,
@@ -151,13 +152,9 @@ impl Squat {
             return;
         }
         let (js, foot) = (self.joints[side], feet[side].foot);
-        let ball = feet[1 - side].ball;
         qs.copy_from_slice(q_ref);
-        kinematics::forward_kinematics_chain(model, fk, qs, &self.chain[1 - side]);
         kinematics::forward_kinematics_chain(model, fk, qs, &self.chain[side]);
-        let drift = data.point_position(model, ball)[0] - fk.point_position(model, ball)[0];
-        let (mut target, target_angle) = (fk.origin[foot], fk.angle[foot]);
-        target[0] += drift;
+        let (target, target_angle) = (fk.origin[foot], fk.angle[foot]);
         for k in [BASE_X, WAIST_HEIGHT, BASE_PITCH] {
             qs[k] = q[k];
         }
@@ -180,9 +177,8 @@ impl Squat {
         }
     }
 
-    /// Applies the softening and the feed-forward projection for leg `side` with load share `a` (see the module
-    /// doc): reads `q_ref`, projects `tau_ff`, adds the softening torque to `tau_soft` (nv) and adds the leg's
-    /// share a·k_leg to `k_pd` (the caller zeroes it). `kp`, `kd`: the
+    /// Applies the softening for leg `side` with load share `a` (see the module doc): reads `q_ref`, adds the
+    /// softening torque to `tau_soft` (nv) and adds the leg's share a·k_leg to `k_pd` (the caller zeroes it). `kp`, `kd`: the
     /// stiff group gains; `q`: the configuration whose kinematics are in `data`; `w`: the leg's planned load weight.
     #[allow(clippy::too_many_arguments)]
     pub fn apply(
@@ -195,8 +191,9 @@ impl Squat {
         kd: &[f64],
         q: &[f64],
         w: f64,
-        q_ref: &mut [f64],
+        q_ref: &[f64],
         v_ref: &[f64],
+        plan: (&mut Data, &mut [f64]),
         tau_ff: &mut [f64],
         tau_soft: &mut [f64],
     ) {
@@ -212,6 +209,11 @@ impl Squat {
             return;
         };
         self.n[side] = n;
+        // The leg's vertical load as the plan has it (n at the planned configuration), m·N per m.
+        let (fk, qs) = plan;
+        qs.copy_from_slice(q_ref);
+        kinematics::forward_kinematics_chain(model, fk, qs, &self.chain[side]);
+        let n_plan = solve3(point_jacobian(fk, js, fk.origin[waist], -1.0), [0.0, 1.0, 0.0]).unwrap_or(n);
         let u: [f64; 3] = std::array::from_fn(|k| kp[js[k]] * n[k]);
         let ud: [f64; 3] = std::array::from_fn(|k| kd[js[k]] * n[k]);
         let c: f64 = (0..3).map(|k| n[k] * u[k]).sum();
@@ -249,18 +251,21 @@ impl Squat {
                 data.v[p].w
             }
         };
-        let (mut e, mut ed, mut nff) = (0.0, 0.0, 0.0);
+        let (mut e, mut ed, mut f_now, mut f_plan) = (0.0, 0.0, 0.0, 0.0);
         for k in 0..3 {
             let j = js[k];
             let qd = (data.v[j].w - parent_w(j)) / data.s[j].w;
             e += u[k] * (q_ref[j] - q[j]);
             ed += ud[k] * (v_ref[j] - qd);
-            nff += n[k] * tau_ff[j];
+            f_now += n[k] * tau_ff[j];
+            f_plan += n_plan[k] * tau_ff[j];
         }
         let (s, sd) = (a * (1.0 - alpha), a * (1.0 - alpha.sqrt()));
         for k in 0..3 {
             let j = js[k];
-            tau_ff[j] -= a * nff / c * u[k];
+            // A leg spring's preload: the feed-forward's vertical force held at the plan's, not its torques
+            // (fixed torques push harder as the leg straightens: a negative stiffness of the order of k_s).
+            tau_ff[j] += a * (f_plan - f_now) / c * u[k];
             tau_soft[j] -= s * u[k] * e / c;
             if cd > 0.0 {
                 tau_soft[j] -= sd * ud[k] * ed / cd;

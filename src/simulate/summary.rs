@@ -168,9 +168,10 @@ pub struct WalkSummary {
     pub fall_reason: Option<FallReason>,
     /// DRMSI along the walk.
     pub drmsi: DrmsiSummary,
-    /// RMS of the head-tip position error |ψ_d − ψ| over the output samples, m.
+    /// RMS over the output samples of the head task's error, the head tip against the planned (designed) head
+    /// (ψ_d less the lifting offset), m.
     pub head_error_rms: f64,
-    /// Largest head-tip position error over the output samples, m.
+    /// Largest head task error over the output samples, m.
     pub head_error_max: f64,
     /// Smallest distance of the ZMP (CoP of the contact forces) inside the support interval, m.
     pub zmp_margin_min: f64,
@@ -198,7 +199,9 @@ pub struct WalkSummary {
     /// support chain with the support foot fixed (K = diag kp), mean over the output samples, N/m. Compare with
     /// k_z: the lifting gain changes the head height only when the two are of the same order.
     pub head_vertical_stiffness_pd: f64,
-    /// Means over the surface-contact samples (head error, sag, waist height, DRMSI).
+    /// The lifting design: servo stiffness k_s, design gain k_z*, design force F*, setpoint offset, share.
+    pub lifting: super::lifting::LiftDesign,
+    /// Means over the surface-contact samples (head error, sag, lifting force, waist height, DRMSI).
     pub surface_contact: super::lifting::SurfaceMeans,
     /// Wall-clock time of the run, s.
     pub wall_time: f64,

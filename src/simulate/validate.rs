@@ -105,11 +105,14 @@ impl SimulationSpec {
         }
         check(
             file,
-            "control.head_stiffness_target",
-            fin(k.head_stiffness_target) && k.head_stiffness_target > 0.0,
-            k.head_stiffness_target,
-            "> 0 N/m",
+            "control.servo_frequency",
+            fin(k.servo_frequency) && (0.1..=20.0).contains(&k.servo_frequency),
+            k.servo_frequency,
+            "in [0.1, 20] Hz",
         )?;
+        if let Some(g) = k.design_gain {
+            check(file, "control.design_gain", fin(g) && g > 0.0, g, "> 0 N/m")?;
+        }
         check(
             file,
             "gains",

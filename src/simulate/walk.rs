@@ -169,7 +169,8 @@ fn finish(w: Walker, gain: [f64; 3], wall: f64) -> WalkResult {
         invariants: s.inv.clone(),
         control_mode: sim.control.mode,
         head_vertical_stiffness_pd: w.kpd.mean(),
-        surface_contact: super::lifting::surface_means(model, rec),
+        lifting: w.ctrl.design,
+        surface_contact: super::lifting::surface_means(model, rec, gain, w.ctrl.design.offset),
         wall_time: wall,
         real_time_factor: if wall > 0.0 { w.plant.t / wall } else { f64::INFINITY },
     };

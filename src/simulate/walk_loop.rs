@@ -81,7 +81,7 @@ impl<'a> Walker<'a> {
         let (joints, actuated, points) = record_names(model, &contact);
         let q0 = plan.samples[0].q.clone();
         let plant = Plant::new(model, contact, dt, &q0, &vec![0.0; n]);
-        let ctrl = Controller::new(model, &sim.control, gain, file)?;
+        let ctrl = Controller::new(model, &sim.control, gain, sim.design_gain_z(), file)?;
         super::lifting::prepare(&ctrl, file)?;
         let use_ff = sim.control.feedforward == super::Feedforward::InverseDynamics;
         let (head_body, head_point) = model.head.expect("walking model has a head");
@@ -158,7 +158,8 @@ impl<'a> Walker<'a> {
         let (model, plan) = (self.model, self.plan);
         let sample = plan.reference(t, &mut self.qref, &mut self.vref);
         let ps = &plan.samples[sample];
-        let head_ref = plan.head(t);
+        let mut head_ref = plan.head(t);
+        head_ref[1] += self.ctrl.design.offset;
         if self.use_ff {
             plan.feedforward(t, &mut self.tff);
         }
@@ -342,7 +343,8 @@ impl<'a> Walker<'a> {
         s.head_ref = c.head_ref;
         self.kpd.sample(model, &plant.data, ps.support, &self.ctrl);
         s.head_err = self.ctrl.head_error;
-        let e = (s.head_err[0] * s.head_err[0] + s.head_err[1] * s.head_err[1]).sqrt();
+        // The head task's error: against the planned (designed) head, ψ_d less the lifting offset.
+        let e = s.head_err[0].hypot(s.head_err[1] - self.ctrl.design.offset);
         self.stats.head_sq += e * e;
         self.stats.head_max = self.stats.head_max.max(e);
         self.stats.head_n += 1;

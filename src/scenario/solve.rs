@@ -41,6 +41,15 @@ pub fn solve(pb: &Problem, method: Option<Method>, stage: &mut dyn FnMut(&str)) 
     let _ = write!(text, "\n{comparison}\n{verdict}\n");
     let mut summary = summary_json(pb, &o);
     summary["walks"] = walks::walks_json(&walks);
+    if let (Some((statement, acts)), Some(first)) = (
+        walks::lifting_statement(&walks),
+        walks.iter().find_map(|w| w.result.as_ref().ok()),
+    ) {
+        let s = &first.summary;
+        summary["lifting"] = serde_json::json!({
+            "control_mode": s.control_mode, "design": s.lifting, "gains_can_differ": acts, "statement": statement,
+        });
+    }
     summary["verdict"] = serde_json::Value::String(verdict);
     Ok(Solved {
         optimization: o,

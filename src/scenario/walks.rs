@@ -118,7 +118,7 @@ const COLUMNS: [Column; 5] = [
         get: |m| m.drmsi_surface_mean,
     },
     Column {
-        head: "head sag",
+        head: "head below design",
         unit: "[mm] surf.",
         scale: 1e3,
         prec: 3,
@@ -195,13 +195,71 @@ pub fn comparison_cells(walks: &[Walk]) -> Table {
         title: "Walks: nominal vs optimal posture per gain set (value ± dt-vs-dt/2 noise)".into(),
         header,
         rows,
-        notes: vec![
+        notes: [
             "* = the better of nominal and optimal for that gain set; ≈ = not distinguishable (the difference is \
              within the two walks' dt-vs-dt/2 noise). Both walks hold the same head target."
-                .into(),
-        ],
+                .to_string(),
+        ]
+        .into_iter()
+        .chain(lifting_statement(walks).map(|(s, _)| s))
+        .collect(),
         ..Default::default()
     }
+}
+
+/// Below this share of the weight the lifting force cannot make the gain sets differ (issue 21).
+pub const INERT_LIFTING_SHARE: f64 = 0.01;
+
+/// The controller mode of the walks, the servo's vertical stiffness at the head, the design gain and the
+/// lifting force at surface contact as a share of the weight (range over the walks), in one sentence; and
+/// whether the gain sets can differ (the share ≥ [`INERT_LIFTING_SHARE`] in some walk). None without walks.
+pub fn lifting_statement(walks: &[Walk]) -> Option<(String, bool)> {
+    let sums: Vec<&walk::WalkSummary> = walks
+        .iter()
+        .filter_map(|w| w.result.as_ref().ok())
+        .map(|r| &r.summary)
+        .collect();
+    let first = sums.first()?;
+    let shares: Vec<f64> = sums
+        .iter()
+        .map(|s| s.surface_contact.lifting_force / s.lifting.weight)
+        .collect();
+    let (lo, hi) = shares
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+    let (forces_lo, forces_hi) = sums
+        .iter()
+        .map(|s| s.surface_contact.lifting_force)
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+    let d = first.lifting;
+    let mode = first.control_mode.name();
+    let acts = hi >= INERT_LIFTING_SHARE;
+    let mut text = format!(
+        "Controller mode {mode}: lifting force at surface contact {forces_lo:.1}–{forces_hi:.1} N = {:.1}–{:.1} % of the \
+         weight ({:.0} N)",
+        100.0 * lo,
+        100.0 * hi,
+        d.weight
+    );
+    if first.control_mode == crate::simulate::ControlMode::VisualLifting {
+        text += &format!(
+            "; leg servo stiffness at the head k_s = {:.0} N/m, design gain k_z* = {:.0} N/m (the designed posture is \
+             the loaded equilibrium there; ψ_d sits {:.1} mm above the designed head)",
+            d.servo_stiffness,
+            d.design_gain,
+            1e3 * d.offset
+        );
+    }
+    if acts {
+        text.push('.');
+    } else {
+        text += &format!(
+            ". Below {:.0} % of the weight the gain sets cannot differ here: their rows are one walk within \
+             round-off, not a factor (the visual_lifting mode is where Eq. 27 acts).",
+            100.0 * INERT_LIFTING_SHARE
+        );
+    }
+    Some((text, acts))
 }
 
 /// Says plainly whether the optimal gait's DRMSI (mean over the walk) is higher than the nominal one's, beyond
@@ -330,7 +388,11 @@ pub fn report_inputs<'a>(
         rises: Vec::new(),
         sweep,
         tables: vec![posture_table, comparison_cells(walks)],
-        notes: verdict(walks).lines().map(String::from).collect(),
+        notes: lifting_statement(walks)
+            .map(|(s, _)| s)
+            .into_iter()
+            .chain(verdict(walks).lines().map(String::from))
+            .collect(),
         data_files,
         ..pb.report_inputs()
     }

@@ -37,6 +37,8 @@ pub struct LiftDesign {
     pub offset: f64,
     /// F* / (m g): the share of the weight the lifting carries at the design.
     pub share: f64,
+    /// The robot's weight m g, N.
+    pub weight: f64,
 }
 
 impl LiftDesign {
@@ -48,6 +50,7 @@ impl LiftDesign {
         let mut d = LiftDesign {
             servo_stiffness: ks,
             design_gain: kz,
+            weight: m * model.gravity,
             ..LiftDesign::default()
         };
         if spec.mode == super::ControlMode::VisualLifting && kz > 0.0 {

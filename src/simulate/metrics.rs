@@ -27,8 +27,9 @@ pub struct WalkMetrics {
     pub drmsi_surface_mean: f64,
     /// Mean DRMSI over the surface-contact samples in the paper's 2.5–3.5 s window ([`PAPER_WINDOW`]).
     pub drmsi_window_surface_mean: f64,
-    /// Mean vertical head error (target − actual head-tip height, positive when the head sags) over the
-    /// surface-contact samples, m.
+    /// Mean head sag below the designed head (planned − actual head-tip height, positive when the head is
+    /// low) over the surface-contact samples, m. The lifting error is this plus the setpoint's offset
+    /// (`summary.lifting.offset`), and k_z times that is the lifting force.
     pub head_sag_surface_mean: f64,
     /// Mean waist height (base origin, the hip point) above the support foot's ball over the surface-contact
     /// samples, m.
@@ -95,6 +96,13 @@ fn mean(v: impl Iterator<Item = f64>) -> f64 {
 impl WalkMetrics {
     /// Reads the metrics from a walk's record and summary.
     pub fn of(r: &WalkResult) -> WalkMetrics {
+        let surface: Vec<bool> = (0..r.record.len()).map(|i| r.record.surface_contact(i)).collect();
+        WalkMetrics::over(r, &surface)
+    }
+
+    /// The metrics with the surface-contact samples given by `surface` (one flag per sample of `r`'s record;
+    /// [`measure`] passes the dt run's to the dt/2 run, so that both means are over the same instants).
+    pub fn over(r: &WalkResult, surface: &[bool]) -> WalkMetrics {
         let rec = &r.record;
         let base_z = rec.joints.iter().position(|j| j == BASE_Z);
         // The ball point of each foot: the first named `r_…ball` / `l_…ball`.
@@ -106,14 +114,14 @@ impl WalkMetrics {
         let balls = [ball("r_"), ball("l_")];
         let ball_z = |i: usize| balls[rec.meta[i].support.index()].map_or(f64::NAN, |p| rec.contact(i, p)[1]);
         let waist_z = |i: usize| base_z.map_or(f64::NAN, |k| rec.q(i)[k]);
-        let surface: Vec<usize> = (0..rec.len()).filter(|&i| rec.surface_contact(i)).collect();
+        let surface: Vec<usize> = (0..rec.len()).filter(|&i| surface[i]).collect();
         let at = |i: usize| rec.scalars(i);
         let in_window = |i: usize| (PAPER_WINDOW[0]..=PAPER_WINDOW[1]).contains(&rec.t[i]);
         WalkMetrics {
             drmsi_mean: r.summary.drmsi.all.mean,
             drmsi_surface_mean: mean(surface.iter().map(|&i| at(i).drmsi)),
             drmsi_window_surface_mean: mean(surface.iter().filter(|&&i| in_window(i)).map(|&i| at(i).drmsi)),
-            head_sag_surface_mean: mean(surface.iter().map(|&i| at(i).head_err[1])),
+            head_sag_surface_mean: mean(surface.iter().map(|&i| at(i).head_err[1])) - r.summary.lifting.offset,
             waist_height_surface_mean: mean(surface.iter().map(|&i| waist_z(i) - ball_z(i))),
             head_error_rms: r.summary.head_error_rms,
             zmp_margin_min: r.summary.zmp_margin_min,
@@ -144,7 +152,18 @@ pub fn measure(
     };
     let r2 = walk::run(&half, plan, gain, &mut |_, _| {})?;
     let value = WalkMetrics::of(&r);
-    let noise = value.abs_diff(&WalkMetrics::of(&r2));
+    // The dt run's surface-contact instants, where the two runs share their output times (they do unless one
+    // stopped early): a sample that changes contact state between dt and dt/2 would otherwise move a mean by
+    // more than the integration error itself.
+    let same_times =
+        r.record.len() == r2.record.len() && r.record.t.iter().zip(&r2.record.t).all(|(a, b)| (a - b).abs() < 1e-9);
+    let half_metrics = if same_times {
+        let surface: Vec<bool> = (0..r.record.len()).map(|i| r.record.surface_contact(i)).collect();
+        WalkMetrics::over(&r2, &surface)
+    } else {
+        WalkMetrics::of(&r2)
+    };
+    let noise = value.abs_diff(&half_metrics);
     Ok((r, Measured { value, noise }))
 }
 

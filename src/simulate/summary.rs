@@ -177,6 +177,11 @@ pub struct WalkSummary {
     pub zmp_margin_min: f64,
     /// When the smallest ZMP margin occurred, s.
     pub zmp_margin_min_time: f64,
+    /// Smallest ZMP margin outside the [`super::walk::TOUCHDOWN_TRANSIENT`] after each touchdown (the impact's
+    /// CoP transient, while the landing foot's contact points engage one by one), m.
+    pub zmp_margin_min_settled: f64,
+    /// Largest |landed − planned ankle x| over the steps that ended, m.
+    pub landing_error_max: f64,
     /// Peak |τ| per actuated joint, N·m.
     pub peak_torques: BTreeMap<String, f64>,
     /// Integration steps with some joint at its torque limit.

@@ -29,6 +29,8 @@ pub const EVENT_DEBOUNCE: f64 = 0.002;
 pub const LIFTOFF_WINDOW: f64 = 0.2;
 /// A step is completed when the swing foot's ankle lands within this distance of its planned x, m.
 pub const LANDING_TOLERANCE: f64 = 0.05;
+/// The ZMP margin after a touchdown is left out of `zmp_margin_min_settled` for this long, s.
+pub const TOUCHDOWN_TRANSIENT: f64 = 0.02;
 /// Capacity of a run's event buffer (reserved before the loop; further events are dropped).
 pub const MAX_EVENTS: usize = 4096;
 /// The progress callback is called every this many integration steps.
@@ -122,6 +124,21 @@ fn surface_by_step(surface: &[(f64, usize, f64)]) -> Vec<[f64; 2]> {
     by_step
 }
 
+/// Smallest ZMP margin over the samples outside [`TOUCHDOWN_TRANSIENT`] after each touchdown (a contact event
+/// from `none`), m (NaN when none).
+fn settled_margin(rec: &WalkRecord, events: &[Event]) -> f64 {
+    let touchdowns: Vec<f64> = events
+        .iter()
+        .filter(|e| e.kind == EventKind::Contact && e.from == Some(super::contact::FootState::None))
+        .map(|e| e.t)
+        .collect();
+    let settled = (0..rec.len()).filter(|&i| {
+        let t = rec.t[i];
+        !touchdowns.iter().any(|&td| t >= td && t < td + TOUCHDOWN_TRANSIENT)
+    });
+    Stat::of(settled.map(|i| rec.scalars(i).zmp_margin)).min
+}
+
 /// The run's summary from the loop's statistics and record (`wall`: wall-clock time of the run, s).
 fn finish(w: Walker, gain: [f64; 3], wall: f64) -> WalkResult {
     let (model, plan, sim) = (w.model, w.plan, w.sim);
@@ -159,6 +176,13 @@ fn finish(w: Walker, gain: [f64; 3], wall: f64) -> WalkResult {
         head_error_max: s.head_max,
         zmp_margin_min: s.margin_min,
         zmp_margin_min_time: s.margin_t,
+        zmp_margin_min_settled: settled_margin(rec, &w.events),
+        landing_error_max: w
+            .steps
+            .iter()
+            .map(|s| (s.landed_x - s.planned_x).abs())
+            .filter(|e| e.is_finite())
+            .fold(0.0, f64::max),
         peak_torques,
         torque_limited_steps: s.torque_limited,
         mechanical_work_absolute: s.work_abs,

@@ -1,6 +1,8 @@
 //! The paper's two studies through the library API (copy this to script your own): the gain study on even
 //! ground (Figs. 9–10) and the ladder study (Figs. 11–12). Prints both CSVs and the README's "What the paper
-//! found and what we find" table; `--write-readme` puts the table into README.md between its markers.
+//! found and what we find" table, with each claim's verdict over the free parameter (the leg servo stiffness
+//! k_s × 0.5, × 1, × 2, `study::SERVO_SWEEP`); `--write-readme` puts the table into README.md between its
+//! markers.
 //!
 //!     cargo run --release --example paper_studies [-- --write-readme]
 
@@ -8,22 +10,46 @@ use posture_opt::problem::Problem;
 use posture_opt::study;
 use std::path::Path;
 
-fn run(file: &str) -> String {
+fn run(file: &str, set: &[String]) -> String {
     let path = Path::new(file);
-    let pb = Problem::load(path).unwrap_or_else(|e| panic!("{e}"));
+    let pb = Problem::load_with(path, set).unwrap_or_else(|e| panic!("{e}"));
     let runs = study::expand(&pb.spec.study, &pb.spec.simulation.gains);
     let results = study::run_all(&runs, 0, &|| {}, &|ov, which| {
-        Problem::study_point(path, &[], ov, which)
+        Problem::study_point(path, set, ov, which)
     })
     .unwrap_or_else(|e| panic!("{e}"));
     study::csv(&results)
 }
 
 fn main() {
-    let gain = run("problems/gain-study.json");
-    let ladder = run("problems/ladder-study.json");
+    let gain = run("problems/gain-study.json", &[]);
+    let ladder = run("problems/ladder-study.json", &[]);
     println!("{gain}\n{ladder}");
-    let table = study::paper_table(&gain, &ladder);
+    let sweep: Vec<(String, String)> = study::SERVO_SWEEP
+        .iter()
+        .map(|(_, set)| {
+            let set = [set.to_string()];
+            (
+                run("problems/gain-study.json", &set),
+                run("problems/ladder-study.json", &set),
+            )
+        })
+        .collect();
+    let over: Vec<study::StudyCsvs> = study::SERVO_SWEEP
+        .iter()
+        .zip(&sweep)
+        .map(|((label, _), (g, l))| study::StudyCsvs {
+            label,
+            gain: g,
+            ladder: l,
+        })
+        .collect();
+    let default = study::StudyCsvs {
+        label: "defaults",
+        gain: &gain,
+        ladder: &ladder,
+    };
+    let table = study::paper_table(&default, &over);
     println!("{table}");
     if std::env::args().any(|a| a == "--write-readme") {
         let readme = std::fs::read_to_string("README.md").expect("README.md");

@@ -6,11 +6,15 @@ use posture_opt::study;
 use std::path::Path;
 
 fn study_csv(file: &str, threads: usize) -> String {
+    study_csv_with(file, threads, &[])
+}
+
+fn study_csv_with(file: &str, threads: usize, set: &[String]) -> String {
     let path = Path::new(file);
-    let pb = Problem::load(path).unwrap();
+    let pb = Problem::load_with(path, set).unwrap();
     let runs = study::expand(&pb.spec.study, &pb.spec.simulation.gains);
     let results = study::run_all(&runs, threads, &|| {}, &|ov, which| {
-        Problem::study_point(path, &[], ov, which)
+        Problem::study_point(path, set, ov, which)
     })
     .unwrap();
     study::csv(&results)
@@ -39,13 +43,41 @@ fn gain_study_is_identical_on_one_and_two_threads() {
     }
 }
 
-/// The README table is exactly what the two studies' CSVs produce.
+/// The README table is exactly what the two studies' CSVs produce, at the defaults and over the servo sweep
+/// (`study::SERVO_SWEEP`). Ignored in `cargo test` (4 × 9 walks with their dt/2 reruns: minutes unoptimised);
+/// `.ci/run` runs it in release.
 #[test]
+#[ignore]
 fn readme_paper_table_matches_the_studies() {
-    let table = study::paper_table(
-        &study_csv("problems/gain-study.json", 0),
-        &study_csv("problems/ladder-study.json", 0),
+    let (gain, ladder) = (
+        study_csv("problems/gain-study.json", 0),
+        study_csv("problems/ladder-study.json", 0),
     );
+    let sweep: Vec<(String, String)> = study::SERVO_SWEEP
+        .iter()
+        .map(|(_, set)| {
+            let set = [set.to_string()];
+            (
+                study_csv_with("problems/gain-study.json", 0, &set),
+                study_csv_with("problems/ladder-study.json", 0, &set),
+            )
+        })
+        .collect();
+    let over: Vec<study::StudyCsvs> = study::SERVO_SWEEP
+        .iter()
+        .zip(&sweep)
+        .map(|((label, _), (g, l))| study::StudyCsvs {
+            label,
+            gain: g,
+            ladder: l,
+        })
+        .collect();
+    let default = study::StudyCsvs {
+        label: "defaults",
+        gain: &gain,
+        ladder: &ladder,
+    };
+    let table = study::paper_table(&default, &over);
     let readme = std::fs::read_to_string("README.md").unwrap();
     let current = study::marked(&readme).expect("README.md has the paper-table markers");
     assert_eq!(

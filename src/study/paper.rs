@@ -90,16 +90,22 @@ fn cells(rows: &[&Row], label: fn(&Row) -> String, get: fn(&WalkMetrics) -> f64,
         .join("; ")
 }
 
-/// The table (markdown) from the gain study's and the ladder study's CSVs.
-pub fn paper_table(gain_csv: &str, ladder_csv: &str) -> String {
-    let g = parse_csv(gain_csv);
-    let l = parse_csv(ladder_csv);
-    let mut s =
-        String::from("| the paper's claim | our numbers (value ± dt-vs-dt/2 noise) | verdict |\n|---|---|---|\n");
-    let failed = "cannot tell: a run failed".to_string();
-    // Claim 1: among the three gains, K = diag[20, 290, 1050] gives the largest DRMSI at surface contact.
-    let nominal: Vec<&Row> = g.iter().filter(|r| r.posture == "nominal").collect();
-    let all_ok = |rows: &[&Row]| !rows.is_empty() && rows.iter().all(|r| r.ok && !r.fell);
+/// One claim's row: the claim, our numbers, the verdict.
+struct Claim {
+    claim: String,
+    numbers: String,
+    verdict: String,
+}
+
+fn all_ok(rows: &[&Row]) -> bool {
+    !rows.is_empty() && rows.iter().all(|r| r.ok && !r.fell)
+}
+
+const FAILED: &str = "cannot tell: a run failed";
+
+/// Fig. 10: among the three gains, K = diag[20, 290, 1050] gives the largest DRMSI at surface contact (the
+/// paper's window, then the whole walk), the all-sample mean shown beside.
+fn gain_claims(nominal: &[&Row], out: &mut Vec<Claim>) {
     let b = nominal.iter().find(|r| r.gain[2] == 1050.0);
     let others: Vec<&Row> = nominal.iter().filter(|r| r.gain[2] != 1050.0).copied().collect();
     for (what, get) in [
@@ -110,28 +116,33 @@ pub fn paper_table(gain_csv: &str, ladder_csv: &str) -> String {
         ("the whole walk", |m: &WalkMetrics| m.drmsi_surface_mean),
     ] {
         let verdict = match b {
-            Some(b) if all_ok(&nominal) => largest(b, &others, get, kz).text(),
-            _ => failed.clone(),
+            Some(b) if all_ok(nominal) => largest(b, &others, get, kz).text(),
+            _ => FAILED.into(),
         };
-        let _ = writeln!(
-            s,
-            "| Fig. 10: with K_p = diag[20, 290, 1050] DRMSI at surface contact is larger than with 1000 or 1100 \
-             (even ground, nominal posture; mean over the surface-contact samples of {what}) | {} | {verdict} |",
-            cells(&nominal, kz, get, 1.0, 1)
-        );
+        out.push(Claim {
+            claim: format!(
+                "Fig. 10: with K_p = diag[20, 290, 1050] DRMSI at surface contact is larger than with 1000 or 1100 \
+                 (even ground, nominal posture; mean over the surface-contact samples of {what})"
+            ),
+            numbers: format!(
+                "{} (all samples: {})",
+                cells(nominal, kz, get, 1.0, 1),
+                cells(nominal, kz, |m| m.drmsi_mean, 1.0, 1)
+            ),
+            verdict,
+        });
     }
-    // Claim 2: different lifting gains give different waist heights.
+}
+
+/// Sec. 5: different lifting gains give different waist heights.
+fn waist_claim(nominal: &[&Row], out: &mut Vec<Claim>) {
     let waist = |m: &WalkMetrics| m.waist_height_surface_mean;
-    let mut by_kz = nominal.clone();
+    let mut by_kz = nominal.to_vec();
     by_kz.sort_by(|a, b| a.gain[2].total_cmp(&b.gain[2]));
     let verdict = if all_ok(&by_kz) {
         let distinct = by_kz.windows(2).all(|w| {
-            distinguishable(
-                waist(&w[0].walk.value),
-                waist(&w[0].walk.noise),
-                waist(&w[1].walk.value),
-                waist(&w[1].walk.noise),
-            )
+            let (a, b) = (&w[0].walk, &w[1].walk);
+            distinguishable(waist(&a.value), waist(&a.noise), waist(&b.value), waist(&b.noise))
         });
         if distinct {
             "holds".to_string()
@@ -139,70 +150,158 @@ pub fn paper_table(gain_csv: &str, ladder_csv: &str) -> String {
             Order::NotDistinguishable.text()
         }
     } else {
-        failed.clone()
+        FAILED.into()
     };
-    let _ = writeln!(
-        s,
-        "| Sec. 5: different visual-lifting gains give different waist heights (even ground, nominal posture; mean \
-         waist height above the support sole at surface contact, mm) | {} | {verdict} |",
-        cells(&by_kz, kz, waist, 1e3, 2)
-    );
-    // Claim 3: DRMSI decreases as the ladder rise increases.
-    let mean = |m: &WalkMetrics| m.drmsi_mean;
-    let lad: Vec<&Row> = l.iter().filter(|r| r.posture == "nominal").collect();
-    let verdict = if all_ok(&lad) && lad.len() >= 2 {
-        decreasing(&lad, mean, rise).text()
-    } else {
-        failed.clone()
-    };
-    let _ = writeln!(
-        s,
-        "| Fig. 12: the larger the ladder's height difference, the smaller DRMSI (walking up and down, K_p = \
-         diag[20, 290, 1050], nominal posture; mean over the walk) | {} | {verdict} |",
-        cells(&lad, rise, mean, 1.0, 1)
-    );
-    // Claim 4: optimal vs nominal posture (the paper's conclusion that an optimal configuration exists).
-    let optimal: Vec<&Row> = g.iter().filter(|r| r.posture == "optimal").collect();
-    if !optimal.is_empty() {
-        let pairs: Vec<String> = optimal
-            .iter()
-            .filter_map(|o| {
-                let n = nominal.iter().find(|n| n.gain == o.gain)?;
-                Some(format!(
-                    "k_z = {}: {} vs {}",
-                    o.gain[2],
-                    pm(o.walk.value.drmsi_mean, o.walk.noise.drmsi_mean, 1),
-                    pm(n.walk.value.drmsi_mean, n.walk.noise.drmsi_mean, 1)
-                ))
-            })
-            .collect();
-        let verdict = if all_ok(&optimal) && all_ok(&nominal) {
-            let higher = optimal.iter().all(|o| {
-                nominal.iter().any(|n| {
-                    n.gain == o.gain
-                        && o.walk.value.drmsi_mean > n.walk.value.drmsi_mean
-                        && distinguishable(
-                            o.walk.value.drmsi_mean,
-                            o.walk.noise.drmsi_mean,
-                            n.walk.value.drmsi_mean,
-                            n.walk.noise.drmsi_mean,
-                        )
-                })
-            });
-            if higher {
-                "holds".to_string()
-            } else {
-                "does not hold for every gain set".to_string()
-            }
+    out.push(Claim {
+        claim: "Sec. 5: different visual-lifting gains give different waist heights (even ground, nominal posture; \
+                mean waist height above the support sole at surface contact, mm)"
+            .into(),
+        numbers: cells(&by_kz, kz, waist, 1e3, 2),
+        verdict,
+    });
+}
+
+/// Fig. 12: DRMSI decreases as the ladder rise increases, at surface contact (as the paper compares) and over
+/// the whole walk.
+fn ladder_claims(lad: &[&Row], out: &mut Vec<Claim>) {
+    for (what, get) in [
+        (
+            "mean over the surface-contact samples",
+            (|m: &WalkMetrics| m.drmsi_surface_mean) as fn(&WalkMetrics) -> f64,
+        ),
+        ("mean over every sample of the walk", |m: &WalkMetrics| m.drmsi_mean),
+    ] {
+        let verdict = if all_ok(lad) && lad.len() >= 2 {
+            decreasing(lad, get, rise).text()
         } else {
-            failed
+            FAILED.into()
         };
-        let _ = writeln!(
-            s,
-            "| Conclusion: there is an optimal configuration with more walking flexibility (our optimum vs the \
-             projected nominal, both at the same head target; mean DRMSI over the walk, even ground) | {} | {verdict} |",
-            pairs.join("; ")
-        );
+        out.push(Claim {
+            claim: format!(
+                "Fig. 12: the larger the ladder's height difference, the smaller DRMSI (walking up and down, K_p = \
+                 diag[20, 290, 1050], nominal posture; {what})"
+            ),
+            numbers: cells(lad, rise, get, 1.0, 1),
+            verdict,
+        });
+    }
+}
+
+/// The conclusion: the optimum walks with a higher mean DRMSI than the nominal, per gain set.
+fn optimum_claim(nominal: &[&Row], optimal: &[&Row], out: &mut Vec<Claim>) {
+    if optimal.is_empty() {
+        return;
+    }
+    let d = |r: &Row| (r.walk.value.drmsi_mean, r.walk.noise.drmsi_mean);
+    let pairs: Vec<(&Row, &Row)> = optimal
+        .iter()
+        .filter_map(|o| Some((*o, *nominal.iter().find(|n| n.gain == o.gain)?)))
+        .collect();
+    let numbers: Vec<String> = pairs
+        .iter()
+        .map(|(o, n)| {
+            format!(
+                "k_z = {}: {} vs {}",
+                o.gain[2],
+                pm(d(o).0, d(o).1, 1),
+                pm(d(n).0, d(n).1, 1)
+            )
+        })
+        .collect();
+    let verdict = if all_ok(optimal) && all_ok(nominal) {
+        let higher = pairs
+            .iter()
+            .all(|(o, n)| d(o).0 > d(n).0 && distinguishable(d(o).0, d(o).1, d(n).0, d(n).1));
+        if higher {
+            "holds".to_string()
+        } else {
+            "does not hold for every gain set".to_string()
+        }
+    } else {
+        FAILED.into()
+    };
+    out.push(Claim {
+        claim: "Conclusion: there is an optimal configuration with more walking flexibility (our optimum vs the \
+                projected nominal, both at the same head target; mean DRMSI over the walk, even ground)"
+            .into(),
+        numbers: numbers.join("; "),
+        verdict,
+    });
+}
+
+/// Every claim's row from the gain study's and the ladder study's CSVs.
+fn claims(gain_csv: &str, ladder_csv: &str) -> Vec<Claim> {
+    let (g, l) = (parse_csv(gain_csv), parse_csv(ladder_csv));
+    let nominal: Vec<&Row> = g.iter().filter(|r| r.posture == "nominal").collect();
+    let optimal: Vec<&Row> = g.iter().filter(|r| r.posture == "optimal").collect();
+    let lad: Vec<&Row> = l.iter().filter(|r| r.posture == "nominal").collect();
+    let mut out = Vec::new();
+    gain_claims(&nominal, &mut out);
+    waist_claim(&nominal, &mut out);
+    ladder_claims(&lad, &mut out);
+    optimum_claim(&nominal, &optimal, &mut out);
+    out
+}
+
+/// The free parameter the README's verdicts are given over: the leg servo's vertical stiffness k_s (the
+/// paper does not model the servo), as `--set` overrides of `simulation.control.servo_frequency` giving
+/// k_s × 0.5, × 1 (the default, 1 Hz) and × 2 (k_s ∝ f_s²).
+pub const SERVO_SWEEP: [(&str, &str); 3] = [
+    ("k_s ×0.5", "simulation.control.servo_frequency=0.7071067811865476"),
+    ("k_s ×1", "simulation.control.servo_frequency=1"),
+    ("k_s ×2", "simulation.control.servo_frequency=1.4142135623730951"),
+];
+
+/// The two studies' CSVs at one value of a free parameter (`label`, e.g. `k_s × 0.5`).
+pub struct StudyCsvs<'a> {
+    /// What was varied, as the table names it.
+    pub label: &'a str,
+    /// The gain study's CSV.
+    pub gain: &'a str,
+    /// The ladder study's CSV.
+    pub ladder: &'a str,
+}
+
+/// Each claim's verdicts over the variants, in one cell: "holds for every …", "does not hold anywhere in …",
+/// or the verdict per variant.
+fn over_cell(verdicts: &[(&str, String)]) -> String {
+    let labels: Vec<&str> = verdicts.iter().map(|v| v.0).collect();
+    let range = labels.join(", ");
+    if verdicts.iter().all(|v| v.1 == "holds") {
+        format!("holds for every one of {range}")
+    } else if verdicts.iter().all(|v| v.1.starts_with("does not hold")) {
+        format!("does not hold anywhere in {range}")
+    } else {
+        verdicts
+            .iter()
+            .map(|(l, v)| format!("{l}: {v}"))
+            .collect::<Vec<_>>()
+            .join("; ")
+    }
+}
+
+/// The table (markdown) from the studies' CSVs at the defaults (`default`), with a last column giving each
+/// claim's verdict over the free parameter's values in `over` (none: no such column).
+pub fn paper_table(default: &StudyCsvs, over: &[StudyCsvs]) -> String {
+    let base = claims(default.gain, default.ladder);
+    let variants: Vec<Vec<Claim>> = over.iter().map(|v| claims(v.gain, v.ladder)).collect();
+    let mut s = String::from("| the paper's claim | our numbers (value ± dt-vs-dt/2 noise) | verdict |");
+    if over.is_empty() {
+        s += "\n|---|---|---|\n";
+    } else {
+        s += " verdict over the free parameters |\n|---|---|---|---|\n";
+    }
+    for (i, c) in base.iter().enumerate() {
+        let _ = write!(s, "| {} | {} | {} |", c.claim, c.numbers, c.verdict);
+        if !over.is_empty() {
+            let verdicts: Vec<(&str, String)> = over
+                .iter()
+                .zip(&variants)
+                .map(|(v, cl)| (v.label, cl.get(i).map_or(FAILED.into(), |c| c.verdict.clone())))
+                .collect();
+            let _ = write!(s, " {} |", over_cell(&verdicts));
+        }
+        s.push('\n');
     }
     s
 }

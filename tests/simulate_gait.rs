@@ -203,6 +203,8 @@ fn visual_lifting_torque_is_the_support_chain_jacobian_transpose() {
     let target = [ph[0] + 0.013, ph[1] - 0.021];
     let mut spec = pb.spec.simulation.control.clone();
     spec.feedforward = posture_opt::simulate::Feedforward::None;
+    // Eq. 27 alone: the tracking mode adds no servo softening and no design force to it.
+    spec.mode = posture_opt::simulate::ControlMode::Tracking;
     let zeros = vec![0.0; n];
     for support in [Side::Right, Side::Left] {
         let foot = model.feet.unwrap()[support.index()].foot;

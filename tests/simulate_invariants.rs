@@ -124,6 +124,8 @@ fn passive_frictionless_flight_conserves_energy() {
 fn standing_still_under_pd_drifts_less_than_a_millimetre() {
     let mut pb = even();
     pb.spec.simulation.control.feedforward = posture_opt::simulate::Feedforward::Gravity;
+    // The stiff joint PD's physics (the tracking mode; visual_lifting's design force needs the plan's head).
+    pb.spec.simulation.control.mode = posture_opt::simulate::ControlMode::Tracking;
     let model = pb.model.clone();
     let n = model.nv;
     let plan = walk::prepare(&pb.walk_inputs(), &pb.spec.posture).unwrap();
@@ -186,6 +188,8 @@ fn standing_still_under_pd_drifts_less_than_a_millimetre() {
 fn sliding_feet_obey_coulomb_friction() {
     let mut pb = even();
     pb.spec.simulation.control.feedforward = posture_opt::simulate::Feedforward::Gravity;
+    // The stiff joint PD's physics (the tracking mode; visual_lifting's design force needs the plan's head).
+    pb.spec.simulation.control.mode = posture_opt::simulate::ControlMode::Tracking;
     pb.spec.simulation.contact.friction = 0.1;
     // Near-rigid joints (the PD is implicit, so any gain is stable): the robot slides as one body.
     let c = &mut pb.spec.simulation.control;

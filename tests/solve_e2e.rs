@@ -39,6 +39,7 @@ fn solve_ladder_writes_the_whole_report() {
         assert!(w.get("summary").is_some() || w["error"].as_str().is_some_and(|e| !e.is_empty()));
     }
     assert!(summary["verdict"].as_str().unwrap().contains("kp_20_290_1050"));
+    lifting_is_stated(&dir, &summary, &printed);
     // Figures and the HTML.
     for f in ["postures.png", "convergence.png", "report.html"] {
         assert!(dir.join(f).metadata().unwrap().len() > 1000, "{f}");
@@ -141,4 +142,73 @@ fn one_nominal_and_round_trip(dir: &std::path::Path, summary: &serde_json::Value
         let value = w["metrics"]["drmsi_mean"].as_f64().unwrap();
         assert!(noise > 0.0 && noise < 1e-3 * value, "{w}");
     }
+}
+
+/// The summary, the printed table and the report name the controller mode and the lifting share (issue 21):
+/// the default `visual_lifting` mode carries F* = m g k_z*/(k_s + k_z*) (29.3 % of the weight for the bundled
+/// humanoid, k_s = m (2π·1 Hz)², k_z* = 1050 N/m), and every walk's surface-contact lifting force is ≥ 10 %.
+fn lifting_is_stated(dir: &std::path::Path, summary: &serde_json::Value, printed: &str) {
+    let l = &summary["lifting"];
+    assert_eq!(l["control_mode"], "visual_lifting");
+    assert_eq!(l["gains_can_differ"], true);
+    let (m, g) = (64.2, 9.81);
+    let ks = m * (2.0 * std::f64::consts::PI).powi(2);
+    let share = l["design"]["share"].as_f64().unwrap();
+    assert!((share - 1050.0 / (ks + 1050.0)).abs() < 1e-3, "design share {share}");
+    assert!((l["design"]["weight"].as_f64().unwrap() - m * g).abs() < 0.5);
+    for w in summary["walks"].as_array().unwrap() {
+        let f = w["summary"]["surface_contact"]["lifting_force"].as_f64().unwrap();
+        assert!(f >= 0.1 * m * g, "{}: lifting {f} N", w["csv"]);
+    }
+    let statement = l["statement"].as_str().unwrap();
+    assert!(statement.contains("visual_lifting") && statement.contains("% of the") && statement.contains("k_s = 2535"));
+    assert!(printed.contains(statement), "the printed table states the mode");
+    let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
+    assert!(
+        html.contains("Controller mode visual_lifting"),
+        "the report states the mode"
+    );
+}
+
+/// A tracking-mode solve says that the gain sets cannot differ (lifting below 1 % of the weight), in the
+/// summary, the printed table and the report, instead of presenting them as a factor.
+#[test]
+fn tracking_mode_says_the_gains_cannot_differ() {
+    let dir = std::env::temp_dir().join(format!("posture-opt-solve-tracking-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = Command::new(env!("CARGO_BIN_EXE_posture-opt"))
+        .args([
+            "solve",
+            "problems/even.json",
+            "--quiet",
+            "--set",
+            "simulation.control.mode=tracking",
+        ])
+        .args(["--set", "optimize.solver.starts=1", "--out"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let printed = String::from_utf8_lossy(&out.stdout);
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    let l = &summary["lifting"];
+    assert_eq!(l["control_mode"], "tracking");
+    assert_eq!(l["gains_can_differ"], false);
+    assert_eq!(l["design"]["share"].as_f64(), Some(0.0));
+    let walked: Vec<_> = summary["walks"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|w| w.get("summary").is_some())
+        .collect();
+    assert!(walked.len() >= 3, "the nominal walks at least");
+    for w in walked {
+        let f = w["summary"]["surface_contact"]["lifting_force"].as_f64().unwrap();
+        assert!(f.abs() < 0.01 * 64.2 * 9.81, "{}: lifting {f} N", w["csv"]);
+    }
+    assert!(printed.contains("the gain sets cannot differ here"), "{printed}");
+    let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
+    assert!(html.contains("the gain sets cannot differ here"));
+    std::fs::remove_dir_all(&dir).ok();
 }

@@ -33,7 +33,8 @@ fn plan_at(plan: &GaitPlan, nv: usize, t: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>,
     (qr, vr, ff, plan.weights(t))
 }
 
-/// A controller, plant and targets at the plan's state at `t` (q = q_ref, v = v_ref) with lifting gain `kz`,
+/// A controller, plant and targets at the plan's configuration at `t` (q = q_ref or `q`, at rest: v = 0 and
+/// the rate references 0, so that the plant's half-step configuration is q) with lifting gain `kz`,
 /// the setpoint ψ_d = planned head + the design offset; returns what `compute` filled and the plan's values.
 struct AtPlan {
     ctrl: Controller,
@@ -47,7 +48,8 @@ fn at_plan(pb: &Problem, plan: &GaitPlan, t: f64, kz: f64, q: Option<&[f64]>) ->
     let model = &pb.model;
     let sim = &pb.spec.simulation;
     let mut ctrl = Controller::new(model, &sim.control, [20.0, 290.0, kz], sim.design_gain_z(), &pb.file).unwrap();
-    let (qr, vr, ff, w) = plan_at(plan, model.nv, t);
+    let (qr, _, ff, w) = plan_at(plan, model.nv, t);
+    let vr = vec![0.0; model.nv];
     let contact = posture_opt::simulate::contact::ContactModel::new(model, &sim.contact, &pb.spec.terrain);
     let mut plant = Plant::new(model, contact, sim.dt, q.unwrap_or(&qr), &vr);
     plant.sense(model);

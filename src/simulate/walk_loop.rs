@@ -158,8 +158,8 @@ impl<'a> Walker<'a> {
         let (model, plan) = (self.model, self.plan);
         let sample = plan.reference(t, &mut self.qref, &mut self.vref);
         let ps = &plan.samples[sample];
-        let mut head_ref = plan.head(t);
-        head_ref[1] += self.ctrl.design.offset;
+        let [hx, hz] = plan.head(t);
+        let head_ref = [hx, hz + self.ctrl.design.offset]; // ψ_d: the lifting setpoint
         if self.use_ff {
             plan.feedforward(t, &mut self.tff);
         }
@@ -343,8 +343,7 @@ impl<'a> Walker<'a> {
         s.head_ref = c.head_ref;
         self.kpd.sample(model, &plant.data, ps.support, &self.ctrl);
         s.head_err = self.ctrl.head_error;
-        // The head task's error: against the planned (designed) head, ψ_d less the lifting offset.
-        let e = s.head_err[0].hypot(s.head_err[1] - self.ctrl.design.offset);
+        let e = s.head_err[0].hypot(s.head_err[1] - self.ctrl.design.offset); // against the designed head
         self.stats.head_sq += e * e;
         self.stats.head_max = self.stats.head_max.max(e);
         self.stats.head_n += 1;

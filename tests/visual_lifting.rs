@@ -139,7 +139,6 @@ fn the_design_is_the_loaded_equilibrium_at_the_design_gain() {
 #[test]
 fn the_preload_holds_the_plans_vertical_force_when_the_leg_straightens() {
     let pb = load("even.json", &[]);
-    let model = &pb.model;
     let (nominal, _) = posture_opt::optimize::nominal(&pb.optimize_inputs()).unwrap();
     let plan = walk::prepare(&pb.walk_inputs(), &nominal).unwrap();
     let t = plan.steps[0].t_liftoff + 0.1;

@@ -28,7 +28,8 @@ pub struct WalkSeries {
     pub surface_contact: Vec<bool>,
     /// Head-tip height, m.
     pub head_z: Vec<f64>,
-    /// Head height error (actual − target), m.
+    /// Head height error against the designed head (planned − actual head z; from a record, the lifting
+    /// setpoint's offset taken out), m.
     pub head_error: Vec<f64>,
     /// ZMP x, m.
     pub zmp_x: Vec<f64>,
@@ -180,7 +181,7 @@ impl WalkSeries {
             contact_snapshots: contact_snapshots(&rec.t, &q_of, &contacts, &surface_contact),
             surface_contact,
             head_z: rec.series(|s| s.head[1]),
-            head_error: rec.series(|s| s.head_err[1]),
+            head_error: rec.series(|s| s.head_err[1] - rec.head_setpoint_offset),
             zmp_x: rec.series(|s| s.zmp_x),
             support_min: rec.series(|s| s.support_min_x),
             support_max: rec.series(|s| s.support_max_x),

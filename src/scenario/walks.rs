@@ -154,7 +154,7 @@ pub fn comparison_table(walks: &[Walk]) -> String {
 pub fn comparison_cells(walks: &[Walk]) -> Table {
     let mut header = vec!["gain Kp = diag[..]".to_string(), "posture".to_string()];
     header.extend(COLUMNS.iter().map(|c| format!("{}, {} ± noise", c.head, c.unit)));
-    header.push("fell".into());
+    header.extend(["steps", "fell", "slip [mm]", "torque-limited steps"].map(String::from));
     let mut rows = Vec::new();
     for g in gain_sets(walks) {
         let pair: Vec<&Walk> = walks.iter().filter(|w| w.gain == g).collect();
@@ -187,7 +187,11 @@ pub fn comparison_cells(walks: &[Walk]) -> Table {
                 };
                 row.push(format!("{:.p$} ± {:.1e}{mark}", c.scale * v, c.scale * n, p = c.prec));
             }
-            row.push(if r.summary.fell { "yes" } else { "no" }.into());
+            let s = &r.summary;
+            row.push(format!("{}/{}", s.steps_completed, s.steps_planned));
+            row.push(if s.fell { "yes" } else { "no" }.into());
+            row.push(format!("{:.2}", 1e3 * s.slip_distance));
+            row.push(s.torque_limited_steps.to_string());
             rows.push(row);
         }
     }
@@ -207,59 +211,15 @@ pub fn comparison_cells(walks: &[Walk]) -> Table {
     }
 }
 
-/// Below this share of the weight the lifting force cannot make the gain sets differ (issue 21).
-pub const INERT_LIFTING_SHARE: f64 = 0.01;
-
-/// The controller mode of the walks, the servo's vertical stiffness at the head, the design gain and the
-/// lifting force at surface contact as a share of the weight (range over the walks), in one sentence; and
-/// whether the gain sets can differ (the share ≥ [`INERT_LIFTING_SHARE`] in some walk). None without walks.
+/// [`crate::simulate::lifting::statement`] over the walks that ran: the mode, the servo, the design and the
+/// lifting share in one sentence, and whether the gain sets can differ.
 pub fn lifting_statement(walks: &[Walk]) -> Option<(String, bool)> {
     let sums: Vec<&walk::WalkSummary> = walks
         .iter()
         .filter_map(|w| w.result.as_ref().ok())
         .map(|r| &r.summary)
         .collect();
-    let first = sums.first()?;
-    let shares: Vec<f64> = sums
-        .iter()
-        .map(|s| s.surface_contact.lifting_force / s.lifting.weight)
-        .collect();
-    let (lo, hi) = shares
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
-    let (forces_lo, forces_hi) = sums
-        .iter()
-        .map(|s| s.surface_contact.lifting_force)
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
-    let d = first.lifting;
-    let mode = first.control_mode.name();
-    let acts = hi >= INERT_LIFTING_SHARE;
-    let mut text = format!(
-        "Controller mode {mode}: lifting force at surface contact {forces_lo:.1}–{forces_hi:.1} N = {:.1}–{:.1} % of the \
-         weight ({:.0} N)",
-        100.0 * lo,
-        100.0 * hi,
-        d.weight
-    );
-    if first.control_mode == crate::simulate::ControlMode::VisualLifting {
-        text += &format!(
-            "; leg servo stiffness at the head k_s = {:.0} N/m, design gain k_z* = {:.0} N/m (the designed posture is \
-             the loaded equilibrium there; ψ_d sits {:.1} mm above the designed head)",
-            d.servo_stiffness,
-            d.design_gain,
-            1e3 * d.offset
-        );
-    }
-    if acts {
-        text.push('.');
-    } else {
-        text += &format!(
-            ". Below {:.0} % of the weight the gain sets cannot differ here: their rows are one walk within \
-             round-off, not a factor (the visual_lifting mode is where Eq. 27 acts).",
-            100.0 * INERT_LIFTING_SHARE
-        );
-    }
-    Some((text, acts))
+    crate::simulate::lifting::statement(&sums)
 }
 
 /// Says plainly whether the optimal gait's DRMSI (mean over the walk) is higher than the nominal one's, beyond

@@ -105,13 +105,14 @@ impl WalkMetrics {
     pub fn over(r: &WalkResult, surface: &[bool]) -> WalkMetrics {
         let rec = &r.record;
         let base_z = rec.joints.iter().position(|j| j == BASE_Z);
-        // The ball point of each foot: the first named `r_…ball` / `l_…ball`.
-        let ball = |prefix: &str| {
+        // The ball point of each foot: the first named `r_…ball` / `right…ball` (and `l_`, `left`), the
+        // bundled and the imported models' names.
+        let ball = |prefixes: [&str; 2]| {
             rec.points
                 .iter()
-                .position(|p| p.starts_with(prefix) && p.ends_with("ball"))
+                .position(|p| prefixes.iter().any(|x| p.starts_with(x)) && p.ends_with("ball"))
         };
-        let balls = [ball("r_"), ball("l_")];
+        let balls = [ball(["r_", "right"]), ball(["l_", "left"])];
         let ball_z = |i: usize| balls[rec.meta[i].support.index()].map_or(f64::NAN, |p| rec.contact(i, p)[1]);
         let waist_z = |i: usize| base_z.map_or(f64::NAN, |k| rec.q(i)[k]);
         let surface: Vec<usize> = (0..rec.len()).filter(|&i| surface[i]).collect();

@@ -85,6 +85,10 @@ pub struct WalkRecord {
     scalars: Vec<f64>,
     /// The non-numeric data, one per sample.
     pub meta: Vec<SampleMeta>,
+    /// How far the lifting setpoint ψ_d sits above the planned (designed) head, m (the `head_ref_z` column is
+    /// ψ_d; 0 in `tracking` mode): the head task's error is `head_err_z` − this.
+    #[serde(default)]
+    pub head_setpoint_offset: f64,
 }
 
 /// Number of `f64` values in one [`SampleScalars`].
@@ -180,6 +184,7 @@ impl WalkRecord {
             joints,
             actuated,
             points,
+            head_setpoint_offset: 0.0,
         }
     }
 

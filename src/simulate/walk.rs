@@ -140,7 +140,8 @@ fn settled_margin(rec: &WalkRecord, events: &[Event]) -> f64 {
 }
 
 /// The run's summary from the loop's statistics and record (`wall`: wall-clock time of the run, s).
-fn finish(w: Walker, gain: [f64; 3], wall: f64) -> WalkResult {
+fn finish(mut w: Walker, gain: [f64; 3], wall: f64) -> WalkResult {
+    w.record.head_setpoint_offset = w.ctrl.design.offset;
     let (model, plan, sim) = (w.model, w.plan, w.sim);
     let rec = &w.record;
     let s = &w.stats;

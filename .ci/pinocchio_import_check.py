@@ -15,11 +15,16 @@ kept joints with their signs and the locked joints with their values.
 3. Our joint k = sign_k × Pinocchio's joint of the same name, so M_ours = D M_pin D, h_ours = D h_pin with
    D = diag(1, 1, 1, signs); the CoM's x and z compare directly. The errors are infinity-norm relative errors
    of the whole quantity (max |ours − pin| / max |pin|); the check fails above 1e-9.
+4. The exported URDF (`posture-opt export urdf MODEL.json`) in the robot's own joint convention: Pinocchio's model
+   of it (fixed root; the planar base is its base_x, base_z, base_pitch joints) compared in the same way, with
+   the same signs. A joint the import gave sign −1 is exported with axis 0 -1 0 and the original limits, so that
+   a URDF angle means the same motion as on the robot; its limits must equal the original URDF's.
 """
 
 import json
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -65,26 +70,19 @@ def reduced_model(urdf, imp):
     return pin.buildReducedModel(full, lock_ids, q_ref)
 
 
-def check(urdf, model_json):
-    spec = json.loads(Path(model_json).read_text())
-    imp = spec.get("import")
-    if imp is None:
-        sys.exit(f"{model_json}: no `import` section (not made by `posture-opt import urdf`)")
-    dump = json.loads(cargo("--example", "dump_dynamics", str(Path(model_json).resolve())))
+def compare(model, dump, sign_of, planar_root=False):
+    """Max relative and absolute errors of M, bias, M*qdd and CoM: ours vs Pinocchio's `model`, our joint k =
+    sign_of[name] × Pinocchio's joint of the same name; with `planar_root` our base_x, base_z, base_pitch are the
+    three dofs of Pinocchio's root joint, else its joints of those names (the exported URDF's)."""
+    data = model.createData()
     names = dump["joint_names"]
     nv = len(names)
-    model = reduced_model(urdf, imp)
-    data = model.createData()
-    if not np.allclose(model.gravity.linear, [0.0, 0.0, -dump["gravity"]], rtol=0, atol=1e-12):
-        sys.exit(f"gravity differs: pinocchio {model.gravity.linear}, ours (0, 0, -{dump['gravity']})")
-    sign = {j["name"]: j["sign"] for j in imp["joints"]}
     if model.nv != nv:
-        sys.exit(f"size mismatch: ours nv = {nv}, Pinocchio's reduced model nv = {model.nv} ({list(model.names)})")
-    # Index maps: our dof k -> Pinocchio's q and v indices, with sign.
+        sys.exit(f"size mismatch: ours nv = {nv}, Pinocchio's model nv = {model.nv} ({list(model.names)})")
     iq, iv, sg, kind = [], [], [], []
-    root = model.joints[1]
     for k, n in enumerate(names):
-        if k < 3:
+        if planar_root and k < 3:
+            root = model.joints[1]
             iq.append(root.idx_q + k)
             iv.append(root.idx_v + k)
             sg.append(1.0)
@@ -92,11 +90,11 @@ def check(urdf, model_json):
             continue
         jid = model.getJointId(n)
         if jid >= model.njoints:
-            sys.exit(f"our joint {n!r} is not in Pinocchio's reduced model")
+            sys.exit(f"our joint {n!r} is not in Pinocchio's model")
         j = model.joints[jid]
         iq.append(j.idx_q)
         iv.append(j.idx_v)
-        sg.append(sign[n])
+        sg.append(sign_of.get(n, 1.0))
         kind.append(j.nq)
     iv = np.array(iv)
     sg = np.array(sg)
@@ -136,14 +134,59 @@ def check(urdf, model_json):
             r = a / max(float(np.max(np.abs(ref))), 1e-300)
             worst[key] = max(worst[key], r)
             scale[key] = max(scale[key], a)
-    print(f"{spec['name']} ({urdf}): Pinocchio {pin.__version__}, reduced model nv = {model.nv} "
-          f"({len(imp['locked'])} joints locked), {len(dump['states'])} random states")
+    return worst, scale
+
+
+def report(worst, scale):
     ok = True
     for key in ["M", "bias", "M*qdd", "CoM"]:
         flag = "ok" if worst[key] <= REL_TOL else "FAIL"
         ok &= worst[key] <= REL_TOL
         print(f"  {key:<6} max rel err {worst[key]:.3e}  max abs err {scale[key]:.3e}  {flag}")
     return ok
+
+
+def check_exported(urdf, model_json, dump, sign):
+    """Step 4: the exported URDF, in the original's joint convention, against our model."""
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "exported.urdf"
+        cargo("--", "export", "urdf", str(Path(model_json).resolve()), "-o", str(out))
+        exported = pin.buildModelFromUrdf(str(out))
+    original = pin.buildModelFromUrdf(str(urdf))
+    ok = True
+    for n in dump["joint_names"][3:]:
+        e, o = exported.getJointId(n), original.getJointId(n)
+        lo_e, hi_e = exported.lowerPositionLimit[exported.joints[e].idx_q], exported.upperPositionLimit[exported.joints[e].idx_q]
+        j = original.joints[o]
+        if j.nq != 1:  # continuous: exported with ±2π
+            continue
+        lo_o, hi_o = original.lowerPositionLimit[j.idx_q], original.upperPositionLimit[j.idx_q]
+        if abs(lo_e - lo_o) > 1e-12 or abs(hi_e - hi_o) > 1e-12:
+            print(f"  FAIL: joint {n}: exported limits [{lo_e}, {hi_e}], original [{lo_o}, {hi_o}]")
+            ok = False
+    worst, scale = compare(exported, dump, sign)
+    print(f"  exported URDF (axes and limits in the robot's convention, {len(sign)} joints, "
+          f"{sum(1 for s in sign.values() if s < 0)} with axis -y):")
+    return report(worst, scale) and ok
+
+
+def check(urdf, model_json):
+    spec = json.loads(Path(model_json).read_text())
+    imp = spec.get("import")
+    if imp is None:
+        sys.exit(f"{model_json}: no `import` section (not made by `posture-opt import urdf`)")
+    dump = json.loads(cargo("--example", "dump_dynamics", str(Path(model_json).resolve())))
+    names = dump["joint_names"]
+    nv = len(names)
+    model = reduced_model(urdf, imp)
+    if not np.allclose(model.gravity.linear, [0.0, 0.0, -dump["gravity"]], rtol=0, atol=1e-12):
+        sys.exit(f"gravity differs: pinocchio {model.gravity.linear}, ours (0, 0, -{dump['gravity']})")
+    sign = {j["name"]: j["sign"] for j in imp["joints"]}
+    worst, scale = compare(model, dump, sign, planar_root=True)
+    print(f"{spec['name']} ({urdf}): Pinocchio {pin.__version__}, reduced model nv = {model.nv} "
+          f"({len(imp['locked'])} joints locked), {len(dump['states'])} random states")
+    ok = report(worst, scale)
+    return check_exported(urdf, model_json, dump, sign) and ok
 
 
 def main():

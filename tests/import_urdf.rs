@@ -4,6 +4,9 @@
 //! The exact agreement with Pinocchio's locked-joint reduction is checked by .ci/pinocchio_import_check.py.
 
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
+mod common;
+
+use common::toy_urdf::{import, joint, link, toy};
 use posture_opt::model::import::{import_urdf, import_urdf_str, ImportOptions};
 use posture_opt::model::{mjcf::to_mjcf, urdf::to_urdf, Model};
 use posture_opt::problem::Problem;
@@ -121,83 +124,6 @@ fn bundled_talos_model_is_the_import_of_the_stored_urdf() {
         assert!((file.inertia[i] - fresh.inertia[i]).abs() < 1e-12);
         assert!((file.joint_origin[i][0] - fresh.joint_origin[i][0]).abs() < 1e-12);
     }
-}
-
-const HEAD: &str = r#"<?xml version="1.0"?><robot name="toy">"#;
-
-fn link(name: &str, mass: f64, com_z: f64) -> String {
-    format!(
-        r#"<link name="{name}"><inertial><origin xyz="0 0 {com_z}"/><mass value="{mass}"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.02" iyz="0" izz="0.01"/></inertial></link>"#
-    )
-}
-
-fn joint(name: &str, kind: &str, parent: &str, child: &str, xyz: &str, axis: &str, extra: &str) -> String {
-    format!(
-        r#"<joint name="{name}" type="{kind}"><parent link="{parent}"/><child link="{child}"/><origin xyz="{xyz}"/><axis xyz="{axis}"/><limit lower="-1" upper="2" effort="50" velocity="5"/>{extra}</joint>"#
-    )
-}
-
-/// A toy biped: pelvis, per leg a hip roll (x), hip pitch (−y axis on the right), knee, ankle pitch and a foot
-/// with a box sole; a head on a continuous pitch joint.
-fn toy(extra_links: &str, extra_joints: &str) -> String {
-    let mut s = String::from(HEAD);
-    s += &link("pelvis", 5.0, 0.0);
-    for (side, y, axis) in [("l", 0.1, "0 1 0"), ("r", -0.1, "0 -1 0")] {
-        s += &link(&format!("{side}_roll"), 0.5, 0.0);
-        s += &link(&format!("{side}_thigh"), 3.0, -0.2);
-        s += &link(&format!("{side}_shin"), 2.0, -0.2);
-        s += &format!(
-            r#"<link name="{side}_foot"><inertial><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial><collision><origin xyz="0.03 0 -0.05"/><geometry><box size="0.2 0.1 0.02"/></geometry></collision></link>"#
-        );
-        s += &joint(
-            &format!("{side}_hip_roll"),
-            "revolute",
-            "pelvis",
-            &format!("{side}_roll"),
-            &format!("0 {y} 0"),
-            "1 0 0",
-            "",
-        );
-        s += &joint(
-            &format!("{side}_hip"),
-            "revolute",
-            &format!("{side}_roll"),
-            &format!("{side}_thigh"),
-            "0 0 0",
-            axis,
-            "",
-        );
-        s += &joint(
-            &format!("{side}_knee"),
-            "revolute",
-            &format!("{side}_thigh"),
-            &format!("{side}_shin"),
-            "0 0 -0.4",
-            "0 1 0",
-            "",
-        );
-        s += &joint(
-            &format!("{side}_ankle"),
-            "revolute",
-            &format!("{side}_shin"),
-            &format!("{side}_foot"),
-            "0 0 -0.4",
-            "0 1 0",
-            "",
-        );
-    }
-    s += &link("head", 2.0, 0.1);
-    s += &joint("neck", "continuous", "pelvis", "head", "0 0 0.5", "0 1 0", "");
-    s += extra_links;
-    s += extra_joints;
-    s += "</robot>";
-    s
-}
-
-fn import(text: &str, opts: &ImportOptions) -> Result<Model, String> {
-    import_urdf_str("toy.urdf", text, opts)
-        .and_then(|i| Model::from_spec("toy", i.spec))
-        .map_err(|e| e.to_string())
 }
 
 #[test]

@@ -2,7 +2,7 @@
 
 use anyhow::{anyhow, Context};
 use clap::Args;
-use posture_opt::model::import::{import_urdf, ImportOptions, SoleOption};
+use posture_opt::model::import::{import_urdf, Axis, ImportOptions, SoleOption};
 use std::path::PathBuf;
 
 /// Arguments of `posture-opt import urdf`.
@@ -28,6 +28,14 @@ pub struct UrdfArgs {
     /// sole z from the ankle joint, m, world-aligned.
     #[arg(long, value_name = "HEEL_X,TOE_X,Z", allow_hyphen_values = true)]
     pub sole: Option<String>,
+    /// The robot's forward axis in the URDF's root frame: x, -x, y, -y, z or -z (default: detected from the soles,
+    /// else x).
+    #[arg(long, value_name = "AXIS", allow_hyphen_values = true)]
+    pub forward: Option<String>,
+    /// The robot's up axis in the URDF's root frame (default: detected from the feet; one other than z must be
+    /// stated).
+    #[arg(long, value_name = "AXIS", allow_hyphen_values = true)]
+    pub up: Option<String>,
     /// Largest angle between a kept joint's axis and ±y, rad (tilts up to it are projected away and reported).
     #[arg(long, default_value_t = 1e-3)]
     pub tilt_tolerance: f64,
@@ -63,6 +71,20 @@ pub fn urdf(a: &UrdfArgs) -> anyhow::Result<()> {
         name: a.name.clone(),
         ..ImportOptions::default()
     };
+    for (given, flag, out) in [
+        (&a.forward, "--forward", &mut opts.forward),
+        (&a.up, "--up", &mut opts.up),
+    ] {
+        if let Some(s) = given {
+            *out = Some(Axis::parse(s).ok_or_else(|| {
+                posture_opt::Error::invalid(
+                    "command line",
+                    flag,
+                    format!("expected x, -x, y, -y, z or -z, got {s:?}"),
+                )
+            })?);
+        }
+    }
     for l in &a.lock {
         let (j, v) = l.split_once('=').ok_or_else(|| {
             posture_opt::Error::invalid("command line", "--lock", format!("expected JOINT=VALUE, got {l:?}"))

@@ -57,6 +57,12 @@ pub struct ImportSpec {
     pub robot: String,
     /// The URDF link that became the floating base body.
     pub base_link: String,
+    /// The robot's forward axis in the URDF's root frame (`+x`, `-x`, …), our +x.
+    #[serde(default = "plus_x")]
+    pub forward: String,
+    /// The robot's up axis in the URDF's root frame, our +z.
+    #[serde(default = "plus_z")]
+    pub up: String,
     /// Largest angle between a kept joint's axis and ±y at the reference posture, rad.
     pub max_tilt: f64,
     /// The tolerance used for that angle (`--tilt-tolerance`), rad.
@@ -67,6 +73,14 @@ pub struct ImportSpec {
     pub locked: Vec<LockedJoint>,
     /// Each of our bodies and the URDF links merged into it.
     pub bodies: Vec<MergedBody>,
+}
+
+fn plus_x() -> String {
+    "+x".into()
+}
+
+fn plus_z() -> String {
+    "+z".into()
 }
 
 /// A URDF joint kept as one of our joints.

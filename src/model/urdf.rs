@@ -8,7 +8,11 @@
 //! * A `<mujoco><compiler …/></mujoco>` element makes the file load in MuJoCo unchanged: `fusestatic="false"`
 //!   keeps the named points (foot contact points, tips) as bodies, i.e. frames; `discardvisual="false"`,
 //!   `strippath="false"`; no mass or inertia bounds are needed. Pinocchio and urdfdom ignore the element.
-//! * Revolute joints rotate about +y (`axis 0 1 0`); a positive angle turns +z towards +x, as in the model.
+//! * Revolute joints rotate about +y (`axis 0 1 0`); a positive angle turns +z towards +x, as in the model. A
+//!   joint that an import gave sign −1 (its URDF axis was −y: `import.joints[].sign`) is written in the original
+//!   robot's convention instead: `axis 0 -1 0` with the limits negated and swapped, so that a URDF joint angle
+//!   means the same motion in the export as on the real robot (Pinocchio, ROS tools and the robot's own
+//!   controllers read the same q). Our angle is then −(the exported URDF's angle), as for the original URDF.
 //! * Every named point (link tips `<body>_tip`, foot contact points, …) is a massless link of the same name on a
 //!   fixed joint `<point>_frame`, after all movable joints.
 //! * Inertia: only i_yy acts in the sagittal plane; i_xx and i_zz are set equal to it so that the 3-D tensor is
@@ -99,14 +103,16 @@ fn movable_joint(model: &Model, i: usize) -> urdf_rs::Joint {
     } else {
         model.body_name[model.parent[i]].as_str()
     };
+    let sign = urdf_sign(model, i);
     let (joint_type, axis) = match model.joint_kind[i] {
-        JointKind::Revolute => (urdf_rs::JointType::Revolute, [0.0, 1.0, 0.0]),
+        JointKind::Revolute => (urdf_rs::JointType::Revolute, [0.0, sign, 0.0]),
         JointKind::Prismatic(a) => (urdf_rs::JointType::Prismatic, [a[0], 0.0, a[1]]),
     };
-    let (lower, upper, effort) = if model.actuated[i] {
-        (model.lower[i], model.upper[i], model.effort[i])
-    } else {
-        (-BASE_JOINT_LIMIT, BASE_JOINT_LIMIT, 0.0)
+    let (lower, upper, effort) = match (model.actuated[i], sign < 0.0) {
+        (true, false) => (model.lower[i], model.upper[i], model.effort[i]),
+        // The original convention: URDF angle = −ours, so its limits are ours negated and swapped.
+        (true, true) => (-model.upper[i], -model.lower[i], model.effort[i]),
+        (false, _) => (-BASE_JOINT_LIMIT, BASE_JOINT_LIMIT, 0.0),
     };
     urdf_rs::Joint {
         name: model.joint_name[i].clone(),
@@ -131,6 +137,20 @@ fn movable_joint(model: &Model, i: usize) -> urdf_rs::Joint {
         }),
         mimic: None,
         safety_controller: None,
+    }
+}
+
+/// The sign of revolute joint `i` in the original robot's URDF: −1 where an import recorded sign −1 (URDF axis −y),
+/// else 1 (also for prismatic and base joints, and for models not imported).
+pub fn urdf_sign(model: &Model, i: usize) -> f64 {
+    let Some(imp) = &model.spec.import else { return 1.0 };
+    if model.joint_kind[i] != JointKind::Revolute || !model.actuated[i] {
+        return 1.0;
+    }
+    let name = &model.joint_name[i];
+    match imp.joints.iter().find(|j| &j.name == name) {
+        Some(j) if j.sign < 0.0 => -1.0,
+        _ => 1.0,
     }
 }
 

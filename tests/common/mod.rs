@@ -74,3 +74,4 @@ pub fn pendulum_json(l: &[f64], m: &[f64], c: &[f64], i: &[f64]) -> String {
         joints.join(",")
     )
 }
+pub mod toy_urdf;

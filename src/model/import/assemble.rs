@@ -2,6 +2,7 @@
 //! locked joints, the bodies, feet and head, with the provenance (`import`) and the report for the terminal.
 
 use super::bodies::Body;
+use super::orient::{Axis, Orientation};
 use super::points::Points;
 use super::tree::{Role, Tree};
 use super::ImportOptions;
@@ -31,6 +32,7 @@ pub(crate) fn model_spec(
     tree: &Tree,
     bodies: &[Body],
     pts: Points,
+    orientation: &Orientation,
     opts: &ImportOptions,
 ) -> (ModelSpec, Vec<String>) {
     let robot = tree.robot;
@@ -43,13 +45,23 @@ pub(crate) fn model_spec(
         "Body frames are aligned with the world at the reference posture with their origin at the joint; CoM projected on the sagittal plane; inertia = I_yy about the merged CoM in world orientation.".to_string(),
         "A kept joint whose URDF axis is −y has sign −1: our angle = −(URDF angle), limits swapped (see `import.joints`).".to_string(),
     ];
-    let report = vec![format!(
-        "URDF robot {:?}: {} links, {} joints; base link {:?}",
-        robot.name,
-        nl,
-        robot.joints.len(),
-        robot.links[tree.base].name
-    )];
+    let report = vec![
+        format!(
+            "URDF robot {:?}: {} links, {} joints; base link {:?}",
+            robot.name,
+            nl,
+            robot.joints.len(),
+            robot.links[tree.base].name
+        ),
+        orientation.report.clone(),
+    ];
+    let mut assumptions = assumptions;
+    if orientation.forward != Axis::X || orientation.up != Axis::Z {
+        assumptions.push(format!(
+            "The robot faces {} and stands along {} of the URDF's root frame ({}): the model is the URDF turned so that these are +x and +z (`import.forward`, `import.up`).",
+            orientation.forward, orientation.up, orientation.report
+        ));
+    }
     let mut out = Assembly {
         assumptions,
         report,
@@ -76,6 +88,10 @@ pub(crate) fn model_spec(
         "head: link {} in body {}, task point {}",
         robot.links[pts.head_link].name, bodies[pts.head_body].name, pts.head_source
     ));
+    // The choices made without the user's word (a sole length, the head link), in the report and the assumptions.
+    out.report
+        .extend(pts.assumptions.iter().map(|a| format!("  note: {a}")));
+    out.assumptions.extend(pts.assumptions);
     let max_tilt = tree.max_tilt;
     if max_tilt > 0.0 {
         out.report.push(format!(
@@ -118,6 +134,8 @@ pub(crate) fn model_spec(
             file: file.to_string(),
             robot: robot.name.clone(),
             base_link: robot.links[tree.base].name.clone(),
+            forward: orientation.forward.to_string(),
+            up: orientation.up.to_string(),
             max_tilt: tree.max_tilt,
             tilt_tolerance: opts.tilt_tolerance,
             joints: out.imported,
@@ -244,6 +262,15 @@ fn body_specs(
             body.inertia_yy,
             links.join(", ")
         ));
+        if let Some(raw) = body.point_mass {
+            let why = format!(
+                "Body {} is a point mass in the URDF (merged I_yy = {raw:.1e} kg·m², zero within round-off): I_yy = {:.0e} kg·m² used (a model needs I > 0).",
+                body.name,
+                super::bodies::POINT_MASS_INERTIA
+            );
+            out.report.push(format!("  {why}"));
+            out.assumptions.push(why);
+        }
         merged.push(MergedBody {
             body: body.name.clone(),
             links,

@@ -6,6 +6,13 @@ use super::tree::{origin_iso, Role, Tree};
 use crate::error::{Error, Result};
 use nalgebra::{Matrix3, Point3, Vector3};
 
+/// A merged I_yy in [−this, 0] kg·m² is a point mass's zero up to the URDF's round-off (example-robot-data's
+/// iCub gives inertia entries of ±1e-20 and a 1.264 kg link I_yy = −4.0e-25).
+pub const POINT_MASS_ROUNDOFF: f64 = 1e-12;
+/// I_yy given to a point-mass body (I_yy = 0 within [`POINT_MASS_ROUNDOFF`]), kg·m²: a model needs I > 0; this
+/// is below what any dynamics comparison resolves (M's entries are ≥ 1e-2 for a humanoid).
+pub const POINT_MASS_INERTIA: f64 = 1e-9;
+
 /// One of our bodies during the import.
 pub(crate) struct Body {
     /// The kept joint's child link name (the base link's for the base).
@@ -24,6 +31,8 @@ pub(crate) struct Body {
     pub com: Vector3<f64>,
     /// Rotational inertia about the pitch axis through `com`, kg·m².
     pub inertia_yy: f64,
+    /// The URDF's merged I_yy where it was a point mass's zero (replaced by [`POINT_MASS_INERTIA`]).
+    pub point_mass: Option<f64>,
 }
 
 /// The bodies (base first, then one per kept joint in depth-first order); fills `tree.body_of_link`. Every
@@ -33,7 +42,7 @@ pub(crate) fn build_bodies(file: &str, tree: &mut Tree) -> Result<Vec<Body>> {
     for b in &mut bodies {
         mass_properties(file, tree, b)?;
     }
-    check_masses(file, tree, &bodies)?;
+    check_masses(file, tree, &mut bodies)?;
     Ok(bodies)
 }
 
@@ -49,6 +58,7 @@ fn assign_links(tree: &mut Tree) -> Vec<Body> {
         mass: 0.0,
         com: Vector3::zeros(),
         inertia_yy: 0.0,
+        point_mass: None,
     }];
     tree.body_of_link[tree.base] = Some(0);
     for &k in &tree.order {
@@ -67,6 +77,7 @@ fn assign_links(tree: &mut Tree) -> Vec<Body> {
                 mass: 0.0,
                 com: Vector3::zeros(),
                 inertia_yy: 0.0,
+                point_mass: None,
             });
             bodies.len() - 1
         } else {
@@ -119,11 +130,12 @@ fn mass_properties(file: &str, tree: &Tree, b: &mut Body) -> Result<()> {
     Ok(())
 }
 
-/// Every body has a positive mass and a positive I_yy, else an error naming its links and the fix.
-fn check_masses(file: &str, tree: &Tree, bodies: &[Body]) -> Result<()> {
+/// Every body has a positive mass and a positive I_yy (a point mass's zero I_yy, within round-off, becomes
+/// [`POINT_MASS_INERTIA`]), else an error naming its links and the fix.
+fn check_masses(file: &str, tree: &Tree, bodies: &mut [Body]) -> Result<()> {
     let robot = tree.robot;
     let bad = |field: &str, msg: String| Error::invalid(file, field, msg);
-    for b in bodies {
+    for b in bodies.iter_mut() {
         let links: Vec<&str> = b.links.iter().map(|&l| robot.links[l].name.as_str()).collect();
         let what = match b.joint {
             Some(k) => format!("moved by joint {:?}", robot.joints[k].name),
@@ -145,6 +157,10 @@ fn check_masses(file: &str, tree: &Tree, bodies: &[Body]) -> Result<()> {
                     links.join(", ")
                 ),
             ));
+        }
+        if b.inertia_yy.is_finite() && (-POINT_MASS_ROUNDOFF..=0.0).contains(&b.inertia_yy) {
+            b.point_mass = Some(b.inertia_yy);
+            b.inertia_yy = POINT_MASS_INERTIA;
         }
         if !(b.inertia_yy.is_finite() && b.inertia_yy > 0.0) {
             return Err(bad(

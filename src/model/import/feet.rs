@@ -4,18 +4,14 @@
 //!   (link origin or collision geometry) with y > 0 (left) or y < 0 (right) at the reference posture. The foot
 //!   body is the kept body that link belongs to; if that body has exactly one kept child body (a toe joint), the
 //!   child is the toe segment.
-//! * **Sole.** From the collision geometry of the foot's links (and the toe's): boxes (8 corners), spheres (the
-//!   lowest point and ± radius along x), cylinders and capsules (points on the rims and caps); meshes are
-//!   ignored (not read). The sole height is the lowest point; heel and toe tip are the rearmost and foremost
-//!   points within 5 mm of it (all points if those span less than 2 cm). Without such geometry, the origins of
-//!   massless marker links of the foot below the ankle (sole frames, force-sensor frames) if they span 2 cm;
-//!   else `--sole
-//!   HEEL_X,TOE_X,Z` (m, world-aligned, from the ankle joint) gives it. Rigid foot: the ball (a third contact
-//!   point) sits at 70 % of the sole from the heel; with a toe segment it is below the toe joint and the toe tip
-//!   is on the toe.
+//! * **Sole.** `--sole`, else the collision geometry, else marker frames (see the `sole` submodule). Rigid foot:
+//!   the ball (a third contact point) sits at 70 % of the sole from the heel; with a toe segment it is below the
+//!   toe joint and the toe tip is on the toe.
 //! * **Head.** `--head LINK[@x,y,z]`: the task point is the link frame's point at the offset; without an offset
 //!   the top of the link's collision geometry above its CoM (or the CoM). Default link: the highest link with
-//!   mass whose name contains `head` (else any link so named), else the link whose CoM is highest.
+//!   mass whose name contains `head` (else any link so named), else — stated in the report and the model's
+//!   assumptions — the link with mass whose CoM is highest within 5 cm of the sagittal plane (not an arm's);
+//!   without one an error asks for `--head`.
 
 use super::{origin_iso, ImportOptions, Tree};
 use crate::error::{Error, Result};
@@ -23,23 +19,8 @@ use nalgebra::{Point3, Vector3};
 
 /// A link is on a side when its origin is farther than this from the sagittal plane (|y| > …), m.
 const SIDE_OFFSET: f64 = 1e-3;
-/// Sole points: collision points within this height of the lowest one, m.
-const SOLE_BAND: f64 = 0.005;
-/// Shortest heel-to-toe span accepted as a sole, m.
-const MIN_SOLE_SPAN: f64 = 0.02;
-/// Marker frames count when at least this far below the ankle, m.
-const MARKER_BELOW_ANKLE: f64 = 0.01;
-
-/// `--sole HEEL_X,TOE_X,Z`: m, world-aligned, from the ankle (the foot body's joint).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SoleOption {
-    /// Heel x from the ankle, m.
-    pub heel_x: f64,
-    /// Toe-tip x from the ankle, m.
-    pub toe_x: f64,
-    /// Sole z relative to the ankle, m.
-    pub z: f64,
-}
+/// A head chosen without a name has its CoM at most this far from the sagittal plane (not on an arm), m.
+pub const MIDLINE: f64 = 0.05;
 
 /// World points of every link's primitive collision shapes at the reference posture.
 pub(crate) struct Geometry {
@@ -154,153 +135,66 @@ pub(crate) fn find_feet(file: &str, tree: &Tree, opts: &ImportOptions) -> Result
     Ok(out)
 }
 
-/// The sole of one foot, world coordinates at the reference posture.
-pub(crate) struct Sole {
-    pub heel_x: f64,
-    pub toe_x: f64,
-    pub z: f64,
+/// The head: its link, task point (world, reference posture), where the point came from and, when the link was
+/// not named `*head*` or given, the stated choice (for the model's assumptions).
+pub(crate) struct Head {
+    pub link: usize,
+    pub point: Vector3<f64>,
     pub source: String,
+    pub assumed: Option<String>,
 }
 
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn sole(
-    file: &str,
-    side: &str,
-    geo: &Geometry,
-    tree: &Tree,
-    foot_links: &[usize],
-    toe_links: &[usize],
-    ankle: Vector3<f64>,
-    opt: Option<SoleOption>,
-) -> Result<Sole> {
-    let pts: Vec<Vector3<f64>> = foot_links
-        .iter()
-        .chain(toe_links)
-        .flat_map(|&l| geo.points[l].iter().copied())
-        .collect();
-    if !pts.is_empty() {
-        let z = pts.iter().map(|p| p[2]).fold(f64::INFINITY, f64::min);
-        let bottom: Vec<&Vector3<f64>> = pts.iter().filter(|p| p[2] <= z + SOLE_BAND).collect();
-        let span = |v: &[&Vector3<f64>]| {
-            (
-                v.iter().map(|p| p[0]).fold(f64::INFINITY, f64::min),
-                v.iter().map(|p| p[0]).fold(f64::NEG_INFINITY, f64::max),
-            )
-        };
-        let (mut h, mut t) = span(&bottom);
-        if t - h < MIN_SOLE_SPAN {
-            let all: Vec<&Vector3<f64>> = pts.iter().collect();
-            (h, t) = span(&all);
-        }
-        let shapes: usize = foot_links
-            .iter()
-            .chain(toe_links)
-            .map(|&l| {
-                tree.robot.links[l]
-                    .collision
-                    .iter()
-                    .filter(|c| !matches!(c.geometry, urdf_rs::Geometry::Mesh { .. }))
-                    .count()
-            })
-            .sum();
-        if t - h >= MIN_SOLE_SPAN {
-            return Ok(Sole {
-                heel_x: h,
-                toe_x: t,
-                z,
-                source: format!("collision geometry ({shapes} primitive shapes)"),
-            });
-        }
-    }
-    // Marker frames: massless links without geometry (sole frames, force sensors) below the ankle.
-    let markers: Vec<usize> = foot_links
-        .iter()
-        .chain(toe_links)
-        .copied()
-        .filter(|&l| {
-            let link = &tree.robot.links[l];
-            link.inertial.mass.value == 0.0
-                && link.collision.is_empty()
-                && tree.pose[l].unwrap().translation.vector[2] < ankle[2] - MARKER_BELOW_ANKLE
-        })
-        .collect();
-    if !markers.is_empty() {
-        let pts: Vec<Vector3<f64>> = markers
-            .iter()
-            .map(|&l| tree.pose[l].unwrap().translation.vector)
-            .collect();
-        let z = pts.iter().map(|p| p[2]).fold(f64::INFINITY, f64::min);
-        let xs = pts.iter().filter(|p| p[2] <= z + SOLE_BAND).map(|p| p[0]);
-        let (h, t) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)));
-        if t - h >= MIN_SOLE_SPAN && opt.is_none() {
-            let names: Vec<&str> = markers.iter().map(|&l| tree.link_name(l)).collect();
-            return Ok(Sole {
-                heel_x: h,
-                toe_x: t,
-                z,
-                source: format!("the frames of massless links {}", names.join(", ")),
-            });
-        }
-    }
-    if let Some(s) = opt {
-        if !(s.heel_x < s.toe_x && [s.heel_x, s.toe_x, s.z].iter().all(|v| v.is_finite())) {
-            return Err(Error::invalid(file, "--sole", "needs HEEL_X < TOE_X, finite, in m"));
-        }
-        return Ok(Sole {
-            heel_x: ankle[0] + s.heel_x,
-            toe_x: ankle[0] + s.toe_x,
-            z: ankle[2] + s.z,
-            source: "--sole".into(),
-        });
-    }
-    let names: Vec<&str> = foot_links.iter().map(|&l| tree.link_name(l)).collect();
-    Err(Error::invalid(
-        file,
-        format!("--{side}-foot"),
-        format!(
-            "the {side} foot (links {}) has no box, sphere, cylinder or capsule collision geometry spanning 2 cm (meshes are not read); give the sole with --sole HEEL_X,TOE_X,Z (m from the ankle joint, e.g. --sole -0.08,0.15,-0.10)",
-            names.join(", ")
-        ),
-    ))
-}
-
-/// The head link, its task point (world, reference posture) and where the point came from.
-pub(crate) fn head(
-    file: &str,
-    tree: &Tree,
-    geo: &Geometry,
-    opts: &ImportOptions,
-) -> Result<(usize, Vector3<f64>, String)> {
+/// The head link: `--head`, else the highest link named `*head*` (with mass first: a head, not a camera or IMU
+/// frame on it), else the link with mass whose CoM is highest within [`MIDLINE`] of the sagittal plane (stated).
+fn head_link(file: &str, tree: &Tree, opts: &ImportOptions) -> Result<(usize, Option<[f64; 3]>, Option<String>)> {
     let robot = tree.robot;
+    if let Some((name, off)) = &opts.head {
+        return Ok((lookup(file, tree, "--head", name)?, *off, None));
+    }
     let in_robot = |l: &usize| tree.body_of_link[*l].is_some();
     let z = |l: usize| tree.pose[l].unwrap().translation.vector[2];
-    let (link, offset) = match &opts.head {
-        Some((name, off)) => (lookup(file, tree, "--head", name)?, *off),
-        None => {
-            // Prefer links with mass (a head, not a camera or IMU frame on it), then the highest.
-            let massive = |l: &usize| robot.links[*l].inertial.mass.value > 0.0;
-            let named = |need_mass: bool| {
-                (0..robot.links.len())
-                    .filter(in_robot)
-                    .filter(|l| !need_mass || massive(l))
-                    .filter(|&l| robot.links[l].name.to_lowercase().contains("head"))
-                    .max_by(|&a, &b| z(a).total_cmp(&z(b)))
-            };
-            // Without a head link: the link whose CoM is highest.
-            let com_z = |l: usize| {
-                let inr = &robot.links[l].inertial;
-                (tree.pose[l].unwrap() * Point3::from(Vector3::from(inr.origin.xyz.0))).z
-            };
-            let l = named(true).or_else(|| named(false)).or_else(|| {
-                (0..robot.links.len())
-                    .filter(in_robot)
-                    .filter(massive)
-                    .max_by(|&a, &b| com_z(a).total_cmp(&com_z(b)))
-            });
-            (l.expect("the base link is in the robot"), None)
-        }
+    let massive = |l: &usize| robot.links[*l].inertial.mass.value > 0.0;
+    let named = |need_mass: bool| {
+        (0..robot.links.len())
+            .filter(in_robot)
+            .filter(|l| !need_mass || massive(l))
+            .filter(|&l| robot.links[l].name.to_lowercase().contains("head"))
+            .max_by(|&a, &b| z(a).total_cmp(&z(b)))
     };
+    if let Some(l) = named(true).or_else(|| named(false)) {
+        return Ok((l, None, None));
+    }
+    let com = |l: usize| tree.pose[l].unwrap() * Point3::from(Vector3::from(robot.links[l].inertial.origin.xyz.0));
+    let Some(l) = (0..robot.links.len())
+        .filter(in_robot)
+        .filter(massive)
+        .filter(|&l| com(l).y.abs() <= MIDLINE)
+        .max_by(|&a, &b| com(a).z.total_cmp(&com(b).z))
+    else {
+        return Err(Error::invalid(
+            file,
+            "--head",
+            "no link is named *head* and no link with mass has its CoM within 5 cm of the sagittal plane; name the head link with --head LINK[@X,Y,Z]",
+        ));
+    };
+    let why = format!(
+        "No URDF link is named *head*: the head is link {}, the highest CoM within {MIDLINE} m of the sagittal plane (name another with --head LINK[@X,Y,Z]).",
+        robot.links[l].name
+    );
+    Ok((l, None, Some(why)))
+}
+
+/// The head link and its task point (see [`head_link`] and the module docs).
+pub(crate) fn head(file: &str, tree: &Tree, geo: &Geometry, opts: &ImportOptions) -> Result<Head> {
+    let robot = tree.robot;
+    let (link, offset, assumed) = head_link(file, tree, opts)?;
     let pose = tree.pose[link].unwrap();
+    let head = |point: Vector3<f64>, source: String| Head {
+        link,
+        point,
+        source,
+        assumed: assumed.clone(),
+    };
     if let Some(o) = offset {
         if !o.iter().all(|v| v.is_finite()) {
             return Err(Error::invalid(
@@ -310,8 +204,7 @@ pub(crate) fn head(
             ));
         }
         let p = pose * Point3::new(o[0], o[1], o[2]);
-        return Ok((
-            link,
+        return Ok(head(
             p.coords,
             format!("offset [{}, {}, {}] m in the link frame", o[0], o[1], o[2]),
         ));
@@ -324,12 +217,11 @@ pub(crate) fn head(
     };
     let top = geo.points[link].iter().map(|p| p[2]).fold(f64::NEG_INFINITY, f64::max);
     if top.is_finite() && top > com[2] {
-        Ok((
-            link,
+        Ok(head(
             Vector3::new(com[0], com[1], top),
             "the top of its collision geometry above its CoM".into(),
         ))
     } else {
-        Ok((link, com, "its CoM".into()))
+        Ok(head(com, "its CoM".into()))
     }
 }

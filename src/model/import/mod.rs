@@ -31,13 +31,19 @@
 //! naming the joint. `mimic`: locked at multiplier·value + offset of its master, which must be locked too (a
 //! mimic of a kept joint would couple two of our joints: an error naming both).
 //!
+//! **Orientation.** The robot's forward and up axes in the URDF's root frame are detected from the feet (or
+//! stated), and the model is the URDF turned so that they are our +x and +z (the `orient` submodule).
+//!
 //! **Feet and head** are found as the `feet` submodule describes (sole from the collision geometry, head link).
 
 mod assemble;
 mod bodies;
 mod feet;
+mod orient;
 mod points;
+mod sole;
 mod tree;
+mod xml;
 
 use super::spec::*;
 use crate::error::{Error, Result};
@@ -46,7 +52,9 @@ pub(crate) use tree::{origin_iso, Tree};
 
 pub use assemble::{CONTINUOUS_LIMIT, DEFAULT_EFFORT, MIN_BODY_LENGTH, STANDARD_GRAVITY};
 
-pub use feet::SoleOption;
+pub use bodies::{POINT_MASS_INERTIA, POINT_MASS_ROUNDOFF};
+pub use orient::Axis;
+pub use sole::{SoleOption, SOLE_LENGTH_PER_LEG};
 
 /// Default largest angle between a kept joint's axis and ±y, rad (real URDFs carry ~1e-6 rad from exporting).
 pub const DEFAULT_TILT_TOLERANCE: f64 = 1e-3;
@@ -71,6 +79,11 @@ pub struct ImportOptions {
     pub tilt_tolerance: f64,
     /// Model name (default: the URDF's robot name).
     pub name: Option<String>,
+    /// The robot's forward axis in the URDF's root frame (default: detected from the feet, else +x).
+    pub forward: Option<Axis>,
+    /// The robot's up axis in the URDF's root frame (default: detected from the feet; other than +z refused
+    /// unless stated).
+    pub up: Option<Axis>,
 }
 
 impl Default for ImportOptions {
@@ -83,6 +96,8 @@ impl Default for ImportOptions {
             sole: None,
             tilt_tolerance: DEFAULT_TILT_TOLERANCE,
             name: None,
+            forward: None,
+            up: None,
         }
     }
 }
@@ -121,19 +136,10 @@ pub fn import_urdf(path: &Path, opts: &ImportOptions) -> Result<Imported> {
     import_urdf_str(&path.display().to_string(), &text, opts)
 }
 
-/// The URDF parse error (exit 2), on the field `urdf`.
-fn parse_err(file: &str, msg: String) -> Error {
-    Error::Parse {
-        file: file.to_string(),
-        field: "urdf".into(),
-        message: msg,
-    }
-}
-
 /// Reduces URDF text (see the module docs): the link tree at the reference posture, our bodies, the feet, head
 /// and tips, then the model spec, built and validated structurally.
 pub fn import_urdf_str(file: &str, text: &str, opts: &ImportOptions) -> Result<Imported> {
-    let robot = urdf_rs::read_from_string(text).map_err(|e| parse_err(file, format!("not a readable URDF: {e}")))?;
+    let robot = xml::read_robot(file, text)?;
     if !(opts.tilt_tolerance.is_finite() && opts.tilt_tolerance >= 0.0 && opts.tilt_tolerance < MAX_TILT_TOLERANCE) {
         return Err(Error::invalid(
             file,
@@ -142,9 +148,13 @@ pub fn import_urdf_str(file: &str, text: &str, opts: &ImportOptions) -> Result<I
         ));
     }
     let mut tree = Tree::new(file, &robot, opts)?;
+    let orientation = orient::orientation(file, &tree, &feet::Geometry::new(&tree), opts)?;
+    if orientation.forward != Axis::X || orientation.up != Axis::Z {
+        tree.turn(file, orientation.rotation, opts)?;
+    }
     let bodies = bodies::build_bodies(file, &mut tree)?;
     let points = points::find_points(file, &tree, &bodies, opts)?;
-    let (spec, report) = assemble::model_spec(file, &tree, &bodies, points, opts);
+    let (spec, report) = assemble::model_spec(file, &tree, &bodies, points, &orientation, opts);
     // The result must be a valid model.
     let model = super::Model::from_spec(file, spec.clone())?;
     Ok(Imported { spec, report, model })

@@ -3,6 +3,7 @@
 
 use super::bodies::{kept_children, subtree_bodies, subtree_links, Body};
 use super::feet;
+use super::sole::{self, FootFrame};
 use super::tree::Tree;
 use super::ImportOptions;
 use crate::error::{Error, Result};
@@ -19,6 +20,8 @@ pub(crate) struct Points {
     pub points: Vec<PointSpec>,
     /// One line per foot.
     pub report_feet: Vec<String>,
+    /// What was assumed (for the model's assumptions), e.g. a sole length.
+    pub assumptions: Vec<String>,
     /// Right foot, then left.
     pub feet: Vec<FootSpec>,
     /// The head link and the body holding it.
@@ -38,6 +41,7 @@ pub(crate) fn find_points(file: &str, tree: &Tree, bodies: &[Body], opts: &Impor
     let mut out = Points {
         points: Vec::new(),
         report_feet: Vec::new(),
+        assumptions: Vec::new(),
         feet: Vec::new(),
         head_link: 0,
         head_body: 0,
@@ -59,12 +63,13 @@ pub(crate) fn find_points(file: &str, tree: &Tree, bodies: &[Body], opts: &Impor
             ),
         ));
     }
-    let (head_link, head_world, head_source) = feet::head(file, tree, &geo, opts)?;
-    let head_body = tree.body_of_link[head_link].expect("head inside the robot");
-    tips.insert(head_body, head_world);
-    out.head_link = head_link;
+    let head = feet::head(file, tree, &geo, opts)?;
+    let head_body = tree.body_of_link[head.link].expect("head inside the robot");
+    tips.insert(head_body, head.point);
+    out.head_link = head.link;
     out.head_body = head_body;
-    out.head_source = head_source;
+    out.head_source = head.source;
+    out.assumptions.extend(head.assumed);
     out.tip_local = body_tips(bodies, head_body, &tips);
     Ok(out)
 }
@@ -97,18 +102,31 @@ fn foot(
     }
     let kc = kept_children(bodies, fb);
     let toe = if kc.len() == 1 { Some(kc[0]) } else { None };
-    let foot_links_all: Vec<usize> = bodies[fb].links.clone();
-    let toe_links: Vec<usize> = toe.map(|t| subtree_links(bodies, t)).unwrap_or_default();
-    let sole = feet::sole(
-        file,
+    let mut links: Vec<usize> = bodies[fb].links.clone();
+    links.extend(toe.map(|t| subtree_links(bodies, t)).unwrap_or_default());
+    // The hip: the leg's topmost kept joint (its body's parent is the base).
+    let mut hip = fb;
+    while let Some(p) = bodies[hip].parent.filter(|&p| p != 0) {
+        hip = p;
+    }
+    let given = if side == "right" {
+        &opts.right_foot
+    } else {
+        &opts.left_foot
+    };
+    let frame = FootFrame {
         side,
-        geo,
-        tree,
-        &foot_links_all,
-        &toe_links,
-        bodies[fb].origin,
-        opts.sole,
-    )?;
+        field: if given.is_some() {
+            format!("--{side}-foot")
+        } else {
+            format!("{side} foot")
+        },
+        links,
+        ankle: bodies[fb].origin,
+        hip_z: bodies[hip].origin[2],
+    };
+    let sole = sole::sole(file, geo, tree, &frame, opts.sole)?;
+    out.assumptions.extend(sole.assumed.clone());
     let o = bodies[fb].origin;
     let link_names: Vec<&str> = robot.links.iter().map(|l| l.name.as_str()).collect();
     let heel_name = unique(robot, format!("{side}_heel"), &link_names);

@@ -4,7 +4,7 @@
 
 use super::ImportOptions;
 use crate::error::{Error, Result};
-use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Rotation3, Translation3, Unit, UnitQuaternion, Vector3};
 use std::collections::HashMap;
 
 /// Shortest URDF joint axis accepted as a direction (the axis is normalised), in the URDF's length units.
@@ -50,22 +50,36 @@ pub(crate) struct Tree<'a> {
     pub role: Vec<Role>,
     /// Largest tilt of a kept joint's axis from ±y, rad.
     pub max_tilt: f64,
-    /// World pose of every link frame at the reference posture (identity for the base link).
+    /// World pose of every link frame at the reference posture (`rotation` for the base link).
     pub pose: Vec<Option<Isometry3<f64>>>,
     /// Kept body of every link (index into the body list), `None` outside the robot (filled by the bodies step).
     pub body_of_link: Vec<Option<usize>>,
+    /// World ← URDF root frame (the robot's forward and up turned to +x and +z; identity by URDF's convention).
+    pub rotation: Rotation3<f64>,
 }
 
 impl<'a> Tree<'a> {
-    /// Indexes `robot`, evaluates the reference posture and assigns the joint roles (see the module docs).
+    /// Indexes `robot`, evaluates the reference posture with the root frame as the world and assigns the joint
+    /// roles (see the module docs); [`Tree::turn`] turns it to the robot's orientation.
     pub fn new(file: &str, robot: &'a urdf_rs::Robot, opts: &ImportOptions) -> Result<Tree<'a>> {
         let mut t = index_links(file, robot)?;
         t.drop_root_joint();
         t.reference_values(file, opts)?;
+        dfs(t.base, &t.children, robot, &t.link_index, &mut t.order);
         t.pose_links(file)?;
         t.assign_roles(opts);
         t.check_mimics(file)?;
         Ok(t)
+    }
+
+    /// The same tree in the world `rotation · root frame` (poses, axes, roles), e.g. a robot whose root x points
+    /// backward turned by π about z.
+    pub fn turn(&mut self, file: &str, rotation: Rotation3<f64>, opts: &ImportOptions) -> Result<()> {
+        self.rotation = rotation;
+        self.max_tilt = 0.0;
+        self.pose_links(file)?;
+        self.assign_roles(opts);
+        self.check_mimics(file)
     }
 
     /// Name of link `l`.
@@ -129,12 +143,15 @@ impl<'a> Tree<'a> {
         Ok(())
     }
 
-    /// World poses of the links below the base and world axes of the one-dof joints, at the reference values.
+    /// World poses of the links below the base and world axes of the one-dof joints, at the reference values, the
+    /// base link turned by `rotation`.
     fn pose_links(&mut self, file: &str) -> Result<()> {
         let robot = self.robot;
         let bad = |field: &str, msg: String| Error::invalid(file, field, msg);
-        self.pose[self.base] = Some(Isometry3::identity());
-        dfs(self.base, &self.children, robot, &self.link_index, &mut self.order);
+        self.pose[self.base] = Some(Isometry3::from_parts(
+            Translation3::identity(),
+            UnitQuaternion::from_rotation_matrix(&self.rotation),
+        ));
         for &k in &self.order {
             let j = &robot.joints[k];
             let p = self.link_index[j.parent.link.as_str()];
@@ -289,6 +306,7 @@ fn index_links<'a>(file: &str, robot: &'a urdf_rs::Robot) -> Result<Tree<'a>> {
         max_tilt: 0.0,
         pose: vec![None; nl],
         body_of_link: vec![None; nl],
+        rotation: Rotation3::identity(),
     })
 }
 

@@ -22,6 +22,7 @@ kept joints with their signs and the locked joints with their values.
 """
 
 import json
+import re
 import subprocess
 import sys
 import tempfile
@@ -50,8 +51,34 @@ def planar_root():
     return root
 
 
+AXES = {f"{s}{a}": sg * np.eye(3)[i] for i, a in enumerate("xyz") for s, sg in (("+", 1.0), ("-", -1.0))}
+
+
+def oriented_urdf(urdf, imp, tmp):
+    """The URDF as our world sees it: for a robot whose forward or up axis is not +x / +z of its root frame
+    (`import.forward`, `import.up`), a new massless root link above the URDF's root with a fixed joint turning it
+    by R (world <- root: rows forward, up x forward, up), so that Pinocchio's planar root moves the world-aligned
+    frame as our base does. Otherwise the file itself."""
+    f, u = AXES[imp.get("forward", "+x")], AXES[imp.get("up", "+z")]
+    R = np.array([f, np.cross(u, f), u])
+    if np.allclose(R, np.eye(3)):
+        return urdf
+    text = Path(urdf).read_text()
+    root = imp["base_link"]
+    r, p, y = pin.rpy.matrixToRpy(R)
+    extra = (f'<link name="posture_opt_world_aligned"/><joint name="posture_opt_orientation" type="fixed">'
+             f'<parent link="posture_opt_world_aligned"/><child link="{root}"/>'
+             f'<origin xyz="0 0 0" rpy="{r!r} {p!r} {y!r}"/></joint>')
+    m = re.search(r"<robot\b[^>]*>", text)
+    out = Path(tmp) / "oriented.urdf"
+    out.write_text(text[:m.end()] + extra + text[m.end():])
+    print(f"  (root frame turned: forward {imp.get('forward')}, up {imp.get('up')}, rpy {r:.6f} {p:.6f} {y:.6f})")
+    return out
+
+
 def reduced_model(urdf, imp):
-    full = pin.buildModelFromUrdf(str(urdf), planar_root())
+    with tempfile.TemporaryDirectory() as tmp:
+        full = pin.buildModelFromUrdf(str(oriented_urdf(urdf, imp, tmp)), planar_root())
     q_ref = pin.neutral(full)
     lock_ids = []
     for lj in imp["locked"]:

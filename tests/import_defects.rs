@@ -4,9 +4,11 @@
 
 mod common;
 
-use common::toy_urdf::{import, link_origin, toy};
-use posture_opt::model::import::ImportOptions;
-use posture_opt::model::urdf::to_urdf;
+use common::toy_urdf::{import, link_origin, toy, toy_with_feet};
+use posture_opt::model::import::{Axis, ImportOptions};
+use posture_opt::model::{mjcf::to_mjcf, urdf::to_urdf};
+use posture_opt::problem::Problem;
+use posture_opt::scenario::analyze::PostureChoice;
 use std::collections::HashMap;
 
 #[test]
@@ -123,4 +125,260 @@ fn point_mass_link_with_round_off_inertia_is_accepted() {
     // A truly negative I_yy is still an error naming the body.
     let e = import(&point("-1e-3"), &ImportOptions::default()).unwrap_err();
     assert!(e.contains("link head") && e.contains("no rotational inertia"), "{e}");
+}
+
+/// The toy with `joint`'s URDF limits set to [lower, upper].
+fn with_limits(joint: &str, lower: f64, upper: f64) -> String {
+    let text = toy("", "");
+    let at = text.find(&format!(r#"<joint name="{joint}""#)).unwrap();
+    let (head, tail) = text.split_at(at);
+    format!(
+        "{head}{}",
+        tail.replacen(
+            r#"<limit lower="-1" upper="2""#,
+            &format!(r#"<limit lower="{lower}" upper="{upper}""#),
+            1
+        )
+    )
+}
+
+#[test]
+fn joint_whose_limits_exclude_zero_is_no_longer_outside_them_in_postures_and_the_mjcf_keyframe() {
+    // iCub's elbows have limits [0.26, 1.85]: a posture not naming them put them at 0, which `analyze` and `solve`
+    // accepted and the walk refused, and the MJCF keyframe (the neutral configuration) held 0 as well. A joint
+    // not named now rests at the nearer limit, everywhere.
+    let m = import(&with_limits("l_knee", 0.26, 2.0), &ImportOptions::default()).unwrap();
+    let k = m.joint_index("l_knee").unwrap();
+    assert_eq!((m.lower[k], m.upper[k]), (0.26, 2.0));
+    assert_eq!(m.rest_angle(k), 0.26);
+    let inside = |q: &[f64]| (0..m.nv).all(|i| !m.actuated[i] || (m.lower[i]..=m.upper[i]).contains(&q[i]));
+    let neutral = posture_opt::dynamics::neutral(&m);
+    assert_eq!(neutral[k], 0.26);
+    assert!(inside(&neutral));
+    let key = to_mjcf(&m, &neutral);
+    let qpos: Vec<f64> = key
+        .split(r#"qpos=""#)
+        .nth(1)
+        .unwrap()
+        .split('"')
+        .next()
+        .unwrap()
+        .split_whitespace()
+        .map(|v| v.parse().unwrap())
+        .collect();
+    assert_eq!(qpos[k], 0.26);
+    // A problem whose posture names no joint: the file's posture and its projected nominal are inside the limits.
+    let dir = std::env::temp_dir().join(format!("posture-opt-limits-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("toy.json"), serde_json::to_string(&m.spec).unwrap()).unwrap();
+    let pb = Problem::from_json(
+        "toy-problem.json",
+        r#"{"name": "toy", "model": "toy.json", "posture": {"contacts": [{"side": "right", "kind": "surface"}, {"side": "left", "kind": "surface"}]}}"#,
+        Some(&dir),
+    )
+    .unwrap();
+    for choice in [PostureChoice::FileSection, PostureChoice::Nominal] {
+        let (posture, what) = choice.resolve(&pb).unwrap();
+        let q = posture.to_q(&pb.model);
+        assert!(inside(&q), "{what}: {q:?}");
+        posture.validate(&pb.model, "toy", "posture").unwrap();
+    }
+    // A joint named outside its limits is still refused, naming the field and the limits.
+    let e = Problem::from_json(
+        "toy-problem.json",
+        r#"{"name": "toy", "model": "toy.json", "posture": {"contacts": [{"side": "right", "kind": "surface"}], "joints": {"l_knee": 0.0}}}"#,
+        Some(&dir),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("posture.joints.l_knee") && e.contains("outside the joint limits [0.26, 2]"),
+        "{e}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The toy below a massless root link `frame` that holds the pelvis turned by `rpy`: a URDF whose root frame is
+/// not x forward, z up.
+fn turned(rpy: &str) -> String {
+    toy(
+        r#"<link name="frame"/>"#,
+        &format!(
+            r#"<joint name="turn" type="fixed"><parent link="frame"/><child link="pelvis"/><origin xyz="0 0 0" rpy="{rpy}"/></joint>"#
+        ),
+    )
+}
+
+/// The two models describe the same planar robot: joints, masses, inertias, joint origins and foot points.
+fn assert_same_robot(a: &posture_opt::Model, b: &posture_opt::Model) {
+    assert_eq!(a.joint_name, b.joint_name);
+    for i in 0..a.nv {
+        assert!((a.mass[i] - b.mass[i]).abs() < 1e-12 && (a.inertia[i] - b.inertia[i]).abs() < 1e-12);
+        for k in 0..2 {
+            assert!(
+                (a.joint_origin[i][k] - b.joint_origin[i][k]).abs() < 1e-12,
+                "{}",
+                a.joint_name[i]
+            );
+            assert!((a.com[i][k] - b.com[i][k]).abs() < 1e-12, "{}", a.body_name[i]);
+        }
+    }
+    let (fa, fb) = (a.feet.unwrap(), b.feet.unwrap());
+    for s in 0..2 {
+        assert_eq!(a.body_name[fa[s].foot], b.body_name[fb[s].foot]);
+        for (p, q) in [(fa[s].heel, fb[s].heel), (fa[s].toe_tip, fb[s].toe_tip)] {
+            let (p, q) = (a.points[p].local, b.points[q].local);
+            assert!(
+                (p[0] - q[0]).abs() < 1e-12 && (p[1] - q[1]).abs() < 1e-12,
+                "{p:?} vs {q:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn backward_facing_root_frame_is_detected_and_the_robot_turned_to_face_forward() {
+    // iCub's root x points backward: the model faced backward (sole heel −0.1065, toe +0.0535 m) and its left leg
+    // was the right one. The feet's names and soles now give forward = −x, and the model is the URDF turned by π.
+    let plain = import(&toy("", ""), &ImportOptions::default()).unwrap();
+    let m = import(&turned("0 0 3.141592653589793"), &ImportOptions::default()).unwrap();
+    let info = m.spec.import.as_ref().unwrap();
+    assert_eq!((info.forward.as_str(), info.up.as_str()), ("-x", "+z"));
+    assert!(
+        m.spec.assumptions.iter().any(|a| a.contains("faces -x")),
+        "{:?}",
+        m.spec.assumptions
+    );
+    assert_same_robot(&m, &plain);
+    // The toe is ahead of the ankle: heel −0.07, toe tip +0.13 m, as in the file's foot frame.
+    let f = m.feet.unwrap()[0];
+    assert_eq!(m.body_name[f.foot], "r_foot");
+    assert!((m.points[f.toe_tip].local[0] - 0.13).abs() < 1e-12);
+    // Stating the axis the URDF's convention has (+x) overrides the detection: the robot then faces backward.
+    let stated = ImportOptions {
+        forward: Some(Axis::X),
+        ..ImportOptions::default()
+    };
+    let back = import(&turned("0 0 3.141592653589793"), &stated).unwrap();
+    let f = back.feet.unwrap()[0];
+    assert_eq!(back.body_name[f.foot], "l_foot", "the left leg is then on the right");
+}
+
+#[test]
+fn y_up_urdf_is_refused_naming_the_axis_and_imported_when_stated() {
+    // example-robot-data's human.urdf stands along +y: it imported with exit 0 as nonsense (right foot =
+    // left_lowerarm, standing height 0.26 m). Now the import names the axis and the options that import it.
+    let text = turned("-1.5707963267948966 0 0");
+    let e = import(&text, &ImportOptions::default()).unwrap_err();
+    assert!(
+        e.contains("--up: the robot stands along +y of the URDF's root frame") && e.contains("--up +y --forward +x"),
+        "{e}"
+    );
+    let stated = ImportOptions {
+        up: Axis::parse("y"),
+        forward: Axis::parse("+x"),
+        ..ImportOptions::default()
+    };
+    let m = import(&text, &stated).unwrap();
+    assert_same_robot(&m, &import(&toy("", ""), &ImportOptions::default()).unwrap());
+    let h = posture_opt::dynamics::standing_height(&m);
+    assert!(
+        (h - 1.46).abs() < 1e-9,
+        "standing height {h} (head CoM 0.6 m above the hips, soles 0.86 m below)"
+    );
+}
+
+/// The toy with mesh feet (no primitive collision) and, per foot, the links `extra(side)` fixed to it.
+fn mesh_feet(extra: impl Fn(&str) -> (String, String)) -> String {
+    let (mut links, mut joints) = (String::new(), String::new());
+    for side in ["l", "r"] {
+        let (l, j) = extra(side);
+        links += &l;
+        joints += &j;
+    }
+    toy_with_feet(
+        r#"<collision><geometry><mesh filename="package://toy/foot.stl"/></geometry></collision>"#,
+        &links,
+        &joints,
+    )
+}
+
+/// A marker link `name` of `mass` kg fixed to `side`'s foot at `xyz`.
+fn marker(side: &str, name: &str, mass: f64, xyz: &str) -> (String, String) {
+    (
+        format!(
+            r#"<link name="{name}"><inertial><mass value="{mass}"/><inertia ixx="1e-6" ixy="0" ixz="0" iyy="1e-6" iyz="0" izz="1e-6"/></inertial></link>"#
+        ),
+        format!(
+            r#"<joint name="{name}_joint" type="fixed"><parent link="{side}_foot"/><child link="{name}"/><origin xyz="{xyz}"/></joint>"#
+        ),
+    )
+}
+
+#[test]
+fn mesh_feet_take_the_sole_from_a_sole_link_before_asking_for_sole() {
+    // TALOS's talos_reduced.urdf has mesh feet and a 10 g `right_sole_link` 0.107 m below the ankle: the import
+    // said "--right-foot: … has no box … collision geometry" although no --right-foot was given.
+    let text = mesh_feet(|s| marker(s, &format!("{s}_sole_link"), 0.01, "0 0 -0.107"));
+    let m = import(&text, &ImportOptions::default()).unwrap();
+    let f = m.feet.unwrap()[0];
+    let (heel, toe) = (m.points[f.heel].local, m.points[f.toe_tip].local);
+    // Leg 0.907 m (hip at 0, sole at −0.907): sole 0.25 × 0.907 = 0.22675 m centred on the frame.
+    let half = 0.5 * posture_opt::model::import::SOLE_LENGTH_PER_LEG * 0.907;
+    assert!(
+        (heel[0] + half).abs() < 1e-12 && (toe[0] - half).abs() < 1e-12,
+        "{heel:?} {toe:?}"
+    );
+    assert!((heel[1] + 0.107).abs() < 1e-12 && (toe[1] + 0.107).abs() < 1e-12);
+    assert!(m
+        .spec
+        .assumptions
+        .iter()
+        .any(|a| a.contains("r_sole_link") && a.contains("assumed")));
+    // Force-sensor frames (massless, no geometry) at heel and toe give the sole's extent itself.
+    let text = mesh_feet(|s| {
+        let (a, b) = marker(s, &format!("{s}_fsr_heel"), 0.0, "-0.06 0 -0.09");
+        let (c, d) = marker(s, &format!("{s}_fsr_toe"), 0.0, "0.14 0 -0.09");
+        (a + &c, b + &d)
+    });
+    let m = import(&text, &ImportOptions::default()).unwrap();
+    let f = m.feet.unwrap()[1];
+    assert!((m.points[f.heel].local[0] + 0.06).abs() < 1e-12 && (m.points[f.toe_tip].local[0] - 0.14).abs() < 1e-12);
+    // Without any: the error names the foot (not an option that was not given) and asks for --sole.
+    let e = import(
+        &mesh_feet(|_| (String::new(), String::new())),
+        &ImportOptions::default(),
+    )
+    .unwrap_err();
+    assert!(
+        e.contains(": right foot: the right foot") && !e.contains("--right-foot") && e.contains("--sole"),
+        "{e}"
+    );
+}
+
+#[test]
+fn head_fallback_skips_the_arms_and_is_stated() {
+    // simple_humanoid has no link named *head*: the import silently took the highest CoM, RARM_LINK1. Now the
+    // choice is the highest CoM on the sagittal midline, stated in the report and the model's assumptions.
+    let arm = (
+        r#"<link name="r_arm"><inertial><origin xyz="0 0 0.4"/><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>"#,
+        r#"<joint name="r_shoulder" type="revolute"><parent link="pelvis"/><child link="r_arm"/><origin xyz="0 -0.25 0.5"/><axis xyz="0 1 0"/><limit lower="-3" upper="3" effort="20" velocity="5"/></joint>"#,
+    );
+    let text = toy(arm.0, arm.1).replace(r#""head""#, r#""cranium""#);
+    let imp = posture_opt::model::import::import_urdf_str("toy.urdf", &text, &ImportOptions::default()).unwrap();
+    assert_eq!(imp.spec.head.as_ref().unwrap().body, "cranium");
+    let said = "No URDF link is named *head*: the head is link cranium";
+    assert!(
+        imp.spec.assumptions.iter().any(|a| a.starts_with(said)),
+        "{:?}",
+        imp.spec.assumptions
+    );
+    assert!(imp.report.iter().any(|l| l.contains(said)));
+    // Before, the arm (CoM 0.9 m, above the cranium's 0.6 m) was the head.
+    let head_z = |b: &str| {
+        let m = posture_opt::Model::from_spec("toy", imp.spec.clone()).unwrap();
+        let i = m.body_index(b).unwrap();
+        m.joint_origin[i][1] + m.com[i][1]
+    };
+    assert!(head_z("r_arm") > head_z("cranium"));
 }

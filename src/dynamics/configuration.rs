@@ -8,11 +8,12 @@ use super::{kinematics, Data};
 use crate::error::{Error, Result};
 use crate::model::Model;
 
-/// The neutral configuration (nv entries): every joint at zero and, for a floating biped, the base raised
+/// The neutral configuration (nv entries): every joint at zero (at the nearer limit where zero is outside its
+/// limits: [`Model::rest_angle`]) and, for a floating biped, the base raised
 /// (q index 1, `base_z`, m) so that the lowest foot contact point touches z = 0, i.e. standing straight on flat
 /// ground. Otherwise all zeros. Allocates one [`Data`]; not for hot paths.
 pub fn neutral(model: &Model) -> Vec<f64> {
-    let mut q = vec![0.0; model.nv];
+    let mut q: Vec<f64> = (0..model.nv).map(|i| model.rest_angle(i)).collect();
     if model.floating_base {
         let mut d = Data::new(model);
         kinematics::forward_kinematics(model, &mut d, &q);

@@ -212,6 +212,18 @@ impl Model {
         v.join(", ")
     }
 
+    /// The reference angle of dof `i` (rad, or m): 0, or the nearer limit where 0 is outside the joint's limits
+    /// (iCub's elbow, limits [0.26, 1.85]). Joints a posture does not name take it, and so does the neutral
+    /// configuration (the MJCF keyframe): every configuration the tool builds is inside the limits, so that the
+    /// one limit check of a posture ([`crate::posture::PostureSpec::validate`]) holds everywhere. 0 for base dofs.
+    pub fn rest_angle(&self, i: usize) -> f64 {
+        if self.actuated[i] && self.lower[i] <= self.upper[i] {
+            0.0_f64.clamp(self.lower[i], self.upper[i])
+        } else {
+            0.0
+        }
+    }
+
     /// Number of actuated joints.
     pub fn n_actuated(&self) -> usize {
         self.actuated.iter().filter(|a| **a).count()

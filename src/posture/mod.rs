@@ -42,7 +42,8 @@ pub struct PostureSpec {
     /// Contact state, support foot first: `[{"side": "right", "kind": "surface"}, …]`. Kinds: `surface`,
     /// `toe` (toe segment flat, the paper's Fig. 4b), `toe_tip`, `heel`. Empty for a fixed-base model.
     pub contacts: Vec<Contact>,
-    /// Actuated joint angles by name, rad. Joints not named are 0.
+    /// Actuated joint angles by name, rad. Joints not named are 0, or the nearer limit where 0 is outside their
+    /// limits (`Model::rest_angle`).
     pub joints: BTreeMap<String, f64>,
     /// The same in degrees (a joint may appear in one of the two maps only).
     pub joints_deg: BTreeMap<String, f64>,
@@ -62,7 +63,7 @@ impl PostureSpec {
     /// rad); without a base pose the support foot is placed at the origin ([`place_on_ground`]). Assumes
     /// [`PostureSpec::validate`] passed.
     pub fn to_q(&self, model: &Model) -> Vec<f64> {
-        let mut q = vec![0.0; model.nv];
+        let mut q: Vec<f64> = (0..model.nv).map(|i| model.rest_angle(i)).collect();
         for (name, &v) in &self.joints {
             if let Some(i) = model.joint_index(name) {
                 q[i] = v;

@@ -39,6 +39,7 @@
 mod assemble;
 mod bodies;
 mod feet;
+mod names;
 mod orient;
 mod points;
 mod sole;

@@ -6,19 +6,22 @@
 //! * **Up** is the axis of the root frame along which two feet stand: for each of ±x, ±y, ±z, the lowest links
 //!   along it (within 5 % of the robot's extent) must include two of different legs (neither an ancestor of the
 //!   other) at least max(3 cm, 5 % of the extent) apart, with the base link and the link where their two chains
-//!   branch at least a quarter of the extent above them; of the axes that pass, up is the one with the base highest above the feet (it must be at least
-//!   twice as high as along any other). An up other than +z is refused unless stated (`--up`): gravity along −z
-//!   is the convention every URDF tool assumes.
-//! * **Forward** is the remaining axis perpendicular to up and to the line between the feet; its sign comes from
-//!   the soles (collision points and marker frames at the foot's bottom): a foot extends further ahead of its
-//!   ankle (toes) than behind it (heel), so the sign of the sole's centre relative to the ankle is forward, when
-//!   that offset is at least max(5 mm, 10 % of the sole length). Without such evidence forward is +x (the
-//!   convention) where +x is horizontal, otherwise an error asks for `--forward`.
+//!   branch at least a quarter of the extent above them. Where the names of the feet's chains tell legs (`leg`,
+//!   `foot`, `ankle`, …, and no `arm`, `hand`, …) only those axes count; of the axes left, up is the one with the
+//!   base highest above the feet, at least twice as high as along any other. An up other than +z is refused
+//!   unless stated (`--up`): gravity along −z is the convention every URDF tool assumes.
+//! * **Forward** is the horizontal axis across the line between the feet. Its sign comes from the feet's side
+//!   names (`l_…`, `left…`, `L…` on the left foot's chain: left = up × forward) and from the soles (collision
+//!   points and marker frames at the foot's bottom: a foot extends further ahead of its ankle, the toes, than
+//!   behind it, so the sole's centre lies forward of the ankle), the latter when the offset is at least
+//!   max(5 mm, 10 % of the sole length). The two must agree. Without either, forward is +x (the convention) where
+//!   +x is horizontal, otherwise an error asks for `--forward`.
 //!
 //! The model is then the URDF turned so that forward is our +x and up our +z (left = up × forward = +y):
 //! `import.forward` and `import.up` record the axes, and the Pinocchio cross-check applies the same rotation.
 
 use super::feet::Geometry;
+use super::names;
 use super::tree::Tree;
 use super::ImportOptions;
 use crate::error::{Error, Result};
@@ -178,6 +181,29 @@ fn stance(pts: &[Vec<Vector3<f64>>], parent: &[Option<usize>], base: Vector3<f64
     })
 }
 
+/// Whether the chains from the two feet up to where they branch are named as legs (a leg word, no arm word).
+fn on_legs(tree: &Tree, parent: &[Option<usize>], feet: [usize; 2]) -> bool {
+    let top = common_ancestor(parent, feet[0], feet[1]);
+    let mut names: Vec<&str> = Vec::new();
+    for foot in feet {
+        let mut l = foot;
+        while l != top {
+            names.push(tree.link_name(l));
+            if let Some(j) = tree
+                .robot
+                .joints
+                .iter()
+                .find(|j| j.child.link == tree.robot.links[l].name)
+            {
+                names.push(&j.name);
+            }
+            let Some(p) = parent[l] else { break };
+            l = p;
+        }
+    }
+    names.iter().any(|n| names::is_leg(n)) && !names.iter().any(|n| names::is_arm(n))
+}
+
 /// The six signed axes.
 fn axes() -> impl Iterator<Item = Axis> {
     (0..3).flat_map(|index| [1.0, -1.0].map(|sign| Axis { index, sign }))
@@ -193,6 +219,10 @@ pub(crate) fn orientation(file: &str, tree: &Tree, geo: &Geometry, opts: &Import
         .filter_map(|a| stance(&pts, &parent, base, a.vector()).map(|s| (a, s)))
         .collect();
     stances.sort_by(|x, y| y.1.base_height.total_cmp(&x.1.base_height));
+    // Feet on legs, not hands: where the names tell, only those stances count.
+    if stances.iter().any(|s| on_legs(tree, &parent, s.1.feet)) {
+        stances.retain(|s| on_legs(tree, &parent, s.1.feet));
+    }
     let (up, feet, up_why) = match opts.up {
         Some(u) => {
             let feet = stances.iter().find(|s| s.0 == u).map(|s| s.1.feet);
@@ -254,8 +284,9 @@ pub(crate) fn orientation(file: &str, tree: &Tree, geo: &Geometry, opts: &Import
     })
 }
 
-/// The forward axis: stated, or the horizontal axis across the feet's line with the sign the soles give (see the
-/// module docs), with why.
+/// The forward axis: stated, or the horizontal axis across the feet's line, its sign from the feet's side names
+/// (left = up × forward) and from the soles (see the module docs), with why; an error when neither tells or they
+/// disagree.
 fn forward_axis(
     file: &str,
     tree: &Tree,
@@ -274,41 +305,100 @@ fn forward_axis(
         }
         return Ok((f, "stated by --forward".into()));
     }
-    let horizontal: Vec<usize> = (0..3).filter(|&i| i != up.index).collect();
     let Some(feet) = feet else {
         return Ok((Axis::X, "URDF convention".into()));
     };
     // The feet's line is lateral; forward is the other horizontal axis.
+    let horizontal: Vec<usize> = (0..3).filter(|&i| i != up.index).collect();
     let sep = pts[feet[1]][0] - pts[feet[0]][0];
     let lateral = *horizontal
         .iter()
         .max_by(|&&a, &&b| sep[a].abs().total_cmp(&sep[b].abs()))
         .unwrap();
     let index = *horizontal.iter().find(|&&i| i != lateral).unwrap();
+    let by_names = forward_by_names(tree, pts, parent, up, lateral, feet);
     let (offset, length) = sole_offset(tree, pts, parent, up, index, feet);
-    if length > 0.0 && offset.abs() >= MIN_TOE_OFFSET.max(MIN_TOE_FRACTION * length) {
+    let by_soles = (length > 0.0 && offset.abs() >= MIN_TOE_OFFSET.max(MIN_TOE_FRACTION * length)).then(|| {
         let f = Axis {
             index,
             sign: offset.signum(),
         };
-        return Ok((
+        (
             f,
-            format!(
-                "detected: the soles are centred {:.3} m along {f} of the ankles",
-                offset.abs()
-            ),
-        ));
+            format!("the soles are centred {:.3} m along {f} of the ankles", offset.abs()),
+        )
+    });
+    match (by_names, by_soles) {
+        (Some(n), Some(s)) if n.0 != s.0 => Err(bad(format!(
+            "the feet's names say the robot faces {} ({}) but {}; state it with --forward AXIS",
+            n.0, n.1, s.1
+        ))),
+        (Some(n), Some(s)) => Ok((n.0, format!("detected: {}; {}", n.1, s.1))),
+        (Some((f, why)), None) | (None, Some((f, why))) => Ok((f, format!("detected: {why}"))),
+        (None, None) if index == 0 => Ok((Axis::X, "URDF convention; the feet do not show it".into())),
+        (None, None) => {
+            let [l, f] = [lateral, index].map(|i| ["x", "y", "z"][i]);
+            Err(bad(format!(
+                "the feet stand side by side along {l}, so the robot faces +{f} or -{f}, and neither their names nor their soles tell which; state it with --forward +{f} or --forward -{f}"
+            )))
+        }
     }
-    if index == 0 {
-        return Ok((Axis::X, "URDF convention; the feet do not show it".into()));
+}
+
+/// Forward from the feet's side names: the left foot (named `l_…`, `left…`, `L…`; on its chain up to where the two
+/// legs branch) lies along up × forward of the right one.
+fn forward_by_names(
+    tree: &Tree,
+    pts: &[Vec<Vector3<f64>>],
+    parent: &[Option<usize>],
+    up: Axis,
+    lateral: usize,
+    feet: [usize; 2],
+) -> Option<(Axis, String)> {
+    let top = common_ancestor(parent, feet[0], feet[1]);
+    let side_of = |foot: usize| {
+        let mut l = foot;
+        while l != top {
+            let joint = tree
+                .robot
+                .joints
+                .iter()
+                .find(|j| j.child.link == tree.robot.links[l].name);
+            if let Some(s) = names::side(tree.link_name(l)).or_else(|| joint.and_then(|j| names::side(&j.name))) {
+                return Some((s, l));
+            }
+            l = parent[l]?;
+        }
+        None
+    };
+    let ((s0, n0), (s1, n1)) = (side_of(feet[0])?, side_of(feet[1])?);
+    if s0 == s1 {
+        return None;
     }
-    let a = Axis { index, sign: 1.0 };
-    Err(bad(format!(
-        "the feet stand side by side along {}, so the robot faces {a} or -{}, and their soles do not tell which; state it with --forward {a} or --forward -{}",
-        ["x", "y", "z"][lateral],
-        ["x", "y", "z"][index],
-        ["x", "y", "z"][index]
-    )))
+    let (left, right) = if s0 > 0.0 {
+        (feet[0], feet[1])
+    } else {
+        (feet[1], feet[0])
+    };
+    let left_axis = Axis {
+        index: lateral,
+        sign: (pts[left][0] - pts[right][0])[lateral].signum(),
+    };
+    let f = left_axis.vector().cross(&up.vector());
+    let index = (0..3).find(|&i| f[i].abs() > 0.5)?;
+    let forward = Axis {
+        index,
+        sign: f[index].signum(),
+    };
+    let (ln, rn) = if s0 > 0.0 { (n0, n1) } else { (n1, n0) };
+    Some((
+        forward,
+        format!(
+            "left foot {} is on the {left_axis} side of right foot {}",
+            tree.link_name(ln),
+            tree.link_name(rn)
+        ),
+    ))
 }
 
 /// Mean over the two feet of the sole's centre along axis `index` relative to the ankle, and the mean sole length.

@@ -1,0 +1,74 @@
+#!/usr/bin/env bash
+# Issue 22's real robots, from PyPI: import each humanoid URDF of example-robot-data 6.0.0 and icub-models
+# (iCubGazeboV2_5) with at most --left-foot/--right-foot/--head (--sole only where no sole frame or primitive
+# collision geometry exists), then check every import against Pinocchio's locked-joint reduction of the ORIGINAL
+# URDF and the exported URDF in the robot's own joint convention (.ci/pinocchio_import_check.py, ≤ 1e-9), and the
+# orientation check: the y-up human.urdf is refused naming the axis (and imports when stated), iCub's backward
+# root x is detected.
+#
+#   bash .ci/import_robots.sh            # venv under target/pyenv-import (reused), release build
+#
+# Needs network access to PyPI the first time (pin, example-robot-data, icub-models).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+VENV=${VENV:-target/pyenv-import}
+PY=$VENV/bin/python
+if [ ! -x "$PY" ]; then
+    python3 -m venv "$VENV"
+fi
+"$PY" -m pip install --quiet --disable-pip-version-check pin==4.1.0 example-robot-data==6.0.0 icub-models==3.2.0
+ERD=$(ls -d "$VENV"/lib/python3*/site-packages/cmeel.prefix/share/example-robot-data/robots | head -1)
+ICUB=$("$PY" -c "import icub_models; print(icub_models.get_model_file('iCubGazeboV2_5'))")
+cargo build --release --locked --quiet --bins --examples
+BIN=target/release/posture-opt
+OUT=target/import-robots
+rm -rf "$OUT"
+mkdir -p "$OUT"
+
+passed=0
+failed=0
+run() {
+    echo "== $*"
+    if "$@"; then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAILED: $*"; fi
+}
+# import NAME URDF [OPTIONS...]: import, then the Pinocchio check of the import and of its URDF export.
+import() {
+    local name=$1 urdf=$2
+    shift 2
+    if "$BIN" import urdf "$urdf" "$@" -o "$OUT/$name.json" 2>"$OUT/$name.log"; then
+        grep -E "^(orientation|right foot|left foot|head|  note|model)" "$OUT/$name.log" || true
+        run "$PY" .ci/pinocchio_import_check.py "$urdf" "$OUT/$name.json"
+    else
+        cat "$OUT/$name.log"
+        echo "FAILED: import of $name"
+        failed=$((failed + 1))
+    fi
+}
+# refuse NAME URDF PATTERN [OPTIONS...]: the import fails with exit 2 and a message matching PATTERN.
+refuse() {
+    local name=$1 urdf=$2 pattern=$3
+    shift 3
+    set +e
+    "$BIN" import urdf "$urdf" "$@" -o "$OUT/$name.json" 2>"$OUT/$name.log"
+    local code=$?
+    set -e
+    echo "== $name refused (exit $code): $(cat "$OUT/$name.log")"
+    if [ "$code" -eq 2 ] && grep -qE "$pattern" "$OUT/$name.log"; then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAILED: $name"; fi
+}
+
+import talos_box tests/data/talos/talos_reduced_box.urdf
+import talos_reduced "$ERD/talos_data/robots/talos_reduced.urdf"
+import talos_full_v2 "$ERD/talos_data/robots/talos_full_v2.urdf"
+import romeo "$ERD/romeo_description/urdf/romeo_small.urdf"
+import romeo_1e-9 "$ERD/romeo_description/urdf/romeo_small.urdf" --tilt-tolerance 1e-9
+import g1 "$ERD/g1_description/urdf/g1_29dof_rev_1_0.urdf"
+import g1_1e-9 "$ERD/g1_description/urdf/g1_29dof_rev_1_0.urdf" --tilt-tolerance 1e-9
+import simple_humanoid "$ERD/simple_humanoid_description/urdf/simple_humanoid.urdf" --sole=-0.1,0.15,-0.1
+import icub_erd "$ERD/icub_description/robots/icub.urdf"
+import icub_gazebo_v2_5 "$ICUB"
+refuse human_y_up "$ERD/human_description/robots/human.urdf" "stands along \+y of the URDF's root frame.*--up \+y --forward \+x"
+import human_y_up_stated "$ERD/human_description/robots/human.urdf" --up y --forward x --sole=-0.05,0.2,-0.07
+grep -q '"forward": "-x"' "$OUT/icub_gazebo_v2_5.json" && passed=$((passed + 1)) || { failed=$((failed + 1)); echo "FAILED: iCub's forward -x"; }
+
+echo "import robots: $passed passed, $failed failed"
+[ "$failed" -eq 0 ]

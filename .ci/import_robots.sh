@@ -31,13 +31,14 @@ run() {
     echo "== $*"
     if "$@"; then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAILED: $*"; fi
 }
-# import NAME URDF [OPTIONS...]: import, then the Pinocchio check of the import and of its URDF export.
+# import NAME URDF [OPTIONS...]: import, then the Pinocchio check of the import and of its URDF export (at TOL, default
+# 1e-9; a larger one only where kept axes are tilted in the URDF, the reduction then exact up to the tilt's order).
 import() {
     local name=$1 urdf=$2
     shift 2
     if "$BIN" import urdf "$urdf" "$@" -o "$OUT/$name.json" 2>"$OUT/$name.log"; then
         grep -E "^(orientation|right foot|left foot|head|  note|model)" "$OUT/$name.log" || true
-        run "$PY" .ci/pinocchio_import_check.py "$urdf" "$OUT/$name.json"
+        run "$PY" .ci/pinocchio_import_check.py --rel-tol "${TOL:-1e-9}" "$urdf" "$OUT/$name.json"
     else
         cat "$OUT/$name.log"
         echo "FAILED: import of $name"
@@ -59,12 +60,12 @@ refuse() {
 import talos_box tests/data/talos/talos_reduced_box.urdf
 import talos_reduced "$ERD/talos_data/robots/talos_reduced.urdf"
 import talos_full_v2 "$ERD/talos_data/robots/talos_full_v2.urdf"
-import romeo "$ERD/romeo_description/urdf/romeo_small.urdf"
+TOL=1e-6 import romeo "$ERD/romeo_description/urdf/romeo_small.urdf"  # wrists tilted by 5.7e-7 rad
 import romeo_1e-9 "$ERD/romeo_description/urdf/romeo_small.urdf" --tilt-tolerance 1e-9
-import g1 "$ERD/g1_description/urdf/g1_29dof_rev_1_0.urdf"
+TOL=1e-4 import g1 "$ERD/g1_description/urdf/g1_29dof_rev_1_0.urdf"  # elbows and wrists tilted by 2.0e-4 rad
 import g1_1e-9 "$ERD/g1_description/urdf/g1_29dof_rev_1_0.urdf" --tilt-tolerance 1e-9
 import simple_humanoid "$ERD/simple_humanoid_description/urdf/simple_humanoid.urdf" --sole=-0.1,0.15,-0.1
-import icub_erd "$ERD/icub_description/robots/icub.urdf"
+TOL=1e-5 import icub_erd "$ERD/icub_description/robots/icub.urdf"  # legs and arms tilted by up to 7.3e-6 rad
 import icub_gazebo_v2_5 "$ICUB"
 refuse human_y_up "$ERD/human_description/robots/human.urdf" "stands along \+y of the URDF's root frame.*--up \+y --forward \+x"
 import human_y_up_stated "$ERD/human_description/robots/human.urdf" --up y --forward x --sole=-0.05,0.2,-0.07

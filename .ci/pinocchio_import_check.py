@@ -1,7 +1,11 @@
 #!/usr/bin/env python3
 """Cross-check of an imported robot against Pinocchio's locked-joint reduction of the ORIGINAL URDF.
 
-    python3 .ci/pinocchio_import_check.py ROBOT.urdf MODEL.json [MODEL.json ...]
+    python3 .ci/pinocchio_import_check.py [--rel-tol TOL] ROBOT.urdf MODEL.json [MODEL.json ...]
+
+TOL (default 1e-9) is for imports that keep joints whose axis is tilted from ±y (`import.max_tilt`): the reduction
+is then exact only up to terms of the tilt's order (Unitree G1's 2e-4 rad elbows, example-robot-data's iCub's
+7e-6 rad legs), and the exported URDF, which is the model itself, is still checked at 1e-9.
 
 MODEL.json is the output of `posture-opt import urdf ROBOT.urdf -o MODEL.json`; its `import` section names the
 kept joints with their signs and the locked joints with their values.
@@ -65,7 +69,7 @@ def oriented_urdf(urdf, imp, tmp):
         return urdf
     text = Path(urdf).read_text()
     root = imp["base_link"]
-    r, p, y = pin.rpy.matrixToRpy(R)
+    r, p, y = (float(v) for v in pin.rpy.matrixToRpy(R))
     extra = (f'<link name="posture_opt_world_aligned"/><joint name="posture_opt_orientation" type="fixed">'
              f'<parent link="posture_opt_world_aligned"/><child link="{root}"/>'
              f'<origin xyz="0 0 0" rpy="{r!r} {p!r} {y!r}"/></joint>')
@@ -164,11 +168,11 @@ def compare(model, dump, sign_of, planar_root=False):
     return worst, scale
 
 
-def report(worst, scale):
+def report(worst, scale, tol=REL_TOL):
     ok = True
     for key in ["M", "bias", "M*qdd", "CoM"]:
-        flag = "ok" if worst[key] <= REL_TOL else "FAIL"
-        ok &= worst[key] <= REL_TOL
+        flag = "ok" if worst[key] <= tol else "FAIL"
+        ok &= worst[key] <= tol
         print(f"  {key:<6} max rel err {worst[key]:.3e}  max abs err {scale[key]:.3e}  {flag}")
     return ok
 
@@ -197,7 +201,7 @@ def check_exported(urdf, model_json, dump, sign):
     return report(worst, scale) and ok
 
 
-def check(urdf, model_json):
+def check(urdf, model_json, tol=REL_TOL):
     spec = json.loads(Path(model_json).read_text())
     imp = spec.get("import")
     if imp is None:
@@ -212,15 +216,21 @@ def check(urdf, model_json):
     worst, scale = compare(model, dump, sign, planar_root=True)
     print(f"{spec['name']} ({urdf}): Pinocchio {pin.__version__}, reduced model nv = {model.nv} "
           f"({len(imp['locked'])} joints locked), {len(dump['states'])} random states")
-    ok = report(worst, scale)
+    if tol != REL_TOL:
+        print(f"  (tolerance {tol:g}: kept axes tilted by up to {imp['max_tilt']:.2e} rad were projected)")
+    ok = report(worst, scale, tol)
     return check_exported(urdf, model_json, dump, sign) and ok
 
 
 def main():
-    if len(sys.argv) < 3:
+    args = sys.argv[1:]
+    tol = REL_TOL
+    if args[:1] == ["--rel-tol"]:
+        tol, args = float(args[1]), args[2:]
+    if len(args) < 2:
         sys.exit(__doc__)
-    urdf = Path(sys.argv[1]).resolve()
-    ok = all([check(urdf, m) for m in sys.argv[2:]])
+    urdf = Path(args[0]).resolve()
+    ok = all([check(urdf, m, tol) for m in args[1:]])
     if not ok:
         sys.exit(1)
     print("OK: the imported model equals Pinocchio's locked-joint reduction.")

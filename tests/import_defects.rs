@@ -382,3 +382,55 @@ fn head_fallback_skips_the_arms_and_is_stated() {
     };
     assert!(head_z("r_arm") > head_z("cranium"));
 }
+
+#[test]
+fn model_show_lists_feet_sole_head_and_derived_gait_defaults_with_aligned_long_names() {
+    // `model show` printed no feet, sole or head, and a name longer than its fixed 13-character columns pushed
+    // the rest of its row out of line.
+    let long = "l_knee_pitch_joint_of_a_long_name";
+    let text = toy("", "").replace("\"l_knee\"", &format!("\"{long}\""));
+    let m = import(&text, &ImportOptions::default()).unwrap();
+    let dir = std::env::temp_dir().join(format!("posture-opt-show-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("toy.json");
+    std::fs::write(&path, serde_json::to_string(&m.spec).unwrap()).unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_posture-opt"))
+        .args(["model", "show", path.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let s = String::from_utf8(out.stdout).unwrap();
+    for want in [
+        "  right foot r_foot, rigid (no toe joint); heel right_heel [-0.070, -0.060]",
+        "toe tip r_foot_tip [0.130, -0.060]; sole 0.200 m long, 0.060 m below the ankle",
+        "head: body head, task point head_tip [0.000, 0.100] m in its frame",
+        "gait defaults derived from the model (leg length 0.860 m",
+        "  gait.step_length = 0.3035 m",
+        "imported from toy.urdf (URDF robot \"toy\", base link pelvis; forward +x, up +z of its root frame)",
+    ] {
+        assert!(s.contains(want), "missing {want:?} in\n{s}");
+    }
+    // Every joint row has its type column at the same place, the long name's included.
+    let rows: Vec<&str> = s
+        .lines()
+        .filter(|l| l.contains(" revolute ") || l.contains(" prismatic "))
+        .collect();
+    assert_eq!(rows.len(), m.nv);
+    let col = |l: &str| l.find(" revolute ").or_else(|| l.find(" prismatic ")).unwrap();
+    assert!(rows.iter().all(|r| col(r) == col(rows[0])), "{rows:#?}");
+    assert!(rows.iter().any(|r| r.contains(long)));
+    let json = std::process::Command::new(env!("CARGO_BIN_EXE_posture-opt"))
+        .args(["model", "show", path.to_str().unwrap(), "--json"])
+        .output()
+        .unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&json.stdout).unwrap();
+    assert_eq!(v["feet"]["left"]["foot"], "l_foot");
+    assert!((v["feet"]["left"]["sole_length_m"].as_f64().unwrap() - 0.2).abs() < 1e-12);
+    assert_eq!(v["head"]["body"], "head");
+    assert!(v["derived_defaults"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|l| l.as_str().unwrap().starts_with("gait.step_period")));
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -434,3 +434,23 @@ fn model_show_lists_feet_sole_head_and_derived_gait_defaults_with_aligned_long_n
         .any(|l| l.as_str().unwrap().starts_with("gait.step_period")));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn mjcf_export_joint_damping_is_the_models_from_the_urdf_dynamics() {
+    // `export mjcf` of an imported robot must carry the URDF's `<dynamics damping>` (through the model), not 0.
+    let text = toy("", "").replace(
+        r#"velocity="5"/>"#,
+        r#"velocity="5"/><dynamics damping="0.7" friction="0"/>"#,
+    );
+    let m = import(&text, &ImportOptions::default()).unwrap();
+    let x = to_mjcf(&m, &posture_opt::dynamics::neutral(&m));
+    for i in (0..m.nv).filter(|&i| m.actuated[i]) {
+        assert_eq!(m.damping[i], 0.7, "{}", m.joint_name[i]);
+        let tag = x
+            .split(&format!(r#"<joint name="{}""#, m.joint_name[i]))
+            .nth(1)
+            .unwrap();
+        let tag = &tag[..tag.find("/>").unwrap()];
+        assert!(tag.contains(r#"damping="0.7""#), "{tag}");
+    }
+}

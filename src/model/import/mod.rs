@@ -37,6 +37,7 @@
 //! **Feet and head** are found as the `feet` submodule describes (sole from the collision geometry, head link).
 
 mod assemble;
+mod axis;
 mod bodies;
 mod feet;
 mod names;

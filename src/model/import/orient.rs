@@ -20,6 +20,7 @@
 //! The model is then the URDF turned so that forward is our +x and up our +z (left = up × forward = +y):
 //! `import.forward` and `import.up` record the axes, and the Pinocchio cross-check applies the same rotation.
 
+pub use super::axis::Axis;
 use super::feet::Geometry;
 use super::names;
 use super::tree::Tree;
@@ -36,51 +37,6 @@ const MIN_BASE_HEIGHT: f64 = 0.25;
 /// Smallest sole-centre offset from the ankle taken as evidence of forward, m (and fraction of the sole length).
 const MIN_TOE_OFFSET: f64 = 0.005;
 const MIN_TOE_FRACTION: f64 = 0.1;
-
-/// A signed axis of the URDF's root frame: `+x`, `-y`, ….
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Axis {
-    /// 0, 1, 2 for x, y, z.
-    pub index: usize,
-    /// +1 or −1.
-    pub sign: f64,
-}
-
-impl Axis {
-    /// `+x` (forward by URDF's convention).
-    pub const X: Axis = Axis { index: 0, sign: 1.0 };
-    /// `+z` (up by URDF's convention).
-    pub const Z: Axis = Axis { index: 2, sign: 1.0 };
-
-    /// Parses `x`, `+x`, `-x`, … (case-insensitive).
-    pub fn parse(s: &str) -> Option<Axis> {
-        let t = s.trim().to_ascii_lowercase();
-        let (sign, rest) = match t.strip_prefix('-') {
-            Some(r) => (-1.0, r),
-            None => (1.0, t.strip_prefix('+').unwrap_or(&t)),
-        };
-        let index = ["x", "y", "z"].iter().position(|a| *a == rest)?;
-        Some(Axis { index, sign })
-    }
-
-    /// The unit vector.
-    pub fn vector(self) -> Vector3<f64> {
-        let mut v = Vector3::zeros();
-        v[self.index] = self.sign;
-        v
-    }
-}
-
-impl std::fmt::Display for Axis {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(
-            f,
-            "{}{}",
-            if self.sign < 0.0 { '-' } else { '+' },
-            ["x", "y", "z"][self.index]
-        )
-    }
-}
 
 /// The robot's forward and up axes in the root frame, the rotation that turns them into our +x and +z, and how
 /// they were found.

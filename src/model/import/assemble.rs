@@ -36,39 +36,7 @@ pub(crate) fn model_spec(
     opts: &ImportOptions,
 ) -> (ModelSpec, Vec<String>) {
     let robot = tree.robot;
-    let nl = robot.links.len();
-    let assumptions = vec![
-        format!(
-            "Sagittal reduction of URDF robot {:?} ({file}) at the reference posture (every joint 0 except the locked values): joints whose axis is ±y within {:.1e} rad kept as pitch joints, every other joint locked and folded (M_r = Sᵀ M S).",
-            robot.name, opts.tilt_tolerance
-        ),
-        "Body frames are aligned with the world at the reference posture with their origin at the joint; CoM projected on the sagittal plane; inertia = I_yy about the merged CoM in world orientation.".to_string(),
-        "A kept joint whose URDF axis is −y has sign −1: our angle = −(URDF angle), limits swapped (see `import.joints`).".to_string(),
-    ];
-    let report = vec![
-        format!(
-            "URDF robot {:?}: {} links, {} joints; base link {:?}",
-            robot.name,
-            nl,
-            robot.joints.len(),
-            robot.links[tree.base].name
-        ),
-        orientation.report.clone(),
-    ];
-    let mut assumptions = assumptions;
-    if orientation.forward != Axis::X || orientation.up != Axis::Z {
-        assumptions.push(format!(
-            "The robot faces {} and stands along {} of the URDF's root frame ({}): the model is the URDF turned so that these are +x and +z (`import.forward`, `import.up`).",
-            orientation.forward, orientation.up, orientation.report
-        ));
-    }
-    let mut out = Assembly {
-        assumptions,
-        report,
-        joints: Vec::new(),
-        imported: Vec::new(),
-        locked: Vec::new(),
-    };
+    let mut out = start(file, tree, orientation, opts);
     for &k in &tree.order {
         match tree.role[k] {
             Role::Kept { sign, tilt } => kept_joint(tree, bodies, k, sign, tilt, &mut out),
@@ -144,6 +112,42 @@ pub(crate) fn model_spec(
         }),
     };
     (spec, out.report)
+}
+
+/// The assembly's first assumptions and report lines: the reduction, the frames, the signs, the orientation.
+fn start(file: &str, tree: &Tree, orientation: &Orientation, opts: &ImportOptions) -> Assembly {
+    let robot = tree.robot;
+    let mut assumptions = vec![
+        format!(
+            "Sagittal reduction of URDF robot {:?} ({file}) at the reference posture (every joint 0 except the locked values): joints whose axis is ±y within {:.1e} rad kept as pitch joints, every other joint locked and folded (M_r = Sᵀ M S).",
+            robot.name, opts.tilt_tolerance
+        ),
+        "Body frames are aligned with the world at the reference posture with their origin at the joint; CoM projected on the sagittal plane; inertia = I_yy about the merged CoM in world orientation.".to_string(),
+        "A kept joint whose URDF axis is −y has sign −1: our angle = −(URDF angle), limits swapped (see `import.joints`).".to_string(),
+    ];
+    if orientation.forward != Axis::X || orientation.up != Axis::Z {
+        assumptions.push(format!(
+            "The robot faces {} and stands along {} of the URDF's root frame ({}): the model is the URDF turned so that these are +x and +z (`import.forward`, `import.up`).",
+            orientation.forward, orientation.up, orientation.report
+        ));
+    }
+    let report = vec![
+        format!(
+            "URDF robot {:?}: {} links, {} joints; base link {:?}",
+            robot.name,
+            robot.links.len(),
+            robot.joints.len(),
+            robot.links[tree.base].name
+        ),
+        orientation.report.clone(),
+    ];
+    Assembly {
+        assumptions,
+        report,
+        joints: Vec::new(),
+        imported: Vec::new(),
+        locked: Vec::new(),
+    }
 }
 
 /// A kept pitch joint: our joint spec (limits sign-swapped for sign −1, defaults where the URDF has none).

@@ -102,29 +102,7 @@ fn foot(
     }
     let kc = kept_children(bodies, fb);
     let toe = if kc.len() == 1 { Some(kc[0]) } else { None };
-    let mut links: Vec<usize> = bodies[fb].links.clone();
-    links.extend(toe.map(|t| subtree_links(bodies, t)).unwrap_or_default());
-    // The hip: the leg's topmost kept joint (its body's parent is the base).
-    let mut hip = fb;
-    while let Some(p) = bodies[hip].parent.filter(|&p| p != 0) {
-        hip = p;
-    }
-    let given = if side == "right" {
-        &opts.right_foot
-    } else {
-        &opts.left_foot
-    };
-    let frame = FootFrame {
-        side,
-        field: if given.is_some() {
-            format!("--{side}-foot")
-        } else {
-            format!("{side} foot")
-        },
-        links,
-        ankle: bodies[fb].origin,
-        hip_z: bodies[hip].origin[2],
-    };
+    let frame = foot_frame(bodies, opts, side, fb, toe);
     let sole = sole::sole(file, geo, tree, &frame, opts.sole)?;
     out.assumptions.extend(sole.assumed.clone());
     let o = bodies[fb].origin;
@@ -180,6 +158,39 @@ fn foot(
         toe_tip: toe_tip_name,
     });
     Ok(fb)
+}
+
+/// The foot as the sole search sees it: its links (and its toe's), the ankle, the leg's hip height.
+fn foot_frame<'a>(
+    bodies: &[Body],
+    opts: &ImportOptions,
+    side: &'a str,
+    fb: usize,
+    toe: Option<usize>,
+) -> FootFrame<'a> {
+    let mut links: Vec<usize> = bodies[fb].links.clone();
+    links.extend(toe.map(|t| subtree_links(bodies, t)).unwrap_or_default());
+    // The hip: the leg's topmost kept joint (its body's parent is the base).
+    let mut hip = fb;
+    while let Some(p) = bodies[hip].parent.filter(|&p| p != 0) {
+        hip = p;
+    }
+    let given = if side == "right" {
+        &opts.right_foot
+    } else {
+        &opts.left_foot
+    };
+    FootFrame {
+        side,
+        field: if given.is_some() {
+            format!("--{side}-foot")
+        } else {
+            format!("{side} foot")
+        },
+        links,
+        ankle: bodies[fb].origin,
+        hip_z: bodies[hip].origin[2],
+    }
 }
 
 /// `want`, or `want_1`, `want_2`, … until it names no link (of `taken`) and no joint.

@@ -5,12 +5,11 @@
 # 1. A Python environment under target/pyenv (python3 -m venv) with pin, mujoco and example-robot-data from PyPI
 #    (pinned versions; reused when present).
 # 2. Dynamics vs Pinocchio on the default model (.ci/pinocchio_check.py, the exported URDF).
-# 3. Imported robots vs Pinocchio's locked-joint reduction of the ORIGINAL URDF (.ci/pinocchio_import_check.py):
-#    TALOS (tests/data), and from example-robot-data simple_humanoid, Unitree G1 and Romeo (the last two with
-#    --tilt-tolerance 1e-9, which locks their joints whose pitch axis is tilted by 2e-4 and 6e-7 rad in the URDF,
-#    so that the reduction is exact).
+# 3. Imported robots vs Pinocchio's locked-joint reduction of the ORIGINAL URDF and their URDF export
+#    (.ci/import_robots.sh: TALOS ×3, Romeo, G1, simple_humanoid, iCub ×2 from example-robot-data and icub-models,
+#    human.urdf's y-up refusal), in the same venv.
 # 4. MuJoCo: exported URDF and MJCF load unchanged; the MJCF stands 1 s (.ci/mujoco_check.py) for the default
-#    humanoid, TALOS, G1 and Romeo.
+#    humanoid, TALOS, G1, Romeo and iCub (iCubGazeboV2_5, from step 3).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 VENV=target/pyenv
@@ -36,15 +35,11 @@ run() {
 run "$PY" .ci/pinocchio_check.py
 
 "$BIN" import urdf --quiet tests/data/talos/talos_reduced_box.urdf -o "$OUT/talos.json"
-"$BIN" import urdf --quiet "$ERD/simple_humanoid_description/urdf/simple_humanoid.urdf" --sole=-0.1,0.15,-0.1 -o "$OUT/simple_humanoid.json"
 "$BIN" import urdf --quiet "$ERD/g1_description/urdf/g1_29dof_rev_1_0.urdf" --tilt-tolerance 1e-9 -o "$OUT/g1.json"
 "$BIN" import urdf --quiet "$ERD/romeo_description/urdf/romeo_small.urdf" --tilt-tolerance 1e-9 -o "$OUT/romeo.json"
-run "$PY" .ci/pinocchio_import_check.py tests/data/talos/talos_reduced_box.urdf "$OUT/talos.json"
-run "$PY" .ci/pinocchio_import_check.py "$ERD/simple_humanoid_description/urdf/simple_humanoid.urdf" "$OUT/simple_humanoid.json"
-run "$PY" .ci/pinocchio_import_check.py "$ERD/g1_description/urdf/g1_29dof_rev_1_0.urdf" "$OUT/g1.json"
-run "$PY" .ci/pinocchio_import_check.py "$ERD/romeo_description/urdf/romeo_small.urdf" "$OUT/romeo.json"
+run env VENV="$VENV" bash .ci/import_robots.sh
 
-run "$PY" .ci/mujoco_check.py default "$OUT/talos.json" "$OUT/g1.json" "$OUT/romeo.json"
+run "$PY" .ci/mujoco_check.py default "$OUT/talos.json" "$OUT/g1.json" "$OUT/romeo.json" target/import-robots/icub_gazebo_v2_5.json
 
 echo "python checks: $passed passed, $failed failed"
 [ "$failed" -eq 0 ]

@@ -191,11 +191,12 @@ fn feet_and_head(m: &Model, o: &mut String) {
             let (heel, tip) = (m.points[f.heel].local, sole_tip(m, f));
             let _ = writeln!(
                 o,
-                "  {side:<5} foot {}, {toe}; heel {}, ball {}, toe tip {}; sole {:.3} m long, {:.3} m below the ankle",
+                "  {side:<5} foot {}, {toe}; heel {}, ball {}, toe tip {} {}; sole {:.3} m long, {:.3} m below the ankle",
                 m.body_name[f.foot],
                 p(f.heel),
                 p(f.ball),
-                format!("{} {}", m.points[f.toe_tip].name, fmt2(tip)),
+                m.points[f.toe_tip].name,
+                fmt2(tip),
                 tip[0] - heel[0],
                 -heel[1]
             );

@@ -241,8 +241,8 @@ fn walk_failures(case: &str, r: &WalkResult, weight: f64) -> Vec<String> {
 /// 1000, 1050, 1100, all at the defaults: 8 of 8 steps, no fall, head RMS against the design ≤ 15 mm, ZMP
 /// margin ≥ 5 mm outside the 20 ms after touchdowns, slip ≤ 5 mm, landings within 1 cm, lifting ≥ 10 % of the
 /// weight at surface contact; at k_z* = 1050 the head within 5 mm of its design and the waist within 5 mm of
-/// the tracking walk's; the head sag monotone in k_z with 1000 − 1100 > 10× its dt-vs-dt/2 noise; no more
-/// torque-limited integration steps than the tracking walk of the same plan. Prints the table
+/// the tracking walk's; the head sag monotone in k_z with 1000 − 1100 > 10× its dt-vs-dt/2 noise; no
+/// integration step with a joint at its torque limit. Prints the table
 /// (`-- --ignored --nocapture`). Ignored in `cargo test` (54 walks: minutes unoptimised); `.ci/run` runs it in
 /// release.
 #[test]
@@ -290,9 +290,9 @@ fn acceptance_matrix() {
                     t.summary.torque_limited_steps
                 );
                 failures.extend(walk_failures(&case, &r, weight));
-                if s.torque_limited_steps > t.summary.torque_limited_steps + 50 {
+                if s.torque_limited_steps > 0 {
                     failures.push(format!(
-                        "{case}: {} torque-limited steps, tracking {}",
+                        "{case}: {} torque-limited steps (tracking {})",
                         s.torque_limited_steps, t.summary.torque_limited_steps
                     ));
                 }

@@ -1,7 +1,7 @@
 //! Swing-foot trajectories: lift, move, land, clearing every step edge.
 //!
 //! The ankle moves from `(x0, z0)` to `(x1, z1)` over the single-support phase s ∈ [0, 1], the sole kept level.
-//! Horizontal: x = x0 + (x1 − x0)·σ((s − 0.05)/0.75), σ the quintic smoothstep (zero velocity and acceleration at
+//! Horizontal: x = x0 + (x1 − x0)·σ((s − 0.15)/0.65), σ the quintic smoothstep (zero velocity and acceleration at
 //! both ends). Vertical: the larger of
 //!
 //! * a bump: up to the apex over s ∈ [0, 0.45], held, down over s ∈ [0.6, 1] (smoothstep segments), the apex
@@ -28,16 +28,18 @@ pub fn smoothstep(t: f64) -> f64 {
 /// Clearance of the sole over an edge it straddles, m.
 pub const EDGE_CLEARANCE: f64 = 0.015;
 /// Largest slope of the obstacle envelope, m of height per unit of swing phase.
-const ENVELOPE_SLOPE: f64 = 0.5;
+const ENVELOPE_SLOPE: f64 = 0.3;
 const TABLE: usize = 1000;
-/// Smoothing radius of the obstacle envelope, table samples (3 % of the swing).
-const SMOOTH_RADIUS: usize = 30;
+/// Smoothing radius of the obstacle envelope, table samples (5 % of the swing).
+const SMOOTH_RADIUS: usize = 50;
 /// Smoothing of the max between the bump and the envelope, m.
 const SMOOTH_MAX: f64 = 0.005;
 
 /// Swing phase at which the ankle starts moving forward and by which it has arrived (smoothstep between): it
-/// lifts before it moves and is over its foothold before it comes down.
-const X_START: f64 = 0.05;
+/// lifts before it moves (0.15: a rear foot 3 cm from the next riser has 0.15 of the swing, 96 ms, before its
+/// toe moves; 0.05 left it 32 ms, and the lift over a 4 cm rise asked more than the stance hip's 200 N·m) and
+/// is over its foothold before it comes down.
+const X_START: f64 = 0.15;
 const X_END: f64 = 0.8;
 /// Swing phase by which the ankle reaches its apex height.
 const RISE_END: f64 = 0.45;
@@ -161,10 +163,12 @@ impl Swing {
         }
         let env = e0 + (e1 - e0) * u;
         // Smooth maximum: ≥ max(bump, env), at most SMOOTH_MAX / 2 above it; the excess over the bump is faded
-        // out over the first and last 10 % of the swing so that the foot leaves and lands on the bump.
+        // in over the first 25 % of the swing and out over the last 10 %, so that the foot leaves and lands on
+        // the bump (a rear foot lifting over the next riser: the 10 % it had asked 260 N·m of the stance hip,
+        // over its 200 N·m limit, for the ladder optimum).
         let d = bump - env;
         let smax = 0.5 * (bump + env + (d * d + SMOOTH_MAX * SMOOTH_MAX).sqrt());
-        let w = smoothstep(s / 0.1) * smoothstep((1.0 - s) / 0.1);
+        let w = smoothstep(s / 0.25) * smoothstep((1.0 - s) / 0.1);
         [x, bump + w * (smax - bump)]
     }
 

@@ -1,4 +1,5 @@
-//! 4 s of walking on even.json (one gain set, K_p = diag[20, 290, 1050]): the simulation loop (contact, controller,
+//! 4 s of walking on even.json (one gain set, K_p = diag[20, 290, 1050]), in the default `visual_lifting` mode
+//! and in `tracking` mode: the simulation loop (contact, controller,
 //! integration at the default 10 kHz, DRMSI and CSV sampling at 200 Hz) on a prepared gait plan, and the plan
 //! itself (footsteps, preview control with its multibody correction passes, whole-body IK). Target for the loop:
 //! ≥ 50× faster than real time, i.e. ≤ 80 ms per simulated second (≤ 320 ms here).
@@ -18,6 +19,21 @@ fn bench(c: &mut Criterion) {
     g.bench_function("simulate_4s_even", |b| {
         b.iter(|| {
             let r = walk::run(&pb.walk_inputs(), &plan, [20.0, 290.0, 1050.0], &mut |_, _| {}).unwrap();
+            assert!(!r.summary.fell);
+            black_box(r.summary.steps_completed)
+        })
+    });
+    let track = Problem::load_with(
+        &path,
+        &[
+            "simulation.duration=4".to_string(),
+            "simulation.control.mode=tracking".to_string(),
+        ],
+    )
+    .unwrap();
+    g.bench_function("simulate_4s_even_tracking", |b| {
+        b.iter(|| {
+            let r = walk::run(&track.walk_inputs(), &plan, [20.0, 290.0, 1050.0], &mut |_, _| {}).unwrap();
             assert!(!r.summary.fell);
             black_box(r.summary.steps_completed)
         })

@@ -96,7 +96,9 @@ struct Column {
     unit: &'static str,
     scale: f64,
     prec: usize,
-    higher_is_better: bool,
+    /// Which value is the better: the larger (`Some(true)`), the smaller (`Some(false)`), or the one nearer 0
+    /// (`None`: a deviation from the design either way).
+    higher_is_better: Option<bool>,
     get: fn(&WalkMetrics) -> f64,
 }
 
@@ -106,7 +108,7 @@ const COLUMNS: [Column; 5] = [
         unit: "all samples",
         scale: 1.0,
         prec: 1,
-        higher_is_better: true,
+        higher_is_better: Some(true),
         get: |m| m.drmsi_mean,
     },
     Column {
@@ -114,7 +116,7 @@ const COLUMNS: [Column; 5] = [
         unit: "surface ct.",
         scale: 1.0,
         prec: 1,
-        higher_is_better: true,
+        higher_is_better: Some(true),
         get: |m| m.drmsi_surface_mean,
     },
     Column {
@@ -122,7 +124,7 @@ const COLUMNS: [Column; 5] = [
         unit: "[mm] surf.",
         scale: 1e3,
         prec: 3,
-        higher_is_better: false,
+        higher_is_better: None,
         get: |m| m.head_sag_surface_mean,
     },
     Column {
@@ -130,7 +132,7 @@ const COLUMNS: [Column; 5] = [
         unit: "[mm] surf.",
         scale: 1e3,
         prec: 2,
-        higher_is_better: true,
+        higher_is_better: Some(true),
         get: |m| m.waist_height_surface_mean,
     },
     Column {
@@ -138,7 +140,7 @@ const COLUMNS: [Column; 5] = [
         unit: "[mm]",
         scale: 1e3,
         prec: 2,
-        higher_is_better: true,
+        higher_is_better: Some(true),
         get: |m| m.zmp_margin_min,
     },
 ];
@@ -178,7 +180,7 @@ pub fn comparison_cells(walks: &[Walk]) -> Table {
                         let (ov, on) = ((c.get)(&o.value), (c.get)(&o.noise));
                         if !distinguishable(v, n, ov, on) {
                             "≈"
-                        } else if (v > ov) == c.higher_is_better {
+                        } else if c.higher_is_better.map_or(v.abs() < ov.abs(), |h| (v > ov) == h) {
                             "*"
                         } else {
                             ""

@@ -3,14 +3,15 @@
 //! one trait.
 
 use super::spec;
+use serde::ser::SerializeMap;
 use serde::Serialize;
 
 /// Nelder–Mead restarts from the best point, the simplex size halving each time (see [`super::nelder_mead`]).
 pub const NM_RESTARTS: usize = 8;
 
-/// Outcome of a solve (not an error).
-#[derive(Clone, Debug, PartialEq, Serialize)]
-#[serde(tag = "status", rename_all = "snake_case")]
+/// Outcome of a solve (not an error). Serialised as an object tagged by `status` (its [`SolverStatus::name`]):
+/// `{"status": "infeasible", "constraint": …, "violation": …}`, `{"status": "numerical_failure", "message": …}`.
+#[derive(Clone, Debug, PartialEq)]
 pub enum SolverStatus {
     /// The step and first-order tests passed.
     Converged,
@@ -36,6 +37,24 @@ impl SolverStatus {
             SolverStatus::Infeasible { .. } => "infeasible",
             SolverStatus::NumericalFailure(_) => "numerical_failure",
         }
+    }
+}
+
+// By hand: serde's internally tagged form cannot hold the newtype `NumericalFailure(String)` (serialising it
+// failed at run time, and `solve` panicked on a numerical failure).
+impl Serialize for SolverStatus {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        let mut m = s.serialize_map(None)?;
+        m.serialize_entry("status", self.name())?;
+        match self {
+            SolverStatus::Converged | SolverStatus::MaxIterations => {}
+            SolverStatus::Infeasible { constraint, violation } => {
+                m.serialize_entry("constraint", constraint)?;
+                m.serialize_entry("violation", violation)?;
+            }
+            SolverStatus::NumericalFailure(message) => m.serialize_entry("message", message)?,
+        }
+        m.end()
     }
 }
 

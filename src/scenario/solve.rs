@@ -51,7 +51,8 @@ pub fn solve(pb: &Problem, method: Option<Method>, stage: &mut dyn FnMut(&str)) 
     })
 }
 
-/// [`Error::Infeasible`] (exit 3) when the optimisation found no feasible posture.
+/// [`Error::Infeasible`] (exit 3) when the optimisation found no feasible posture, [`Error::Numerical`] (exit 4,
+/// as `simulate --posture optimal`) when it failed numerically.
 pub fn check_feasible(pb: &Problem, o: &Optimization) -> Result<()> {
     match &o.report.status {
         SolverStatus::Infeasible { constraint, violation } => Err(Error::Infeasible {
@@ -59,7 +60,11 @@ pub fn check_feasible(pb: &Problem, o: &Optimization) -> Result<()> {
             constraint: constraint.clone(),
             violation: *violation,
         }),
-        _ => Ok(()),
+        SolverStatus::NumericalFailure(m) => Err(Error::Numerical(format!(
+            "{}: the posture optimiser ({}) failed: {m}; nothing written",
+            pb.file, o.report.solver
+        ))),
+        SolverStatus::Converged | SolverStatus::MaxIterations => Ok(()),
     }
 }
 

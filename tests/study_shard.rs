@@ -100,3 +100,25 @@ fn gain_study_merged_from_three_shards_equals_the_single_run() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A walk without surface contact has NaN surface means; shard.json holds them as `null`, and `study merge` used
+/// to refuse the shard ("records[0].metrics.value.drmsi_surface_mean: invalid type: null, expected f64").
+#[test]
+fn a_nan_metric_written_as_null_in_a_shard_reads_back_as_nan() {
+    use posture_opt::simulate::metrics::WalkMetrics;
+    let m = WalkMetrics {
+        drmsi_mean: 903.77,
+        drmsi_surface_mean: f64::NAN,
+        drmsi_window_surface_mean: f64::NAN,
+        head_sag_surface_mean: f64::NAN,
+        waist_height_surface_mean: f64::NAN,
+        head_error_rms: 1.3e-4,
+        zmp_margin_min: 0.097,
+    };
+    let text = serde_json::to_string(&m).unwrap();
+    assert!(text.contains("\"drmsi_surface_mean\":null"), "{text}");
+    let back: WalkMetrics = serde_json::from_str(&text).unwrap();
+    assert_eq!(back.drmsi_mean, 903.77);
+    assert_eq!(back.zmp_margin_min, 0.097);
+    assert!(back.drmsi_surface_mean.is_nan() && back.waist_height_surface_mean.is_nan());
+}

@@ -17,25 +17,38 @@ pub const PAPER_WINDOW: [f64; 2] = [2.5, 3.5];
 /// The floating base's vertical joint (its q is the waist, i.e. base origin, height), m.
 const BASE_Z: &str = "base_z";
 
+/// A metric read back from JSON: `null` is NaN (serde_json writes a NaN metric, e.g. a surface-contact mean of a
+/// walk without surface contact, as `null`; `study merge` read such a shard back as an error).
+fn nan_if_null<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+}
+
 /// What a comparison reads from one walk. "Surface contact" samples are those of single support with the support
 /// foot flat (surface state) and the other foot in the air, the paper's instants (a)-5 … of Fig. 9.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct WalkMetrics {
     /// Mean DRMSI over every sample with a contact state.
+    #[serde(deserialize_with = "nan_if_null")]
     pub drmsi_mean: f64,
     /// Mean DRMSI over the surface-contact samples.
+    #[serde(deserialize_with = "nan_if_null")]
     pub drmsi_surface_mean: f64,
     /// Mean DRMSI over the surface-contact samples in the paper's 2.5–3.5 s window ([`PAPER_WINDOW`]).
+    #[serde(deserialize_with = "nan_if_null")]
     pub drmsi_window_surface_mean: f64,
     /// Mean vertical head error (target − actual head-tip height, positive when the head sags) over the
     /// surface-contact samples, m.
+    #[serde(deserialize_with = "nan_if_null")]
     pub head_sag_surface_mean: f64,
     /// Mean waist height (base origin, the hip point) above the support foot's ball over the surface-contact
     /// samples, m.
+    #[serde(deserialize_with = "nan_if_null")]
     pub waist_height_surface_mean: f64,
     /// RMS of the head-tip position error over every sample, m.
+    #[serde(deserialize_with = "nan_if_null")]
     pub head_error_rms: f64,
     /// Smallest ZMP margin inside the support interval, m.
+    #[serde(deserialize_with = "nan_if_null")]
     pub zmp_margin_min: f64,
 }
 

@@ -102,7 +102,7 @@ enum ExportFormat {
     Urdf {
         #[arg(default_value = "default")]
         model: String,
-        /// Output file (default: standard output).
+        /// Output file (default or `-`: standard output); an existing device or FIFO is written through.
         #[arg(short, long)]
         output: Option<PathBuf>,
     },
@@ -111,7 +111,7 @@ enum ExportFormat {
     Mjcf {
         #[arg(default_value = "default")]
         model: String,
-        /// Output file (default: standard output).
+        /// Output file (default or `-`: standard output); an existing device or FIFO is written through.
         #[arg(short, long)]
         output: Option<PathBuf>,
     },

@@ -34,7 +34,7 @@ pub struct UrdfArgs {
     /// Model name (default: the URDF's robot name).
     #[arg(long)]
     pub name: Option<String>,
-    /// Output model JSON (default: standard output; the report goes to standard error).
+    /// Output model JSON (default or `-`: standard output; the report goes to standard error).
     #[arg(short, long)]
     pub output: Option<PathBuf>,
     /// No report.
@@ -99,14 +99,10 @@ pub fn urdf(a: &UrdfArgs) -> anyhow::Result<()> {
             eprintln!("{line}");
         }
     }
-    match &a.output {
-        Some(p) => {
-            super::write_atomic(p, text.as_bytes())?;
-            if !a.quiet {
-                eprintln!("wrote {}", p.display());
-            }
-            Ok(())
+    if super::write_output(a.output.as_deref(), &text)? && !a.quiet {
+        if let Some(p) = &a.output {
+            eprintln!("wrote {}", p.display());
         }
-        None => super::emit(&text),
     }
+    Ok(())
 }

@@ -18,9 +18,17 @@ pub fn exit_code(e: &anyhow::Error) -> i32 {
         .unwrap_or(1)
 }
 
-/// Writes `contents` to `path` atomically (temporary file in the same folder, then rename).
-pub fn write_atomic(path: &std::path::Path, contents: &[u8]) -> anyhow::Result<()> {
-    Ok(posture_opt::scenario::files::write_atomic(path, contents)?)
+/// Writes a single-file output: to standard output when `path` is absent or `-`, else through
+/// `scenario::files::write_file` (atomic replacement of a regular file; a device or FIFO written through).
+/// Returns whether a file (not standard output) was written.
+pub fn write_output(path: Option<&std::path::Path>, text: &str) -> anyhow::Result<bool> {
+    match path {
+        Some(p) if p != std::path::Path::new("-") => {
+            posture_opt::scenario::files::write_file(p, text.as_bytes())?;
+            Ok(true)
+        }
+        _ => emit(text).map(|_| false),
+    }
 }
 
 /// Writes command output to stdout; a closed pipe (`| head`) ends the output quietly instead of panicking.

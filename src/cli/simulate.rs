@@ -1,12 +1,13 @@
 //! `posture-opt simulate PROBLEM.json [--posture nominal|optimal|FILE] [--gain KX,KY,KZ] [--set PATH=VALUE]...
 //! [--out DIR] [--quiet]`: walking simulation with visual lifting; writes a CSV time series and an events file per
 //! gain set and one `summary.json` (see `posture_opt::simulate::output`). Every run is computed before anything
-//! is written, and each file is written atomically, so a failed run leaves no partial output.
+//! is written, and the set is swapped in whole (`scenario::staging`), so a failed run leaves no partial output.
 
 use crate::ProblemArgs;
 use anyhow::{Context, Result};
 use posture_opt::problem::Problem;
 use posture_opt::scenario::analyze::PostureChoice;
+use posture_opt::scenario::files::write_new;
 use posture_opt::simulate::{output, walk};
 use std::fmt::Write;
 use std::path::PathBuf;
@@ -65,6 +66,12 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         PostureChoice::Optimal => choice.resolve(&pb).context("--posture optimal")?,
         _ => choice.resolve(&pb)?,
     };
+    let dir = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("out").join(&pb.spec.name).join("simulate"));
+    // The folder is locked for the whole run; the set is written beside it and swapped in whole.
+    let set = posture_opt::scenario::staging::OutputSet::acquire(&dir)?;
     let plan = walk::prepare(&pb.walk_inputs(), &posture)?;
     let duration = if pb.spec.simulation.duration > 0.0 {
         pb.spec.simulation.duration
@@ -93,20 +100,20 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         runs.push(r);
     }
     bar.finish_and_clear();
-    let dir = args
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("out").join(&pb.spec.name).join("simulate"));
-    let summary = output::summary_json(&pb.summary_inputs(), &args.posture, &plan, &runs);
-    for r in &runs {
-        let (ts, ev) = output::file_names(r);
-        crate::cli::write_atomic(&dir.join(ts), output::timeseries_csv(r).as_bytes())?;
-        crate::cli::write_atomic(&dir.join(ev), output::events_csv(&r.events).as_bytes())?;
-    }
-    crate::cli::write_atomic(
-        &dir.join("summary.json"),
-        serde_json::to_string_pretty(&summary)?.as_bytes(),
-    )?;
+    let summary =
+        serde_json::to_string_pretty(&output::summary_json(&pb.summary_inputs(), &args.posture, &plan, &runs))?;
+    set.write(|stage| {
+        let mut files = Vec::new();
+        for r in &runs {
+            let (ts, ev) = output::file_names(r);
+            write_new(&stage.join(&ts), output::timeseries_csv(r).as_bytes())?;
+            write_new(&stage.join(&ev), output::events_csv(&r.events).as_bytes())?;
+            files.extend([stage.join(ts), stage.join(ev)]);
+        }
+        write_new(&stage.join("summary.json"), summary.as_bytes())?;
+        files.push(stage.join("summary.json"));
+        Ok(files)
+    })?;
     let mut text = String::new();
     let _ = writeln!(
         text,

@@ -15,7 +15,7 @@ pub struct SolveArgs {
     /// The problem file and its overrides.
     #[command(flatten)]
     pub problem: ProblemArgs,
-    /// Output folder (default `out/<problem name>/`).
+    /// Output folder (default `out/<problem name>/solve/`).
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Override the file's solver: `sqp` or `nelder_mead`.
@@ -70,9 +70,12 @@ fn parse_method(s: &str) -> std::result::Result<Method, String> {
 pub fn solve(args: &SolveArgs) -> Result<()> {
     let t0 = std::time::Instant::now();
     let pb = Problem::load_with(&args.problem.problem, &args.problem.set)?;
-    let out = args.out.clone().unwrap_or_else(|| Path::new("out").join(&pb.spec.name));
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| Path::new("out").join(&pb.spec.name).join("solve"));
     // The folder is locked for the whole run; the set is written beside it and swapped in whole.
-    let lock = posture_opt::scenario::staging::OutputLock::acquire(&out)?;
+    let set = posture_opt::scenario::staging::OutputSet::acquire(&out)?;
     let mut progress: Option<Progress> = None;
     let solved = posture_opt::scenario::solve::solve(&pb, args.method, &mut |stage| {
         if let Some(p) = progress.take() {
@@ -85,7 +88,7 @@ pub fn solve(args: &SolveArgs) -> Result<()> {
     }
     let solved = solved?;
     // Everything is computed before anything is written: a failure leaves the folder as it was.
-    let files = lock.write_set(|stage| solved.write_with(&pb, stage, args.embed_images))?;
+    let files = set.write(|stage| solved.write_with(&pb, stage, args.embed_images))?;
     let mut text = solved.text.clone();
     let _ = writeln!(
         text,
@@ -127,7 +130,7 @@ pub fn sweep(args: &SweepArgs) -> Result<()> {
             .join(&pb.spec.name)
             .join(format!("sweep_{}.csv", args.var))
     });
-    super::write_atomic(&out, csv.as_bytes())?;
+    super::write_output(Some(&out), &csv)?;
     let _ = write!(text, "{csv}");
     let _ = writeln!(
         text,

@@ -4,6 +4,8 @@
 use crate::ProblemArgs;
 use anyhow::Result;
 use posture_opt::problem::Problem;
+use posture_opt::scenario::files::write_new;
+use posture_opt::scenario::staging::OutputSet;
 use posture_opt::study::shard::{self, RunRecord, Shard, ShardFile};
 use posture_opt::study::{self, Run};
 use std::path::{Path, PathBuf};
@@ -19,7 +21,7 @@ pub struct StudyArgs {
     #[command(flatten)]
     pub problem: Option<ProblemArgs>,
     /// Run only shard I of N (1-based) of the grid, a contiguous block of run indices, and write
-    /// `shard.json` for `study merge` (default folder `out/<problem name>/study/shard-I-of-N/`). Without it,
+    /// `shard.json` for `study merge` (default folder `out/<problem name>/shards/shard-I-of-N/`). Without it,
     /// a Slurm array task's `SLURM_ARRAY_TASK_ID − SLURM_ARRAY_TASK_MIN` (0-based) and `SLURM_ARRAY_TASK_COUNT`
     /// are used when set.
     #[arg(long, value_name = "I/N")]
@@ -78,6 +80,17 @@ pub fn run(args: &StudyArgs) -> Result<()> {
         Some(s) => shard::select(&all_runs, s),
         None => &all_runs[..],
     };
+    let study_dir = Path::new("out").join(&pb.spec.name).join("study");
+    let out = match (&args.out, shard) {
+        (Some(o), _) => o.clone(),
+        (None, Some(s)) => Path::new("out")
+            .join(&pb.spec.name)
+            .join("shards")
+            .join(format!("shard-{}-of-{}", s.index, s.count)),
+        (None, None) => study_dir,
+    };
+    // The folder is locked for the whole run; the set is written beside it and swapped in whole.
+    let set = OutputSet::acquire(&out)?;
     let bar = if args.quiet {
         indicatif::ProgressBar::hidden()
     } else {
@@ -92,17 +105,12 @@ pub fn run(args: &StudyArgs) -> Result<()> {
     })?;
     bar.finish_and_clear();
     let records: Vec<RunRecord> = results.iter().map(RunRecord::of).collect();
-    let study_dir = Path::new("out").join(&pb.spec.name).join("study");
     let threads = if args.threads == 0 {
         rayon::current_num_threads()
     } else {
         args.threads
     };
     if let Some(s) = shard {
-        let out = args
-            .out
-            .clone()
-            .unwrap_or_else(|| study_dir.join(format!("shard-{}-of-{}", s.index, s.count)));
         let file = ShardFile {
             problem: problem.problem.display().to_string(),
             set: problem.set.clone(),
@@ -111,7 +119,11 @@ pub fn run(args: &StudyArgs) -> Result<()> {
             total_runs: all_runs.len(),
             records,
         };
-        super::write_atomic(&out.join("shard.json"), serde_json::to_string(&file)?.as_bytes())?;
+        let body = serde_json::to_string(&file)?;
+        set.write(|stage| {
+            write_new(&stage.join("shard.json"), body.as_bytes())?;
+            Ok(vec![stage.join("shard.json")])
+        })?;
         return super::emit(&format!(
             "shard {}/{}: runs {:?} of {} on {threads} threads in {:.2} s; wrote {}\n",
             s.index,
@@ -122,8 +134,7 @@ pub fn run(args: &StudyArgs) -> Result<()> {
             out.join("shard.json").display()
         ));
     }
-    let out = args.out.clone().unwrap_or(study_dir);
-    let mut text = write_outputs(&pb, &all_runs, &records, &out, args.csv_only)?;
+    let mut text = write_outputs(&set, &pb, &all_runs, &records, args.csv_only)?;
     text.push_str(&format!(
         "{} runs on {threads} threads in {:.2} s; wrote {}\n",
         runs.len(),
@@ -134,6 +145,10 @@ pub fn run(args: &StudyArgs) -> Result<()> {
 }
 
 fn merge(m: &MergeArgs) -> Result<()> {
+    if let Some(out) = &m.out {
+        // Refused before reading a shard if the folder is busy or not ours.
+        drop(OutputSet::acquire(out)?);
+    }
     let mut shards = Vec::new();
     for d in &m.dirs {
         shards.push((d.join("shard.json").display().to_string(), shard::read_shard(d)?));
@@ -153,7 +168,8 @@ fn merge(m: &MergeArgs) -> Result<()> {
         .out
         .clone()
         .unwrap_or_else(|| Path::new("out").join(&pb.spec.name).join("study"));
-    let mut text = write_outputs(&pb, &all_runs, &records, &out, m.csv_only)?;
+    let set = OutputSet::acquire(&out)?;
+    let mut text = write_outputs(&set, &pb, &all_runs, &records, m.csv_only)?;
     text.push_str(&format!(
         "merged {} shards, {} runs; wrote {}\n",
         head.shard.count,
@@ -163,8 +179,13 @@ fn merge(m: &MergeArgs) -> Result<()> {
     super::emit(&text)
 }
 
-fn write_outputs(pb: &Problem, runs: &[Run], records: &[RunRecord], out: &Path, csv_only: bool) -> Result<String> {
-    Ok(posture_opt::scenario::study::write_outputs(
-        pb, runs, records, out, csv_only,
-    )?)
+/// Writes study.csv, the per-run files and the report as the set `set`; returns the CSV.
+fn write_outputs(set: &OutputSet, pb: &Problem, runs: &[Run], records: &[RunRecord], csv_only: bool) -> Result<String> {
+    let mut csv = String::new();
+    set.write(|stage| {
+        let (text, files) = posture_opt::scenario::study::write_into(pb, runs, records, stage, csv_only)?;
+        csv = text;
+        Ok(files)
+    })?;
+    Ok(csv)
 }

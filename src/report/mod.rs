@@ -2,9 +2,9 @@
 //! pure-Rust bitmap path (DejaVu Sans registered through ab_glyph, so nothing needs fontconfig or system fonts),
 //! and `report.html` tying them together with the summary tables, the problem file and links to the data files.
 //!
-//! One file per output kind, each an [`Output`]; [`write_report`] renders every output whose data is present into a
-//! staging folder inside the target folder and only then renames the files into place, so a failed run leaves no
-//! half-written report. Units: SI throughout (s, m, rad); DRMSI in the index's own unit (see
+//! One file per output kind, each an [`Output`]; [`write_report`] renders every output whose data is present into
+//! the folder it is given: the staging folder of an output set (`scenario::staging`), swapped in whole, so a failed
+//! run leaves no half-written report. Units: SI throughout (s, m, rad); DRMSI in the index's own unit (see
 //! [`crate::manipulability::settings::IndexSettings`]).
 
 mod contact_snapshots;
@@ -168,7 +168,7 @@ pub trait Output {
     fn caption(&self) -> &'static str;
     /// Whether the inputs hold the data this output needs.
     fn applies(&self, inputs: &ReportInputs) -> bool;
-    /// Renders to `path` (a staging file; [`write_report`] moves it into place).
+    /// Renders to `path` (in the folder [`write_report`] was given).
     fn render(&self, path: &Path, inputs: &ReportInputs) -> Result<()>;
 }
 
@@ -265,29 +265,15 @@ fn validate(inputs: &ReportInputs) -> Result<()> {
 }
 
 /// Writes every figure whose data is present, the GIF (if an optimal walk with snapshots exists) and
-/// `report.html` into `dir` (created if missing). Returns the files written. Everything is rendered into a staging
-/// folder inside `dir` first; only when all succeeded are the files renamed into place (each rename atomic), so a
-/// failure leaves the folder as it was.
+/// `report.html` into `dir` (created if missing). Returns the files written. The inputs are checked before
+/// anything is written; `dir` is meant to be a staging folder (`scenario::staging::OutputSet`), so that a failure
+/// while rendering leaves the output folder as it was.
 pub fn write_report(dir: &Path, inputs: &ReportInputs) -> Result<Vec<PathBuf>> {
     validate(inputs)?;
     draw::ensure_fonts()?;
     std::fs::create_dir_all(dir).map_err(|e| io_err(dir, e))?;
-    let stage = dir.join(format!(".report-staging-{}", std::process::id()));
-    if stage.exists() {
-        std::fs::remove_dir_all(&stage).map_err(|e| io_err(&stage, e))?;
-    }
-    std::fs::create_dir(&stage).map_err(|e| io_err(&stage, e))?;
-    let result = render_all(&stage, inputs).and_then(|names| {
-        let mut written = Vec::new();
-        for name in names {
-            let (from, to) = (stage.join(&name), dir.join(&name));
-            std::fs::rename(&from, &to).map_err(|e| io_err(&to, e))?;
-            written.push(to);
-        }
-        Ok(written)
-    });
-    let _ = std::fs::remove_dir_all(&stage);
-    result
+    let names = render_all(dir, inputs)?;
+    Ok(names.into_iter().map(|n| dir.join(n)).collect())
 }
 
 /// Renders all outputs into `stage`; returns their file names, `report.html` last.
@@ -299,7 +285,7 @@ fn render_all(stage: &Path, inputs: &ReportInputs) -> Result<Vec<String>> {
             done.push((o.file_name().to_string(), o.caption().to_string()));
         }
     }
-    let page = html::page(inputs, &done, stage.parent().unwrap_or(Path::new(".")), stage);
+    let page = html::page(inputs, &done, stage, stage);
     let p = stage.join("report.html");
     std::fs::write(&p, page).map_err(|e| io_err(&p, e))?;
     let mut names: Vec<String> = Vec::new();

@@ -69,20 +69,21 @@ pub fn check_feasible(pb: &Problem, o: &Optimization) -> Result<()> {
 }
 
 impl Solved {
-    /// Writes summary.json, one CSV per walk, the posture files and the report into `out`. Returns the files
-    /// written.
+    /// Writes summary.json, one CSV per walk, the posture files and the report as the output set `out` (through
+    /// [`super::staging`]: locked, staged, swapped in whole). Returns the files written.
     pub fn write(&self, pb: &Problem, out: &Path) -> Result<Vec<PathBuf>> {
-        self.write_with(pb, out, false)
+        super::staging::write_set(out, |stage| self.write_with(pb, stage, false))
     }
 
-    /// [`Solved::write`], with the report's figures embedded in report.html as data URIs when `embed_images`.
+    /// Writes the set's files into the folder `out` as it is (a staging folder of [`super::staging::OutputSet`]),
+    /// with the report's figures embedded in report.html as data URIs when `embed_images`.
     pub fn write_with(&self, pb: &Problem, out: &Path, embed_images: bool) -> Result<Vec<PathBuf>> {
         let mut data_files = vec!["summary.json".to_string()];
         let mut written = Vec::new();
         for (w, r) in self.walks.iter().filter_map(|w| w.result.as_ref().ok().map(|r| (w, r))) {
             let name = format!("walk_{}_{}.csv", w.posture, walks::gain_tag(w.gain));
             let path = out.join(&name);
-            super::files::write_atomic(&path, walks::csv(r).as_bytes())?;
+            super::files::write_new(&path, walks::csv(r).as_bytes())?;
             written.push(path);
             data_files.push(name);
         }
@@ -95,13 +96,13 @@ impl Solved {
             let posture = crate::posture::posture_from_q(&pb.model, q, contacts);
             let body = serde_json::to_string_pretty(&posture).map_err(|e| Error::Numerical(e.to_string()))?;
             let path = out.join(name);
-            super::files::write_atomic(&path, body.as_bytes())?;
+            super::files::write_new(&path, body.as_bytes())?;
             written.push(path);
             data_files.push(name.to_string());
         }
         let path = out.join("summary.json");
         let body = serde_json::to_string_pretty(&self.summary).map_err(|e| Error::Numerical(e.to_string()))?;
-        super::files::write_atomic(&path, body.as_bytes())?;
+        super::files::write_new(&path, body.as_bytes())?;
         written.push(path);
         let mut inputs = walks::report_inputs(
             pb,

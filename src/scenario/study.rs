@@ -2,20 +2,38 @@
 //! (a single run or merged shards write through this one function, so their files are byte-identical). The
 //! command line and the Python package both call it.
 
-use super::files::write_atomic;
+use super::files::write_new;
 use crate::error::Result;
 use crate::problem::Problem;
 use crate::report::{ReportInputs, WalkSeries};
 use crate::simulate::walk;
 use crate::study::shard::{self, RunRecord};
 use crate::study::Run;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// Writes study.csv and (unless `csv_only`) the per-run files and the report from the records of every run of
-/// `runs` (index order). Returns the CSV.
+/// `runs` (index order) as the output set `out` (through [`super::staging`]). Returns the CSV.
 pub fn write_outputs(pb: &Problem, runs: &[Run], records: &[RunRecord], out: &Path, csv_only: bool) -> Result<String> {
+    let mut csv = String::new();
+    super::staging::write_set(out, |stage| {
+        let (text, files) = write_into(pb, runs, records, stage, csv_only)?;
+        csv = text;
+        Ok(files)
+    })?;
+    Ok(csv)
+}
+
+/// [`write_outputs`] into the folder `out` as it is (a staging folder). Returns the CSV and the files written.
+pub fn write_into(
+    pb: &Problem,
+    runs: &[Run],
+    records: &[RunRecord],
+    out: &Path,
+    csv_only: bool,
+) -> Result<(String, Vec<PathBuf>)> {
     let csv = shard::csv_of(records);
-    write_atomic(&out.join("study.csv"), csv.as_bytes())?;
+    let mut files = vec![out.join("study.csv")];
+    write_new(&files[0], csv.as_bytes())?;
     if !csv_only {
         let mut walks = Vec::new();
         let mut rises = Vec::new();
@@ -23,7 +41,8 @@ pub fn write_outputs(pb: &Problem, runs: &[Run], records: &[RunRecord], out: &Pa
         for r in records {
             let run = &runs[r.index];
             let name = format!("run_{:03}.json", r.index);
-            write_atomic(&out.join(&name), r.run_json.as_bytes())?;
+            files.push(out.join(&name));
+            write_new(&out.join(&name), r.run_json.as_bytes())?;
             data_files.push(name);
             if let Some(w) = &r.walk {
                 let rise = run.rise.unwrap_or(pb.spec.terrain.rise);
@@ -54,7 +73,7 @@ pub fn write_outputs(pb: &Problem, runs: &[Run], records: &[RunRecord], out: &Pa
             data_files,
             ..pb.report_inputs()
         };
-        crate::report::write_report(out, &inputs)?;
+        files.extend(crate::report::write_report(out, &inputs)?);
     }
-    Ok(csv)
+    Ok((csv, files))
 }

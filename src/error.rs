@@ -139,20 +139,56 @@ fn json_path_error<T: serde::de::DeserializeOwned>(file: &str, text: &str) -> Re
     }
 }
 
-/// Reads a whole text file, mapping failures to [`Error::Io`]; bytes that are not UTF-8 (binary garbage, another
-/// encoding) are an input error ([`Error::Parse`], exit 2).
-pub fn read_file(path: &std::path::Path) -> Result<String> {
+/// Largest input file read (a problem, model, posture or URDF file), bytes: 16 MiB.
+pub const MAX_INPUT_BYTES: u64 = 16 << 20;
+
+/// Reads a whole text file of at most [`MAX_INPUT_BYTES`], mapping failures to [`Error::Io`]. Only a regular file
+/// is read (a FIFO, a device such as `/dev/zero` or a folder is refused before it is opened, exit 2), and a larger
+/// one is refused naming the limit (exit 2); bytes that are not UTF-8 (binary garbage, another encoding) are an
+/// input error ([`Error::Parse`], exit 2) saying which `kind` of text was expected.
+pub fn read_text(path: &std::path::Path, kind: &str) -> Result<String> {
+    use std::io::Read;
     let file = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|err| Error::Io {
+    let io = |err| Error::Io {
         file: file.clone(),
         err,
-    })?;
+    };
+    let meta = std::fs::metadata(path).map_err(io)?;
+    if !meta.is_file() {
+        return Err(Error::invalid(
+            &file,
+            "(file)",
+            "is not a regular file (a folder, FIFO or device); input files must be regular files",
+        ));
+    }
+    let too_big = |n: u64| {
+        Error::invalid(
+            &file,
+            "(file)",
+            format!("is {n} bytes or more; input files are limited to {MAX_INPUT_BYTES} bytes (16 MiB)"),
+        )
+    };
+    if meta.len() > MAX_INPUT_BYTES {
+        return Err(too_big(meta.len()));
+    }
+    let mut bytes = Vec::with_capacity(meta.len() as usize);
+    std::fs::File::open(path)
+        .and_then(|f| f.take(MAX_INPUT_BYTES + 1).read_to_end(&mut bytes))
+        .map_err(io)?;
+    if bytes.len() as u64 > MAX_INPUT_BYTES {
+        return Err(too_big(bytes.len() as u64));
+    }
     String::from_utf8(bytes).map_err(|e| Error::Parse {
-        file,
+        file: file.clone(),
         field: "(top level)".into(),
         message: format!(
-            "not UTF-8 text (invalid byte at offset {}); a JSON file in UTF-8 is expected",
+            "not UTF-8 text (invalid byte at offset {}); {kind} in UTF-8 is expected",
             e.utf8_error().valid_up_to()
         ),
     })
+}
+
+/// [`read_text`] of a JSON file.
+pub fn read_file(path: &std::path::Path) -> Result<String> {
+    read_text(path, "a JSON file")
 }

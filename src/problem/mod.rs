@@ -3,6 +3,7 @@
 
 pub mod bounds;
 pub mod derived;
+pub mod float_bounds;
 mod inputs_optimize;
 mod inputs_report;
 mod inputs_study;
@@ -132,6 +133,7 @@ impl Problem {
             ));
         }
         let derived = derived::apply(&model, &json, &mut spec);
+        float_bounds::check(&spec, file)?;
         spec.posture.validate(&model, file, "posture")?;
         spec.index.validate(file)?;
         spec.optimize.validate(&model, file)?;

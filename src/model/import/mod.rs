@@ -37,6 +37,7 @@ mod assemble;
 mod bodies;
 mod feet;
 mod points;
+mod scan;
 mod tree;
 
 use super::spec::*;
@@ -117,7 +118,7 @@ impl Imported {
 
 /// Reads and reduces a URDF file. `file` is used in messages and recorded in the model.
 pub fn import_urdf(path: &Path, opts: &ImportOptions) -> Result<Imported> {
-    let text = crate::error::read_file(path)?;
+    let text = crate::error::read_text(path, "a URDF (XML) file")?;
     import_urdf_str(&path.display().to_string(), &text, opts)
 }
 
@@ -133,6 +134,7 @@ fn parse_err(file: &str, msg: String) -> Error {
 /// Reduces URDF text (see the module docs): the link tree at the reference posture, our bodies, the feet, head
 /// and tips, then the model spec, built and validated structurally.
 pub fn import_urdf_str(file: &str, text: &str, opts: &ImportOptions) -> Result<Imported> {
+    scan::check_counts(file, text)?;
     let robot = urdf_rs::read_from_string(text).map_err(|e| parse_err(file, format!("not a readable URDF: {e}")))?;
     if !(opts.tilt_tolerance.is_finite() && opts.tilt_tolerance >= 0.0 && opts.tilt_tolerance < MAX_TILT_TOLERANCE) {
         return Err(Error::invalid(

@@ -292,7 +292,8 @@ fn index_links<'a>(file: &str, robot: &'a urdf_rs::Robot) -> Result<Tree<'a>> {
     })
 }
 
-/// Appends the joints below link `l` in depth-first order, children in file order.
+/// Appends the joints below link `l` in depth-first order, children in file order (with an explicit stack: the
+/// depth of a URDF's tree is the input's).
 fn dfs(
     l: usize,
     children: &[Vec<usize>],
@@ -300,15 +301,11 @@ fn dfs(
     link_index: &HashMap<&str, usize>,
     out: &mut Vec<usize>,
 ) {
-    for &j in &children[l] {
+    let mut stack: Vec<usize> = children[l].iter().rev().copied().collect();
+    while let Some(j) = stack.pop() {
         out.push(j);
-        dfs(
-            link_index[robot.joints[j].child.link.as_str()],
-            children,
-            robot,
-            link_index,
-            out,
-        );
+        let c = link_index[robot.joints[j].child.link.as_str()];
+        stack.extend(children[c].iter().rev());
     }
 }
 
@@ -339,18 +336,19 @@ fn mimic_value(
     k: usize,
     depth: usize,
 ) -> std::result::Result<f64, String> {
-    let j = &robot.joints[k];
-    let Some(m) = &j.mimic else {
-        return Ok(value[k]);
-    };
-    if depth > robot.joints.len() {
-        return Err("mimic joints form a cycle".into());
+    // Follows the chain of masters (iteratively: its length is the input's), then applies the maps back.
+    let mut maps = Vec::new();
+    let mut k = k;
+    while let Some(m) = &robot.joints[k].mimic {
+        if depth + maps.len() > robot.joints.len() {
+            return Err("mimic joints form a cycle".into());
+        }
+        maps.push((m.multiplier.unwrap_or(1.0), m.offset.unwrap_or(0.0)));
+        k = *idx
+            .get(m.joint.as_str())
+            .ok_or_else(|| format!("mimics unknown joint {:?}", m.joint))?;
     }
-    let &mk = idx
-        .get(m.joint.as_str())
-        .ok_or_else(|| format!("mimics unknown joint {:?}", m.joint))?;
-    let mv = mimic_value(robot, idx, value, mk, depth + 1)?;
-    Ok(m.multiplier.unwrap_or(1.0) * mv + m.offset.unwrap_or(0.0))
+    Ok(maps.iter().rev().fold(value[k], |v, (a, b)| a * v + b))
 }
 
 /// The isometry of a URDF `<origin xyz rpy>`.

@@ -1,0 +1,112 @@
+//! Physical ranges of the problem's positions, lengths, angles and accelerations, checked at load (exit 2, the
+//! field and the range named) so that no value reaches the numerics that makes them overflow or loop (issue 24:
+//! `optimize.head.height = 1e308` made `solve` busy-loop, `analyze` exit 4 and `simulate` blame another field).
+//! The other checks of each field (finite, ≥ 0, ordered) are the sections' own `validate`.
+
+use super::ProblemSpec;
+use crate::error::{Error, Result};
+
+/// Largest magnitude of a length of the problem (heights, step lengths, clearances, margins), m: ten times the
+/// longest body a model may have.
+pub const MAX_LENGTH: f64 = 1000.0;
+/// Largest magnitude of a horizontal position (the support foot, the gait's start, the ladder's start), m.
+pub const MAX_POSITION: f64 = 1e4;
+/// Largest magnitude of a joint angle or pitch, rad.
+pub const MAX_ANGLE: f64 = 100.0;
+/// Largest magnitude of a CoM acceleration of the ZMP constraint, m/s².
+pub const MAX_ACCELERATION: f64 = 1e4;
+
+/// A number as a message shows it: at most a dozen characters (1e308 is not printed as 309 digits).
+pub fn short(v: f64) -> String {
+    if v != 0.0 && (v.abs() >= 1e6 || v.abs() < 1e-4) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
+/// Checks every bounded float field of `spec`.
+pub fn check(spec: &ProblemSpec, file: &str) -> Result<()> {
+    let (o, g, t, p) = (&spec.optimize, &spec.gait, &spec.terrain, &spec.posture);
+    let mut fields: Vec<(String, f64, f64, &str)> = vec![
+        (
+            "optimize.waist_height.lower".into(),
+            o.waist_height.lower,
+            MAX_LENGTH,
+            "m",
+        ),
+        (
+            "optimize.waist_height.upper".into(),
+            o.waist_height.upper,
+            MAX_LENGTH,
+            "m",
+        ),
+        ("optimize.zmp.margin".into(), o.zmp.margin, MAX_LENGTH, "m"),
+        (
+            "optimize.stance.support_x".into(),
+            o.stance.support_x,
+            MAX_POSITION,
+            "m",
+        ),
+        (
+            "optimize.stance.swing_clearance".into(),
+            o.stance.swing_clearance,
+            MAX_LENGTH,
+            "m",
+        ),
+        ("terrain.tread".into(), t.tread, MAX_LENGTH, "m"),
+        ("terrain.start".into(), t.start, MAX_POSITION, "m"),
+        ("gait.step_length".into(), g.step_length, MAX_LENGTH, "m"),
+        ("gait.start_x".into(), g.start_x, MAX_POSITION, "m"),
+        ("gait.swing_clearance".into(), g.swing_clearance, MAX_LENGTH, "m"),
+        ("gait.edge_margin".into(), g.edge_margin, MAX_LENGTH, "m"),
+        ("gait.step_range[0]".into(), g.step_range[0], MAX_LENGTH, "m"),
+        ("gait.step_range[1]".into(), g.step_range[1], MAX_LENGTH, "m"),
+    ];
+    for (f, v, max) in [
+        ("optimize.head.height", o.head.height, MAX_LENGTH),
+        ("optimize.head.x", o.head.x, MAX_POSITION),
+        ("optimize.stance.step_length", o.stance.step_length, MAX_LENGTH),
+    ] {
+        if let Some(v) = v {
+            fields.push((f.into(), v, max, "m"));
+        }
+    }
+    for (k, a) in o.zmp.com_acceleration.iter().enumerate() {
+        fields.push((
+            format!("optimize.zmp.com_acceleration[{k}]"),
+            *a,
+            MAX_ACCELERATION,
+            "m/s²",
+        ));
+    }
+    for (k, s) in o.solver.seeds.iter().enumerate() {
+        if let Some(w) = s.waist_height {
+            fields.push((format!("optimize.solver.seeds[{k}].waist_height"), w, MAX_LENGTH, "m"));
+        }
+        for (n, v) in &s.joints {
+            fields.push((format!("optimize.solver.seeds[{k}].joints.{n}"), *v, MAX_ANGLE, "rad"));
+        }
+    }
+    for (n, v) in &p.joints {
+        fields.push((format!("posture.joints.{n}"), *v, MAX_ANGLE, "rad"));
+    }
+    for (n, v) in &p.joints_deg {
+        fields.push((format!("posture.joints_deg.{n}"), *v, MAX_ANGLE.to_degrees(), "deg"));
+    }
+    if let Some(b) = &p.base {
+        fields.push(("posture.base.x".into(), b.x, MAX_POSITION, "m"));
+        fields.push(("posture.base.z".into(), b.z, MAX_LENGTH, "m"));
+        fields.push(("posture.base.pitch".into(), b.pitch, MAX_ANGLE, "rad"));
+    }
+    for (f, v, max, unit) in fields {
+        if !(v.is_finite() && v.abs() <= max) {
+            return Err(Error::invalid(
+                file,
+                f,
+                format!("must be in [-{}, {}] {unit} (got {})", short(max), short(max), short(v)),
+            ));
+        }
+    }
+    Ok(())
+}

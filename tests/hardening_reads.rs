@@ -1,0 +1,168 @@
+//! Issue 24 regressions, bounded reads and float bounds: a FIFO or `/dev/zero` as an input file, an oversized
+//! file, a 10⁵-link URDF chain and positions of 1e308 are refused at load with exit 2 and one line naming the
+//! limit, the same from `analyze`, `solve` and `simulate` (they used to block, grow without bound, overflow the
+//! stack, or loop).
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_posture-opt"))
+}
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("posture-opt-reads-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn run(args: &[&str]) -> Output {
+    bin().args(args).output().unwrap()
+}
+
+fn even() -> String {
+    root().join("problems/even.json").display().to_string()
+}
+
+/// Exit 2 and one line naming `needles` (each a substring).
+fn assert_input_error(o: &Output, needles: &[&str]) {
+    let e = String::from_utf8_lossy(&o.stderr).to_string();
+    assert_eq!(o.status.code(), Some(2), "stderr: {e}");
+    assert_eq!(e.trim_end().lines().count(), 1, "one line expected: {e}");
+    for n in needles {
+        assert!(e.contains(n), "{n:?} not in {e:?}");
+    }
+}
+
+/// `even.json` with its model replaced by `model`, written into `dir`.
+fn problem_with_model(dir: &Path, model: &str) -> String {
+    let mut p: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(even()).unwrap()).unwrap();
+    p["model"] = serde_json::Value::String(model.into());
+    let f = dir.join("problem.json");
+    std::fs::write(&f, serde_json::to_string(&p).unwrap()).unwrap();
+    f.display().to_string()
+}
+
+#[test]
+fn a_fifo_as_the_problem_file_is_refused_without_blocking() {
+    let d = tmp("fifo");
+    let f = d.join("problem.json");
+    assert!(Command::new("mkfifo").arg(&f).status().unwrap().success());
+    assert_input_error(
+        &run(&["analyze", f.to_str().unwrap()]),
+        &["problem.json", "not a regular file"],
+    );
+}
+
+#[test]
+fn dev_zero_as_the_model_file_is_refused_without_reading_it() {
+    let d = tmp("zero");
+    let p = problem_with_model(&d, "/dev/zero");
+    assert_input_error(&run(&["analyze", &p]), &["/dev/zero", "not a regular file"]);
+    assert_input_error(
+        &run(&["model", "show", "/dev/zero"]),
+        &["/dev/zero", "not a regular file"],
+    );
+}
+
+#[test]
+fn a_problem_file_over_16_mib_is_refused_naming_the_limit() {
+    let d = tmp("big");
+    let f = d.join("big.json");
+    let text = std::fs::read_to_string(even()).unwrap();
+    let padded = format!("{}{}", text, " ".repeat(16 << 20));
+    std::fs::write(&f, padded).unwrap();
+    assert_input_error(&run(&["analyze", f.to_str().unwrap()]), &["big.json", "16777216 bytes"]);
+}
+
+#[test]
+fn import_of_a_100000_link_urdf_chain_is_refused_without_overflowing_the_stack() {
+    let d = tmp("chain");
+    let mut s = String::from("<?xml version=\"1.0\"?>\n<robot name=\"chain\">\n<link name=\"l0\"/>\n");
+    for k in 1..=100_000 {
+        s.push_str(&format!(
+            "<link name=\"l{k}\"/><joint name=\"j{k}\" type=\"fixed\"><parent link=\"l{}\"/><child link=\"l{k}\"/></joint>\n",
+            k - 1
+        ));
+    }
+    s.push_str("</robot>\n");
+    assert!(
+        s.len() < 16 << 20,
+        "{} bytes: the count, not the size, must refuse it",
+        s.len()
+    );
+    let f = d.join("chain.urdf");
+    std::fs::write(&f, s).unwrap();
+    let o = run(&["import", "urdf", f.to_str().unwrap()]);
+    assert_input_error(&o, &["chain.urdf", "more than 4096 links"]);
+}
+
+#[test]
+fn a_urdf_that_is_not_utf8_is_reported_as_a_urdf_not_as_json() {
+    let d = tmp("latin1");
+    let f = d.join("robot.urdf");
+    std::fs::write(&f, b"<robot name=\"r\xe9\"/>").unwrap();
+    assert_input_error(
+        &run(&["import", "urdf", f.to_str().unwrap()]),
+        &["robot.urdf", "a URDF (XML) file in UTF-8"],
+    );
+}
+
+/// The same exit code and field from every command that loads the problem.
+fn refused_everywhere(set: &str, field: &str, range: &str) {
+    for cmd in [&["analyze"][..], &["solve", "--quiet"], &["simulate", "--quiet"]] {
+        let d = tmp("bounds");
+        let out = d.join("out");
+        let o = bin()
+            .args(&cmd[..1])
+            .arg(even())
+            .args(&cmd[1..])
+            .args(["--set", set, "--set", "optimize.solver.starts=1"])
+            .args(if cmd[0] == "analyze" {
+                vec![]
+            } else {
+                vec!["--out".to_string(), out.display().to_string()]
+            })
+            .output()
+            .unwrap();
+        assert_input_error(&o, &[field, range]);
+        assert!(!out.exists(), "{cmd:?} wrote {}", out.display());
+    }
+}
+
+#[test]
+fn head_height_1e308_is_refused_by_analyze_solve_and_simulate_naming_the_field() {
+    refused_everywhere(
+        "optimize.head.height=1e308",
+        "optimize.head.height",
+        "[-1000, 1000] m (got 1e308)",
+    );
+}
+
+#[test]
+fn support_x_plus_minus_1e308_is_refused_naming_the_field() {
+    refused_everywhere(
+        "optimize.stance.support_x=1e308",
+        "optimize.stance.support_x",
+        "[-10000, 10000] m",
+    );
+    refused_everywhere(
+        "optimize.stance.support_x=-1e308",
+        "optimize.stance.support_x",
+        "(got -1e308)",
+    );
+}
+
+#[test]
+fn step_length_1e308_is_refused_naming_the_field() {
+    refused_everywhere(
+        "optimize.stance.step_length=1e308",
+        "optimize.stance.step_length",
+        "[-1000, 1000] m",
+    );
+}

@@ -50,7 +50,10 @@ fn every_solver_status_serialises_to_json_tagged_by_its_name() {
 fn solve_ending_in_numerical_failure_writes_its_summary_and_exits_4_without_panicking() {
     let pb = Problem::load_with(
         Path::new("problems/standing.json"),
-        &["optimize.solver.starts=1".into(), "optimize.solver.max_iterations=2".into()],
+        &[
+            "optimize.solver.starts=1".into(),
+            "optimize.solver.max_iterations=2".into(),
+        ],
     )
     .unwrap();
     let mut o = optimize(&pb.optimize_inputs(), None, None).unwrap();
@@ -63,5 +66,8 @@ fn solve_ending_in_numerical_failure_writes_its_summary_and_exits_4_without_pani
     let e = check_feasible(&pb, &o).unwrap_err();
     assert_eq!(e.exit_code(), 4);
     let msg = e.to_string();
-    assert!(msg.contains("standing.json") && msg.contains("QP step not finite"), "{msg}");
+    assert!(
+        msg.contains("standing.json") && msg.contains("QP step not finite"),
+        "{msg}"
+    );
 }

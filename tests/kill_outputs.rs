@@ -1,24 +1,31 @@
-//! Output sets are atomic as a whole (issue 14): `solve problems/ladder.json` is killed (SIGKILL) at 20 random
-//! instants while writing into a folder that holds an earlier run's set; after each kill the folder holds either
-//! the old set or the new one, whole (its files agree with its manifest, and the file list is the old or the new
-//! one). The new run uses one gain set, so its set has fewer files: a stale file of the old set would show.
-//! Slow (about 20 runs of solve): `#[ignore]`d, run by `.ci/kill_test.sh`.
+//! Output sets are atomic as a whole (issues 14 and 24): `solve`, `simulate` and `study` are each killed (SIGKILL)
+//! at 20 random instants while writing into a folder that holds an earlier run's set; after each kill the folder
+//! holds either the old set or the new one, whole (its files agree with its manifest, and the file list is the old
+//! or the new one). The new run uses one gain set, so its set has fewer files: a stale file of the old set would
+//! show. The next run leaves nothing beside the folder. Slow (20 runs of each): `#[ignore]`d, run by
+//! `.ci/kill_test.sh`.
 
 use posture_opt::scenario::staging::{manifest, MANIFEST};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-fn solve(out: &Path, one_gain: bool) -> Command {
+/// `posture-opt <cmd> problems/ladder.json --quiet --out <out>` with `extra` arguments; `one_gain` sets one gain
+/// set (for `study`: `study.gains`, else `simulation.gains`).
+fn command(cmd: &str, extra: &[&str], out: &Path, one_gain: bool) -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_posture-opt"));
-    c.arg("solve")
+    c.arg(cmd)
         .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/ladder.json"))
         .args(["--quiet", "--out"])
         .arg(out)
+        .args(extra)
         .stdout(std::process::Stdio::null())
         .stderr(std::process::Stdio::null());
+    let gains = if cmd == "study" { "study.gains" } else { "simulation.gains" };
     if one_gain {
-        c.args(["--set", "simulation.gains=[[20,290,1000]]"]);
+        c.args(["--set", &format!("{gains}=[[20,290,1000]]")]);
+    } else if cmd == "study" {
+        c.args(["--set", &format!("{gains}=[[20,290,1000],[20,290,1100]]")]);
     }
     c
 }
@@ -38,8 +45,25 @@ fn copy_dir(from: &Path, to: &Path) {
 
 #[test]
 #[ignore]
-fn kill_9_at_20_random_instants_leaves_old_or_new_set_whole() {
-    let base: PathBuf = std::env::temp_dir().join(format!("posture-opt-kill-{}", std::process::id()));
+fn kill_9_at_20_random_instants_of_solve_leaves_old_or_new_set_whole() {
+    kill_20_times("solve", &[]);
+}
+
+#[test]
+#[ignore]
+fn kill_9_at_20_random_instants_of_simulate_leaves_old_or_new_set_whole() {
+    kill_20_times("simulate", &[]);
+}
+
+#[test]
+#[ignore]
+fn kill_9_at_20_random_instants_of_study_leaves_old_or_new_set_whole() {
+    kill_20_times("study", &["--threads", "1"]);
+}
+
+fn kill_20_times(cmd: &str, extra: &[&str]) {
+    let solve = |out: &Path, one_gain: bool| command(cmd, extra, out, one_gain);
+    let base: PathBuf = std::env::temp_dir().join(format!("posture-opt-kill-{cmd}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&base);
     let (old, new, out) = (base.join("old"), base.join("new"), base.join("out"));
     assert!(solve(&old, false).status().unwrap().success());
@@ -77,11 +101,11 @@ fn kill_9_at_20_random_instants_leaves_old_or_new_set_whole() {
             saw_new += 1;
         }
         eprintln!(
-            "kill {k:2} at {at:6.2} s of {t_new:.1} s: {}",
+            "{cmd}: kill {k:2} at {at:6.2} s of {t_new:.1} s: {}",
             if m == old_m { "old set" } else { "new set" }
         );
     }
-    eprintln!("20 kills: {saw_old} old sets, {saw_new} new sets, no mixed set");
+    eprintln!("{cmd}: 20 kills: {saw_old} old sets, {saw_new} new sets, no mixed set");
     // The next run cleans every leftover (staging folders, the dead run's lock) and completes.
     assert!(solve(&out, true).status().unwrap().success());
     let left: Vec<String> = std::fs::read_dir(&base)

@@ -166,3 +166,49 @@ fn step_length_1e308_is_refused_naming_the_field() {
         "[-1000, 1000] m",
     );
 }
+
+/// A two-link URDF with `joint` as its joint's inner elements and `inertia` as the child link's inertia.
+fn urdf(dir: &Path, joint: &str, inertia: &str) -> String {
+    let text = format!(
+        "<?xml version=\"1.0\"?>\n<robot name=\"r\">\n  <link name=\"base\"/>\n  <link name=\"leg\">\n    <inertial>\n\
+         \x20     <mass value=\"1\"/>\n      {inertia}\n    </inertial>\n  </link>\n\
+         \x20 <joint name=\"knee\" type=\"revolute\">\n    <parent link=\"base\"/>\n    <child link=\"leg\"/>\n\
+         \x20   <axis xyz=\"0 1 0\"/>\n    {joint}\n  </joint>\n</robot>\n"
+    );
+    let f = dir.join("robot.urdf");
+    std::fs::write(&f, text).unwrap();
+    f.display().to_string()
+}
+
+const UNIT_INERTIA: &str = "<inertia ixx=\"1\" ixy=\"0\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"1\"/>";
+const LIMIT: &str = "<limit lower=\"-1\" upper=\"1\" effort=\"10\" velocity=\"1\"/>";
+
+#[test]
+fn urdf_limit_lower_nan_and_lower_above_upper_are_refused_naming_joint_and_line() {
+    let d = tmp("limits");
+    for limit in [
+        "<limit lower=\"nan\" upper=\"1\" effort=\"10\" velocity=\"1\"/>",
+        "<limit lower=\"2\" upper=\"1\" effort=\"10\" velocity=\"1\"/>",
+    ] {
+        let f = urdf(&d, limit, UNIT_INERTIA);
+        let o = run(&["import", "urdf", &f]);
+        assert_input_error(&o, &["robot.urdf", "<joint name=\"knee\"> (line 10)", "lower ≤ upper"]);
+    }
+}
+
+#[test]
+fn urdf_inertia_with_ixy_100_is_refused_as_not_positive_semi_definite() {
+    let d = tmp("inertia");
+    let f = urdf(&d, LIMIT, "<inertia ixx=\"1\" ixy=\"100\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"1\"/>");
+    let o = run(&["import", "urdf", &f]);
+    assert_input_error(&o, &["<link name=\"leg\"> (line 4)", "not positive semi-definite", "-9.900e1"]);
+}
+
+#[test]
+fn urdf_nan_joint_origin_is_reported_as_the_origin_not_as_an_inertia() {
+    let d = tmp("origin");
+    let f = urdf(&d, &format!("<origin xyz=\"0 0 nan\"/>{LIMIT}"), UNIT_INERTIA);
+    let o = run(&["import", "urdf", &f]);
+    assert_input_error(&o, &["<joint name=\"knee\"> (line 10)", "<origin> must be finite"]);
+    assert!(!String::from_utf8_lossy(&o.stderr).contains("I_yy"));
+}

@@ -21,7 +21,11 @@ fn command(cmd: &str, extra: &[&str], out: &Path, one_gain: bool) -> Command {
         .args(extra)
         .stdout(std::process::Stdio::null())
         .stderr(std::process::Stdio::null());
-    let gains = if cmd == "study" { "study.gains" } else { "simulation.gains" };
+    let gains = if cmd == "study" {
+        "study.gains"
+    } else {
+        "simulation.gains"
+    };
     if one_gain {
         c.args(["--set", &format!("{gains}=[[20,290,1000]]")]);
     } else if cmd == "study" {

@@ -136,6 +136,7 @@ fn parse_err(file: &str, msg: String) -> Error {
 pub fn import_urdf_str(file: &str, text: &str, opts: &ImportOptions) -> Result<Imported> {
     scan::check_counts(file, text)?;
     let robot = urdf_rs::read_from_string(text).map_err(|e| parse_err(file, format!("not a readable URDF: {e}")))?;
+    scan::check_values(file, text, &robot)?;
     if !(opts.tilt_tolerance.is_finite() && opts.tilt_tolerance >= 0.0 && opts.tilt_tolerance < MAX_TILT_TOLERANCE) {
         return Err(Error::invalid(
             file,

@@ -86,6 +86,106 @@ pub fn check_counts(file: &str, text: &str) -> Result<()> {
     Ok(())
 }
 
+/// The 1-based line of the element `<tag … name="name"` in `text` (the first line holding both), for messages.
+fn line_of(text: &str, tag: &str, name: &str) -> usize {
+    let (open, q2, q1) = (format!("<{tag}"), format!("\"{name}\""), format!("'{name}'"));
+    let mut pending = false;
+    for (k, l) in text.lines().enumerate() {
+        pending |= l.contains(&open);
+        if pending && (l.contains(&q2) || l.contains(&q1)) {
+            return k + 1;
+        }
+        pending &= !l.contains('>');
+    }
+    0
+}
+
+/// Checks the URDF's numbers before they are reduced (exit 2 naming the element, its attribute and its line):
+/// every origin, axis and inertia finite, joint limits finite with lower ≤ upper, masses ≥ 0, and each link's
+/// inertia tensor positive semi-definite (a non-physical tensor, such as ixy = 100 with unit diagonal, would
+/// otherwise reach the reduction as a negative I_yy).
+pub fn check_values(file: &str, text: &str, robot: &urdf_rs::Robot) -> Result<()> {
+    let bad = |tag: &str, name: &str, what: String| {
+        Error::invalid(
+            file,
+            format!("urdf <{tag} name=\"{name}\"> (line {})", line_of(text, tag, name)),
+            what,
+        )
+    };
+    let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+    let pose_ok = |p: &urdf_rs::Pose| finite(&p.xyz.0) && finite(&p.rpy.0);
+    for j in &robot.joints {
+        let n = j.name.as_str();
+        if !pose_ok(&j.origin) {
+            return Err(bad(
+                "joint",
+                n,
+                format!(
+                    "<origin> must be finite (xyz {:?}, rpy {:?})",
+                    j.origin.xyz.0, j.origin.rpy.0
+                ),
+            ));
+        }
+        let moves = !matches!(
+            j.joint_type,
+            urdf_rs::JointType::Fixed | urdf_rs::JointType::Floating | urdf_rs::JointType::Planar
+        );
+        if !finite(&j.axis.xyz.0) || (moves && j.axis.xyz.0.iter().all(|x| *x == 0.0)) {
+            return Err(bad(
+                "joint",
+                n,
+                format!("<axis xyz> must be finite and non-zero (got {:?})", j.axis.xyz.0),
+            ));
+        }
+        let l = &j.limit;
+        if !finite(&[l.lower, l.upper, l.effort, l.velocity]) || l.lower > l.upper {
+            return Err(bad(
+                "joint",
+                n,
+                format!(
+                    "<limit> needs finite lower ≤ upper, effort and velocity (got lower {}, upper {}, effort {}, velocity {})",
+                    l.lower, l.upper, l.effort, l.velocity
+                ),
+            ));
+        }
+    }
+    for link in &robot.links {
+        let (n, inr) = (link.name.as_str(), &link.inertial);
+        let i = &inr.inertia;
+        let t = [i.ixx, i.ixy, i.ixz, i.iyy, i.iyz, i.izz];
+        if !pose_ok(&inr.origin) || !finite(&t) || !(inr.mass.value.is_finite() && inr.mass.value >= 0.0) {
+            return Err(bad(
+                "link",
+                n,
+                format!(
+                    "<inertial> needs a finite <origin>, a mass ≥ 0 and a finite <inertia> (mass {}, inertia {t:?})",
+                    inr.mass.value
+                ),
+            ));
+        }
+        let m = nalgebra::Matrix3::new(i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz);
+        let scale = t.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+        let lowest = m.symmetric_eigenvalues().min();
+        if lowest < -1e-9 * scale {
+            return Err(bad(
+                "link",
+                n,
+                format!(
+                    "<inertia> is not positive semi-definite (smallest eigenvalue {lowest:.3e} kg·m²; ixx {}, ixy {}, \
+                     ixz {}, iyy {}, iyz {}, izz {})",
+                    i.ixx, i.ixy, i.ixz, i.iyy, i.iyz, i.izz
+                ),
+            ));
+        }
+        for c in &link.collision {
+            if !pose_ok(&c.origin) {
+                return Err(bad("link", n, "<collision><origin> must be finite".into()));
+            }
+        }
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -199,9 +199,16 @@ fn urdf_limit_lower_nan_and_lower_above_upper_are_refused_naming_joint_and_line(
 #[test]
 fn urdf_inertia_with_ixy_100_is_refused_as_not_positive_semi_definite() {
     let d = tmp("inertia");
-    let f = urdf(&d, LIMIT, "<inertia ixx=\"1\" ixy=\"100\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"1\"/>");
+    let f = urdf(
+        &d,
+        LIMIT,
+        "<inertia ixx=\"1\" ixy=\"100\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"1\"/>",
+    );
     let o = run(&["import", "urdf", &f]);
-    assert_input_error(&o, &["<link name=\"leg\"> (line 4)", "not positive semi-definite", "-9.900e1"]);
+    assert_input_error(
+        &o,
+        &["<link name=\"leg\"> (line 4)", "not positive semi-definite", "-9.900e1"],
+    );
 }
 
 #[test]

@@ -114,12 +114,27 @@ pub fn polyline<'a, DB: DrawingBackend + 'a>(
     }
 }
 
-/// Maps a plotters drawing error to [`Error::Io`] naming the file.
+/// Maps a plotters drawing error to [`Error::Io`] naming the file, with the operating system's message when the
+/// error wraps one (plotters prints its backend errors as `ImageError(IoError(Custom { … }))`).
 pub fn derr<E: std::fmt::Display>(path: &Path) -> impl Fn(E) -> Error + '_ {
     move |e| Error::Io {
         file: path.display().to_string(),
-        err: std::io::Error::other(e.to_string()),
+        err: std::io::Error::other(os_message(&e.to_string())),
     }
+}
+
+/// The innermost `message: "…"` or `error: "…"` of a debug-printed I/O error (e.g. "No space left on device"),
+/// else the text itself.
+pub fn os_message(text: &str) -> String {
+    for key in ["message: \"", "error: \""] {
+        if let Some(i) = text.rfind(key) {
+            let rest = &text[i + key.len()..];
+            if let Some(j) = rest.find('"') {
+                return rest[..j].to_string();
+            }
+        }
+    }
+    text.to_string()
 }
 
 /// DejaVu Sans at `size` px.

@@ -73,7 +73,7 @@ const KEEP: u8 = 255;
 fn gerr(file: &str, e: impl std::fmt::Display) -> Error {
     Error::Io {
         file: file.to_string(),
-        err: std::io::Error::other(e.to_string()),
+        err: std::io::Error::other(super::draw::os_message(&e.to_string())),
     }
 }
 

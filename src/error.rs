@@ -91,6 +91,15 @@ impl Error {
     }
 }
 
+/// A number as a message shows it: at most a dozen characters (1e308 is not printed as 309 digits).
+pub fn num(v: f64) -> String {
+    if v != 0.0 && v.is_finite() && (v.abs() >= 1e6 || v.abs() < 1e-4) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
 /// The library's result type.
 pub type Result<T> = std::result::Result<T, Error>;
 

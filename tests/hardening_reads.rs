@@ -219,3 +219,15 @@ fn urdf_nan_joint_origin_is_reported_as_the_origin_not_as_an_inertia() {
     assert_input_error(&o, &["<joint name=\"knee\"> (line 10)", "<origin> must be finite"]);
     assert!(!String::from_utf8_lossy(&o.stderr).contains("I_yy"));
 }
+
+#[test]
+fn a_range_error_prints_1e308_as_1e308_not_309_digits() {
+    for (set, field) in [
+        ("terrain.rise=1e308", "terrain.rise"),
+        ("optimize.zmp.margin=-1e308", "optimize.zmp.margin"),
+    ] {
+        let o = run(&["analyze", &even(), "--set", set]);
+        assert_input_error(&o, &[field, "1e308)"]);
+        assert!(o.stderr.len() < 200, "{}", String::from_utf8_lossy(&o.stderr));
+    }
+}

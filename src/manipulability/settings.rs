@@ -118,14 +118,14 @@ impl IndexSettings {
             return Err(Error::invalid(
                 file,
                 "index.scale",
-                format!("must be finite and > 0 (got {})", self.scale),
+                format!("must be finite and > 0 (got {})", crate::error::num(self.scale)),
             ));
         }
         if !(self.tolerance.is_finite() && (0.0..1.0).contains(&self.tolerance)) {
             return Err(Error::invalid(
                 file,
                 "index.tolerance",
-                format!("must be ≥ 0 and < 1 (got {})", self.tolerance),
+                format!("must be ≥ 0 and < 1 (got {})", crate::error::num(self.tolerance)),
             ));
         }
         Ok(())

@@ -52,7 +52,10 @@ pub fn check_spec(file: &str, spec: &ModelSpec) -> Result<()> {
     if spec.gravity > MAX_GRAVITY {
         return Err(bad(
             "gravity".into(),
-            format!("must be in [0, {MAX_GRAVITY}] m/s² (got {})", spec.gravity),
+            format!(
+                "must be in [0, {MAX_GRAVITY}] m/s² (got {})",
+                crate::error::num(spec.gravity)
+            ),
         ));
     }
     let range = |field: String, v: f64, max: f64, unit: &str| -> Result<()> {

@@ -54,7 +54,7 @@ pub(super) fn check_scalars(file: &str, spec: &ModelSpec) -> Result<()> {
         return Err(Error::invalid(
             file,
             "gravity",
-            format!("must be finite and ≥ 0 m/s² (got {})", spec.gravity),
+            format!("must be finite and ≥ 0 m/s² (got {})", crate::error::num(spec.gravity)),
         ));
     }
     if spec.bodies.is_empty() {
@@ -195,7 +195,7 @@ fn check_joint_values(file: &str, k: usize, j: &JointSpec) -> Result<()> {
     finite2(file, &f("origin"), j.origin)?;
     for (name, v) in [("lower", j.lower), ("upper", j.upper)] {
         if !v.is_finite() {
-            return Err(bad(f(name), format!("must be finite (got {v})")));
+            return Err(bad(f(name), format!("must be finite (got {})", crate::error::num(v))));
         }
     }
     if j.lower > j.upper {
@@ -205,7 +205,10 @@ fn check_joint_values(file: &str, k: usize, j: &JointSpec) -> Result<()> {
     if !(j.damping.is_finite() && j.damping >= 0.0) {
         return Err(bad(
             f("damping"),
-            format!("must be finite and ≥ 0 N·m·s/rad (got {})", j.damping),
+            format!(
+                "must be finite and ≥ 0 N·m·s/rad (got {})",
+                crate::error::num(j.damping)
+            ),
         ));
     }
     match (j.kind, j.axis) {
@@ -300,7 +303,7 @@ pub(super) fn positive(file: &str, field: &str, v: f64, unit: &str) -> Result<()
         Err(Error::invalid(
             file,
             field,
-            format!("must be positive and finite, {unit} (got {v})"),
+            format!("must be positive and finite, {unit} (got {})", crate::error::num(v)),
         ))
     }
 }

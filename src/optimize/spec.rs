@@ -282,12 +282,15 @@ impl OptimizeSpec {
         for (f, v) in [("head.height", self.head.height), ("head.x", self.head.x)] {
             if let Some(v) = v {
                 if !v.is_finite() {
-                    return Err(bad(f, format!("must be finite, m (got {v})")));
+                    return Err(bad(f, format!("must be finite, m (got {})", crate::error::num(v))));
                 }
             }
         }
         if !(self.zmp.margin.is_finite() && self.zmp.margin >= 0.0) {
-            return Err(bad("zmp.margin", format!("must be ≥ 0 m (got {})", self.zmp.margin)));
+            return Err(bad(
+                "zmp.margin",
+                format!("must be ≥ 0 m (got {})", crate::error::num(self.zmp.margin)),
+            ));
         }
         if !self.zmp.com_acceleration.iter().all(|a| a.is_finite()) {
             return Err(bad("zmp.com_acceleration", "must be two finite numbers, m/s²".into()));
@@ -314,7 +317,7 @@ impl OptimizeSpec {
             ("solver.fd_step", s.fd_step),
         ] {
             if !(v.is_finite() && v > 0.0) {
-                return Err(bad(f, format!("must be finite and > 0 (got {v})")));
+                return Err(bad(f, format!("must be finite and > 0 (got {})", crate::error::num(v))));
             }
         }
         if s.starts == 0 {
@@ -323,7 +326,7 @@ impl OptimizeSpec {
         if !(s.start_spread.is_finite() && s.start_spread >= 0.0) {
             return Err(bad(
                 "solver.start_spread",
-                format!("must be ≥ 0 rad (got {})", s.start_spread),
+                format!("must be ≥ 0 rad (got {})", crate::error::num(s.start_spread)),
             ));
         }
         for (k, seed) in s.seeds.iter().enumerate() {

@@ -56,7 +56,7 @@ impl PostureSpec {
                     return Err(Error::invalid(
                         file,
                         format!("{prefix}.base.{k}"),
-                        format!("must be finite (got {v})"),
+                        format!("must be finite (got {})", crate::error::num(v)),
                     ));
                 }
             }

@@ -16,14 +16,7 @@ pub const MAX_ANGLE: f64 = 100.0;
 /// Largest magnitude of a CoM acceleration of the ZMP constraint, m/s².
 pub const MAX_ACCELERATION: f64 = 1e4;
 
-/// A number as a message shows it: at most a dozen characters (1e308 is not printed as 309 digits).
-pub fn short(v: f64) -> String {
-    if v != 0.0 && (v.abs() >= 1e6 || v.abs() < 1e-4) {
-        format!("{v:e}")
-    } else {
-        format!("{v}")
-    }
-}
+pub use crate::error::num as short;
 
 /// Checks every bounded float field of `spec`.
 pub fn check(spec: &ProblemSpec, file: &str) -> Result<()> {

@@ -61,21 +61,21 @@ impl TerrainSpec {
             return Err(Error::invalid(
                 file,
                 "terrain.rise",
-                format!("must be in [0, 0.5] m (got {})", self.rise),
+                format!("must be in [0, 0.5] m (got {})", crate::error::num(self.rise)),
             ));
         }
         if !(self.tread.is_finite() && self.tread > 0.0) {
             return Err(Error::invalid(
                 file,
                 "terrain.tread",
-                format!("must be > 0 m (got {})", self.tread),
+                format!("must be > 0 m (got {})", crate::error::num(self.tread)),
             ));
         }
         if !self.start.is_finite() {
             return Err(Error::invalid(
                 file,
                 "terrain.start",
-                format!("must be finite (got {})", self.start),
+                format!("must be finite (got {})", crate::error::num(self.start)),
             ));
         }
         Ok(())

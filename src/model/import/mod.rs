@@ -141,7 +141,10 @@ pub fn import_urdf_str(file: &str, text: &str, opts: &ImportOptions) -> Result<I
         return Err(Error::invalid(
             file,
             "--tilt-tolerance",
-            format!("must be in [0, 0.5) rad (got {})", opts.tilt_tolerance),
+            format!(
+                "must be in [0, 0.5) rad (got {})",
+                crate::error::num(opts.tilt_tolerance)
+            ),
         ));
     }
     let mut tree = Tree::new(file, &robot, opts)?;

@@ -72,31 +72,14 @@ impl Simulation {
         json_to_py(py, &serde_json::to_value(&self.run.summary).unwrap_or_default())
     }
 
-    /// Writes the CLI's files for this run into `out`: `timeseries_<label>.csv`, `events_<label>.csv` and
-    /// `summary.json`. Returns the paths written.
+    /// Writes the CLI's files for this run as the output set `out` (as `posture-opt simulate`: locked, staged,
+    /// swapped in whole, with a manifest): `timeseries_<label>.csv`, `events_<label>.csv` and `summary.json`.
+    /// Returns the paths written.
     fn write(&self, out: PathBuf) -> PyResult<Vec<PathBuf>> {
         let runs = std::slice::from_ref(&*self.run);
         let summary = output::summary_json(&self.pb.summary_inputs(), &self.posture, &self.plan, runs);
-        let (ts, ev) = output::file_names(&self.run);
-        let files = [
-            (out.join(ts), output::timeseries_csv(&self.run)),
-            (out.join(ev), output::events_csv(&self.run.events)),
-            (
-                out.join("summary.json"),
-                serde_json::to_string_pretty(&summary).unwrap_or_default(),
-            ),
-        ];
-        let io = |p: &std::path::Path, e: std::io::Error| {
-            crate::errors::to_py(posture_opt::Error::Io {
-                file: p.display().to_string(),
-                err: e,
-            })
-        };
-        std::fs::create_dir_all(&out).map_err(|e| io(&out, e))?;
-        for (p, body) in &files {
-            std::fs::write(p, body).map_err(|e| io(p, e))?;
-        }
-        Ok(files.into_iter().map(|(p, _)| p).collect())
+        let summary = serde_json::to_string_pretty(&summary).unwrap_or_default();
+        posture_opt::scenario::simulation::write(&out, runs, &summary).map_err(crate::errors::to_py)
     }
 
     fn __repr__(&self) -> String {

@@ -7,7 +7,6 @@ use crate::ProblemArgs;
 use anyhow::{Context, Result};
 use posture_opt::problem::Problem;
 use posture_opt::scenario::analyze::PostureChoice;
-use posture_opt::scenario::files::write_new;
 use posture_opt::simulate::{output, walk};
 use std::fmt::Write;
 use std::path::PathBuf;
@@ -102,18 +101,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     bar.finish_and_clear();
     let summary =
         serde_json::to_string_pretty(&output::summary_json(&pb.summary_inputs(), &args.posture, &plan, &runs))?;
-    set.write(|stage| {
-        let mut files = Vec::new();
-        for r in &runs {
-            let (ts, ev) = output::file_names(r);
-            write_new(&stage.join(&ts), output::timeseries_csv(r).as_bytes())?;
-            write_new(&stage.join(&ev), output::events_csv(&r.events).as_bytes())?;
-            files.extend([stage.join(ts), stage.join(ev)]);
-        }
-        write_new(&stage.join("summary.json"), summary.as_bytes())?;
-        files.push(stage.join("summary.json"));
-        Ok(files)
-    })?;
+    set.write(|stage| posture_opt::scenario::simulation::write_into(stage, &runs, &summary))?;
     let mut text = String::new();
     let _ = writeln!(
         text,

@@ -8,6 +8,7 @@ pub mod analyze;
 pub mod files;
 pub mod lock;
 pub mod manifest;
+pub mod simulation;
 pub mod solve;
 pub mod staging;
 pub mod study;

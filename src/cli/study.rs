@@ -104,6 +104,11 @@ pub fn run(args: &StudyArgs) -> Result<()> {
         Problem::study_point(&problem.problem, &problem.set, ov, which)
     })?;
     bar.finish_and_clear();
+    if !results.is_empty() && results.iter().all(|r| r.outcome.is_err()) {
+        // Every run failed: if the problem itself has no nominal (e.g. an unreachable head target), that is the
+        // error, with the exit code every other command gives it (3 for infeasible).
+        posture_opt::optimize::nominal(&pb.optimize_inputs())?;
+    }
     let records: Vec<RunRecord> = results.iter().map(RunRecord::of).collect();
     let threads = if args.threads == 0 {
         rayon::current_num_threads()

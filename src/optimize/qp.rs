@@ -5,6 +5,9 @@ use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 use nalgebra::DMatrix;
 
+/// Wall-clock budget of one QP, s.
+pub const QP_TIME_LIMIT_S: f64 = 10.0;
+
 /// Outcome of one QP.
 #[derive(Clone, Debug)]
 pub struct QpSolution {
@@ -65,6 +68,8 @@ pub fn solve(p: &DMatrix<f64>, q: &[f64], e: &DMatrix<f64>, ev: &[f64], g: &DMat
     let settings = DefaultSettings {
         verbose: false,
         max_iter: 200,
+        // A budget in time too (a QP here takes milliseconds): exhausting it is a failed step, never a hang.
+        time_limit: QP_TIME_LIMIT_S,
         tol_gap_abs: 1e-11,
         tol_gap_rel: 1e-11,
         tol_feas: 1e-11,

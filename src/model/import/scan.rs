@@ -153,7 +153,7 @@ pub fn check_values(file: &str, text: &str, robot: &urdf_rs::Robot) -> Result<()
         let (n, inr) = (link.name.as_str(), &link.inertial);
         let i = &inr.inertia;
         let t = [i.ixx, i.ixy, i.ixz, i.iyy, i.iyz, i.izz];
-        if !pose_ok(&inr.origin) || !finite(&t) || !(inr.mass.value.is_finite() && inr.mass.value >= 0.0) {
+        if !(pose_ok(&inr.origin) && finite(&t) && inr.mass.value.is_finite() && inr.mass.value >= 0.0) {
             return Err(bad(
                 "link",
                 n,

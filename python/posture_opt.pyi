@@ -201,7 +201,7 @@ class Problem:
 
 def report(path: PathLike, out: Optional[PathLike] = None, overrides: Optional[Dict[str, Any]] = None,
            method: Optional[str] = None) -> Dict[str, Any]:
-    """`posture-opt solve`: writes summary.json, walk CSVs and the report into `out` (default out/<name>)."""
+    """`posture-opt solve`: writes summary.json, walk CSVs and the report into `out` (default out/<name>/solve)."""
 
 def study(path: PathLike, out: Optional[PathLike] = None, overrides: Optional[Dict[str, Any]] = None,
           threads: int = 0, csv_only: bool = False) -> Dict[str, Any]:

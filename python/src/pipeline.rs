@@ -18,7 +18,7 @@ fn load(path: &Path, overrides: Option<&Bound<'_, PyDict>>) -> PyResult<(Problem
 
 /// `posture-opt solve PATH [--set …] [--method …] --out OUT`: optimises, walks the nominal and optimal postures
 /// for every gain set, sweeps the waist height and writes summary.json, the walk CSVs and the report (HTML and
-/// figures) into `out` (default `out/<problem name>`). Returns {"out", "files", "text" (the CLI's printout),
+/// figures) as the output set `out` (default `out/<problem name>/solve`, as the CLI). Returns {"out", "files", "text" (the CLI's printout),
 /// "summary" (summary.json as a dict)}. Raises InfeasibleError, ValueError, RuntimeError; releases the GIL.
 #[pyfunction]
 #[pyo3(signature = (path, out = None, overrides = None, method = None))]
@@ -31,7 +31,7 @@ pub fn report<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let (pb, _) = load(&path, overrides)?;
     let method = parse_method(method)?;
-    let out = out.unwrap_or_else(|| Path::new("out").join(&pb.spec.name));
+    let out = out.unwrap_or_else(|| Path::new("out").join(&pb.spec.name).join("solve"));
     let out2 = out.clone();
     let (solved, files) = crate::background::run(py, move |cancel| {
         let solved = posture_opt::scenario::solve::solve(&pb, method, &mut |_| {}).py_err()?;

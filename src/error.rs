@@ -156,6 +156,11 @@ pub const MAX_INPUT_BYTES: u64 = 16 << 20;
 /// one is refused naming the limit (exit 2); bytes that are not UTF-8 (binary garbage, another encoding) are an
 /// input error ([`Error::Parse`], exit 2) saying which `kind` of text was expected.
 pub fn read_text(path: &std::path::Path, kind: &str) -> Result<String> {
+    read_text_max(path, kind, MAX_INPUT_BYTES)
+}
+
+/// [`read_text`] with another size limit, `max` bytes (a study shard's records may exceed 16 MiB).
+pub fn read_text_max(path: &std::path::Path, kind: &str, max: u64) -> Result<String> {
     use std::io::Read;
     let file = path.display().to_string();
     let io = |err| Error::Io {
@@ -174,17 +179,20 @@ pub fn read_text(path: &std::path::Path, kind: &str) -> Result<String> {
         Error::invalid(
             &file,
             "(file)",
-            format!("is {n} bytes or more; input files are limited to {MAX_INPUT_BYTES} bytes (16 MiB)"),
+            format!(
+                "is {n} bytes or more; {kind} is limited to {max} bytes ({} MiB)",
+                max >> 20
+            ),
         )
     };
-    if meta.len() > MAX_INPUT_BYTES {
+    if meta.len() > max {
         return Err(too_big(meta.len()));
     }
     let mut bytes = Vec::with_capacity(meta.len() as usize);
     std::fs::File::open(path)
-        .and_then(|f| f.take(MAX_INPUT_BYTES + 1).read_to_end(&mut bytes))
+        .and_then(|f| f.take(max + 1).read_to_end(&mut bytes))
         .map_err(io)?;
-    if bytes.len() as u64 > MAX_INPUT_BYTES {
+    if bytes.len() as u64 > max {
         return Err(too_big(bytes.len() as u64));
     }
     String::from_utf8(bytes).map_err(|e| Error::Parse {

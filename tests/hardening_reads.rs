@@ -231,3 +231,22 @@ fn a_range_error_prints_1e308_as_1e308_not_309_digits() {
         assert!(o.stderr.len() < 200, "{}", String::from_utf8_lossy(&o.stderr));
     }
 }
+
+#[test]
+fn a_fifo_as_a_shard_file_is_refused_by_study_merge_without_blocking() {
+    let d = tmp("shard-fifo");
+    assert!(Command::new("mkfifo")
+        .arg(d.join("shard.json"))
+        .status()
+        .unwrap()
+        .success());
+    let o = run(&[
+        "study",
+        "merge",
+        d.to_str().unwrap(),
+        "--out",
+        d.join("out").to_str().unwrap(),
+    ]);
+    assert_input_error(&o, &["shard.json", "not a regular file"]);
+    assert!(!d.join("out").exists());
+}

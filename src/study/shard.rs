@@ -168,14 +168,14 @@ pub fn problem_hash(json: &serde_json::Value) -> String {
     format!("{h:016x}")
 }
 
-/// Reads `dir/shard.json`.
+/// Largest shard file read, bytes (1 GiB: a shard holds every walk of its runs).
+pub const MAX_SHARD_BYTES: u64 = 1 << 30;
+
+/// Reads `dir/shard.json` (a regular file of at most [`MAX_SHARD_BYTES`]).
 pub fn read_shard(dir: &Path) -> Result<ShardFile> {
     let path = dir.join("shard.json");
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(&path).map_err(|err| Error::Io {
-        file: file.clone(),
-        err,
-    })?;
+    let text = crate::error::read_text_max(&path, "a shard file", MAX_SHARD_BYTES)?;
     crate::error::from_json_str(&file, &text)
 }
 

@@ -32,9 +32,23 @@ pub fn json_to_py<'py>(py: Python<'py>, v: &Value) -> PyResult<Bound<'py, PyAny>
     })
 }
 
+/// Deepest nesting of lists and dicts converted to JSON (serde_json's own recursion limit); a deeper object, or one
+/// that contains itself, is a ValueError instead of a stack overflow.
+pub const MAX_DEPTH: usize = 128;
+
 /// A Python object as JSON: None, bool, int, float (finite), str, list/tuple/numpy array, dict with str keys.
 /// `path` names the offending element in errors (`overrides["terrain.rise"]`, `d["posture"]["joints"]`).
 pub fn py_to_json(v: &Bound<'_, PyAny>, path: &str) -> PyResult<Value> {
+    to_json(v, path, 0)
+}
+
+fn to_json(v: &Bound<'_, PyAny>, path: &str, depth: usize) -> PyResult<Value> {
+    if depth > MAX_DEPTH {
+        return Err(invalid(
+            path,
+            format!("nested more than {MAX_DEPTH} levels deep (or contains itself)"),
+        ));
+    }
     if v.is_none() {
         return Ok(Value::Null);
     }
@@ -59,7 +73,7 @@ pub fn py_to_json(v: &Bound<'_, PyAny>, path: &str) -> PyResult<Value> {
                 ));
             };
             let sub = format!("{path}[{key:?}]");
-            o.insert(key, py_to_json(&x, &sub)?);
+            o.insert(key, to_json(&x, &sub, depth + 1)?);
         }
         return Ok(Value::Object(o));
     }
@@ -70,11 +84,11 @@ pub fn py_to_json(v: &Bound<'_, PyAny>, path: &str) -> PyResult<Value> {
             v.clone()
         };
         if !(seq.is_instance_of::<PyList>() || seq.is_instance_of::<PyTuple>()) {
-            return py_to_json(&seq, path);
+            return to_json(&seq, path, depth + 1);
         }
         let mut a = Vec::new();
         for (k, x) in seq.try_iter()?.enumerate() {
-            a.push(py_to_json(&x?, &format!("{path}[{k}]"))?);
+            a.push(to_json(&x?, &format!("{path}[{k}]"), depth + 1)?);
         }
         return Ok(Value::Array(a));
     }

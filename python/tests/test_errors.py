@@ -88,3 +88,16 @@ def test_numerical_failure_runtime_error():
     # Finite but absurd coordinates (1e300 m and rad) overflow the kinematics, so M(q) is not positive definite.
     with pytest.raises(RuntimeError, match="^numerical failure: the joint-space inertia matrix is not positive"):
         po.Problem.load("problems/ladder.json").analyze(np.full(21, 1e300))
+
+
+def test_from_dict_of_a_20000_deep_list_or_a_dict_containing_itself_raises_value_error():
+    # Issue 24: both segfaulted (unbounded recursion in the conversion to JSON).
+    deep = []
+    for _ in range(20000):
+        deep = [deep]
+    with pytest.raises(ValueError, match="nested more than 128 levels"):
+        po.Problem.from_dict({"name": "deep", "posture": {"joints": deep}})
+    d = {"name": "loop"}
+    d["self"] = d
+    with pytest.raises(ValueError, match="contains itself"):
+        po.Problem.from_dict(d)

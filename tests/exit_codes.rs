@@ -84,6 +84,20 @@ fn the_same_input_gives_the_same_exit_code_and_field_from_every_command() {
         (even, vec!["optimize.solver.starts=0"], 2, "optimize.solver.starts"),
         (even, vec!["simulation.dt=1e-9"], 2, "simulation.dt"),
         (even, vec!["name=.."], 2, "name"),
+        // Exit 4 from solve (a failed QP), 4 from simulate (a blow-up) before they were bounded.
+        (even, vec!["index.scale=1e308"], 2, "index.scale"),
+        (
+            even,
+            vec!["simulation.contact.stiffness=1e308"],
+            2,
+            "simulation.contact.stiffness",
+        ),
+        (
+            even,
+            vec!["optimize.solver.fd_step=1e308"],
+            2,
+            "optimize.solver.fd_step",
+        ),
         (even, vec!["optimize.head.height=2.5"], 3, "infeasible"),
         (fifo, vec![], 2, "not a regular file"),
         (zero, vec![], 2, "/dev/zero"),

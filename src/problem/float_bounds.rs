@@ -15,13 +15,43 @@ pub const MAX_POSITION: f64 = 1e4;
 pub const MAX_ANGLE: f64 = 100.0;
 /// Largest magnitude of a CoM acceleration of the ZMP constraint, m/s².
 pub const MAX_ACCELERATION: f64 = 1e4;
+/// Largest solver tolerance or finite-difference step, m or rad.
+pub const MAX_TOLERANCE: f64 = 1.0;
+/// Largest initial trust radius of the SQP, m or rad.
+pub const MAX_TRUST_RADIUS: f64 = 100.0;
+/// Largest `index.scale` (the paper's is 100; DRMSI grows as its square).
+pub const MAX_INDEX_SCALE: f64 = 1e6;
+/// Largest contact stiffness (normal and tangential), N/m: 1000 times the default.
+pub const MAX_CONTACT_STIFFNESS: f64 = 1e9;
+/// Largest contact damping (normal and tangential), N·s/m.
+pub const MAX_CONTACT_DAMPING: f64 = 1e7;
 
 pub use crate::error::num as short;
 
+/// A bounded field: its JSON path, its value, the largest magnitude allowed and the unit.
+type Field = (String, f64, f64, &'static str);
+
 /// Checks every bounded float field of `spec`.
 pub fn check(spec: &ProblemSpec, file: &str) -> Result<()> {
-    let (o, g, t, p) = (&spec.optimize, &spec.gait, &spec.terrain, &spec.posture);
-    let mut fields: Vec<(String, f64, f64, &str)> = vec![
+    let mut fields = fixed_fields(spec);
+    listed_fields(spec, &mut fields);
+    for (f, v, max, unit) in fields {
+        if !(v.is_finite() && v.abs() <= max) {
+            return Err(Error::invalid(
+                file,
+                f,
+                format!("must be in [-{}, {}] {unit} (got {})", short(max), short(max), short(v)),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The fields every problem has.
+fn fixed_fields(spec: &ProblemSpec) -> Vec<Field> {
+    let (o, g, t) = (&spec.optimize, &spec.gait, &spec.terrain);
+    let (s, c) = (&o.solver, &spec.simulation.contact);
+    vec![
         (
             "optimize.waist_height.lower".into(),
             o.waist_height.lower,
@@ -55,7 +85,59 @@ pub fn check(spec: &ProblemSpec, file: &str) -> Result<()> {
         ("gait.edge_margin".into(), g.edge_margin, MAX_LENGTH, "m"),
         ("gait.step_range[0]".into(), g.step_range[0], MAX_LENGTH, "m"),
         ("gait.step_range[1]".into(), g.step_range[1], MAX_LENGTH, "m"),
-    ];
+        (
+            "optimize.solver.step_tolerance".into(),
+            s.step_tolerance,
+            MAX_TOLERANCE,
+            "m or rad",
+        ),
+        (
+            "optimize.solver.feasibility_tolerance".into(),
+            s.feasibility_tolerance,
+            MAX_TOLERANCE,
+            "m or rad",
+        ),
+        ("optimize.solver.fd_step".into(), s.fd_step, MAX_TOLERANCE, "m or rad"),
+        (
+            "optimize.solver.trust_radius".into(),
+            s.trust_radius,
+            MAX_TRUST_RADIUS,
+            "m or rad",
+        ),
+        ("optimize.solver.start_spread".into(), s.start_spread, MAX_ANGLE, "rad"),
+        ("index.scale".into(), spec.index.scale, MAX_INDEX_SCALE, "(no unit)"),
+        (
+            "simulation.contact.stiffness".into(),
+            c.stiffness,
+            MAX_CONTACT_STIFFNESS,
+            "N/m",
+        ),
+        (
+            "simulation.contact.tangential_stiffness".into(),
+            c.tangential_stiffness,
+            MAX_CONTACT_STIFFNESS,
+            "N/m",
+        ),
+        (
+            "simulation.contact.damping".into(),
+            c.damping,
+            MAX_CONTACT_DAMPING,
+            "N·s/m",
+        ),
+        (
+            "simulation.contact.tangential_damping".into(),
+            c.tangential_damping,
+            MAX_CONTACT_DAMPING,
+            "N·s/m",
+        ),
+        ("simulation.contact.friction".into(), c.friction, 10.0, "(no unit)"),
+        ("simulation.contact.slip_speed".into(), c.slip_speed, 10.0, "m/s"),
+    ]
+}
+
+/// The optional fields and the entries of lists and maps (seeds, posture joints).
+fn listed_fields(spec: &ProblemSpec, fields: &mut Vec<Field>) {
+    let (o, p) = (&spec.optimize, &spec.posture);
     for (f, v, max) in [
         ("optimize.head.height", o.head.height, MAX_LENGTH),
         ("optimize.head.x", o.head.x, MAX_POSITION),
@@ -92,14 +174,4 @@ pub fn check(spec: &ProblemSpec, file: &str) -> Result<()> {
         fields.push(("posture.base.z".into(), b.z, MAX_LENGTH, "m"));
         fields.push(("posture.base.pitch".into(), b.pitch, MAX_ANGLE, "rad"));
     }
-    for (f, v, max, unit) in fields {
-        if !(v.is_finite() && v.abs() <= max) {
-            return Err(Error::invalid(
-                file,
-                f,
-                format!("must be in [-{}, {}] {unit} (got {})", short(max), short(max), short(v)),
-            ));
-        }
-    }
-    Ok(())
 }

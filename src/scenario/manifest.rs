@@ -112,7 +112,11 @@ pub fn ownership(dir: &Path) -> Result<Ownership> {
         Some(HEADER_PARTIAL) => return Ok(Ownership::Partial),
         Some(HEADER) => {}
         _ => {
-            let names: Vec<String> = entries.keys().filter(|n| !n.contains('/')).cloned().collect();
+            let names: Vec<String> = entries
+                .iter()
+                .filter(|(n, _)| !n.contains('/'))
+                .map(|(n, (_, k))| if *k == Entry::Dir { format!("{n}/") } else { n.clone() })
+                .collect();
             return Ok(Ownership::Foreign(format!(
                 "holds files posture-opt did not write ({}; no manifest of posture-opt)",
                 some(&names)

@@ -65,7 +65,10 @@ fn a_folder_of_user_files_with_a_summary_json_is_refused_and_left_untouched() {
     std::fs::write(proj.join("thesis.tex"), "draft").unwrap();
     let before = snapshot(&d);
     let e = set(&proj, &[("summary.json", "new")]).unwrap_err();
-    assert_refused(e, "did not write (src/, summary.json, thesis.tex; no manifest of posture-opt)");
+    assert_refused(
+        e,
+        "did not write (src/, summary.json, thesis.tex; no manifest of posture-opt)",
+    );
     assert_eq!(snapshot(&d), before);
 }
 

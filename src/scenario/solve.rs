@@ -60,7 +60,8 @@ pub fn solve(pb: &Problem, method: Option<Method>, stage: &mut dyn FnMut(&str)) 
     })
 }
 
-/// [`Error::Infeasible`] (exit 3) when the optimisation found no feasible posture.
+/// [`Error::Infeasible`] (exit 3) when the optimisation found no feasible posture, [`Error::Numerical`] (exit 4,
+/// as `simulate --posture optimal`) when it failed numerically.
 pub fn check_feasible(pb: &Problem, o: &Optimization) -> Result<()> {
     match &o.report.status {
         SolverStatus::Infeasible { constraint, violation } => Err(Error::Infeasible {
@@ -68,25 +69,30 @@ pub fn check_feasible(pb: &Problem, o: &Optimization) -> Result<()> {
             constraint: constraint.clone(),
             violation: *violation,
         }),
-        _ => Ok(()),
+        SolverStatus::NumericalFailure(m) => Err(Error::Numerical(format!(
+            "{}: the posture optimiser ({}) failed: {m}; nothing written",
+            pb.file, o.report.solver
+        ))),
+        SolverStatus::Converged | SolverStatus::MaxIterations => Ok(()),
     }
 }
 
 impl Solved {
-    /// Writes summary.json, one CSV per walk, the posture files and the report into `out`. Returns the files
-    /// written.
+    /// Writes summary.json, one CSV per walk, the posture files and the report as the output set `out` (through
+    /// [`super::staging`]: locked, staged, swapped in whole). Returns the files written.
     pub fn write(&self, pb: &Problem, out: &Path) -> Result<Vec<PathBuf>> {
-        self.write_with(pb, out, false)
+        super::staging::write_set(out, |stage| self.write_with(pb, stage, false))
     }
 
-    /// [`Solved::write`], with the report's figures embedded in report.html as data URIs when `embed_images`.
+    /// Writes the set's files into the folder `out` as it is (a staging folder of [`super::staging::OutputSet`]),
+    /// with the report's figures embedded in report.html as data URIs when `embed_images`.
     pub fn write_with(&self, pb: &Problem, out: &Path, embed_images: bool) -> Result<Vec<PathBuf>> {
         let mut data_files = vec!["summary.json".to_string()];
         let mut written = Vec::new();
         for (w, r) in self.walks.iter().filter_map(|w| w.result.as_ref().ok().map(|r| (w, r))) {
             let name = format!("walk_{}_{}.csv", w.posture, walks::gain_tag(w.gain));
             let path = out.join(&name);
-            super::files::write_atomic(&path, walks::csv(r).as_bytes())?;
+            super::files::write_new(&path, walks::csv(r).as_bytes())?;
             written.push(path);
             data_files.push(name);
         }
@@ -99,13 +105,13 @@ impl Solved {
             let posture = crate::posture::posture_from_q(&pb.model, q, contacts);
             let body = serde_json::to_string_pretty(&posture).map_err(|e| Error::Numerical(e.to_string()))?;
             let path = out.join(name);
-            super::files::write_atomic(&path, body.as_bytes())?;
+            super::files::write_new(&path, body.as_bytes())?;
             written.push(path);
             data_files.push(name.to_string());
         }
         let path = out.join("summary.json");
         let body = serde_json::to_string_pretty(&self.summary).map_err(|e| Error::Numerical(e.to_string()))?;
-        super::files::write_atomic(&path, body.as_bytes())?;
+        super::files::write_new(&path, body.as_bytes())?;
         written.push(path);
         let mut inputs = walks::report_inputs(
             pb,

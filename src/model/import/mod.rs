@@ -43,6 +43,7 @@ mod feet;
 mod names;
 mod orient;
 mod points;
+mod scan;
 mod sole;
 mod tree;
 mod xml;
@@ -134,19 +135,24 @@ impl Imported {
 
 /// Reads and reduces a URDF file. `file` is used in messages and recorded in the model.
 pub fn import_urdf(path: &Path, opts: &ImportOptions) -> Result<Imported> {
-    let text = crate::error::read_file(path)?;
+    let text = crate::error::read_text(path, "a URDF (XML) file")?;
     import_urdf_str(&path.display().to_string(), &text, opts)
 }
 
 /// Reduces URDF text (see the module docs): the link tree at the reference posture, our bodies, the feet, head
 /// and tips, then the model spec, built and validated structurally.
 pub fn import_urdf_str(file: &str, text: &str, opts: &ImportOptions) -> Result<Imported> {
+    scan::check_counts(file, text)?;
     let robot = xml::read_robot(file, text)?;
+    scan::check_values(file, text, &robot)?;
     if !(opts.tilt_tolerance.is_finite() && opts.tilt_tolerance >= 0.0 && opts.tilt_tolerance < MAX_TILT_TOLERANCE) {
         return Err(Error::invalid(
             file,
             "--tilt-tolerance",
-            format!("must be in [0, 0.5) rad (got {})", opts.tilt_tolerance),
+            format!(
+                "must be in [0, 0.5) rad (got {})",
+                crate::error::num(opts.tilt_tolerance)
+            ),
         ));
     }
     let mut tree = Tree::new(file, &robot, opts)?;

@@ -122,9 +122,12 @@ fn point_mass_link_with_round_off_inertia_is_accepted() {
         .assumptions
         .iter()
         .any(|a| a.contains("Body head is a point mass")));
-    // A truly negative I_yy is still an error naming the body.
+    // A truly negative I_yy is still an error naming the link (the URDF value check, before the reduction).
     let e = import(&point("-1e-3"), &ImportOptions::default()).unwrap_err();
-    assert!(e.contains("link head") && e.contains("no rotational inertia"), "{e}");
+    assert!(
+        e.contains(r#"<link name="head">"#) && e.contains("not positive semi-definite"),
+        "{e}"
+    );
 }
 
 /// The toy with `joint`'s URDF limits set to [lower, upper].

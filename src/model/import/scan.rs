@@ -166,7 +166,9 @@ pub fn check_values(file: &str, text: &str, robot: &urdf_rs::Robot) -> Result<()
         let m = nalgebra::Matrix3::new(i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz);
         let scale = t.iter().fold(0.0f64, |a, x| a.max(x.abs()));
         let lowest = m.symmetric_eigenvalues().min();
-        if lowest < -1e-9 * scale {
+        // Relative to the tensor's size, but never tighter than the point-mass round-off the import accepts
+        // (entries of 1e-20 kg·m² from a CAD export are a point mass, not a non-physical tensor).
+        if lowest < -(1e-9 * scale).max(1e-12) {
             return Err(bad(
                 "link",
                 n,

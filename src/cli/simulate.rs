@@ -118,15 +118,22 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     if !pb.derived.is_empty() {
         let _ = writeln!(text, "defaults scaled to the model's size: {}", pb.derived.join(", "));
     }
+    text += &runs_table(&runs);
+    let _ = writeln!(text, "wrote {}", dir.display());
+    crate::cli::emit(&text)
+}
+
+/// The walks' table: per gain set steps, fall, DRMSI, the head against its design, the lifting share, ZMP
+/// margin, slip and torque-limited steps, after the mode's one-sentence statement.
+fn runs_table(runs: &[posture_opt::simulate::walk::WalkResult]) -> String {
+    let sums: Vec<&posture_opt::simulate::walk::WalkSummary> = runs.iter().map(|r| &r.summary).collect();
+    let mut text = posture_opt::simulate::lifting::statement(&sums).map_or(String::new(), |(s, _)| s + "\n");
+    text +=
+        "k_PD,z = the joint PD's vertical stiffness at the head (mean over the walk); below design = mean designed \
+             − actual head z at surface contact; lift = the lifting force there, % of the weight\n";
     let _ = writeln!(
         text,
-        "control mode {}; k_PD,z = effective vertical stiffness of the joint PD at the head (mean over the walk), \
-         to compare with k_z; sag = mean head-target z − head z at surface contact",
-        pb.spec.simulation.control.mode.name()
-    );
-    let _ = writeln!(
-        text,
-        "{:<18} {:>10} {:>6} {:>8} {:>11} {:>11} {:>11} {:>8} {:>11} {:>9}",
+        "{:<18} {:>10} {:>6} {:>8} {:>11} {:>11} {:>11} {:>9} {:>7} {:>11} {:>8} {:>6} {:>7}",
         "K_p (N/m)",
         "k_PD,z N/m",
         "steps",
@@ -134,15 +141,17 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         "DRMSI mean",
         "DRMSI surf",
         "head rms m",
-        "sag mm",
+        "below mm",
+        "lift %",
         "ZMP marg m",
+        "slip mm",
+        "τ-lim",
         "× real"
     );
-    for r in &runs {
-        let s = &r.summary;
+    for s in sums {
         let _ = writeln!(
             text,
-            "{:<18} {:>10.0} {:>2}/{:<3} {:>8} {:>11.2} {:>11.2} {:>11.5} {:>8.2} {:>11.4} {:>9.0}",
+            "{:<18} {:>10.0} {:>2}/{:<3} {:>8} {:>11.2} {:>11.2} {:>11.5} {:>9.2} {:>7.1} {:>11.4} {:>8.2} {:>6} {:>7.0}",
             s.label.trim_start_matches("kp_"),
             s.head_vertical_stiffness_pd,
             s.steps_completed,
@@ -154,11 +163,13 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
             s.drmsi.all.mean,
             s.drmsi.surface_contact.mean,
             s.head_error_rms,
-            1e3 * s.surface_contact.head_sag,
+            1e3 * s.surface_contact.head_below_design,
+            100.0 * s.surface_contact.lifting_force / s.lifting.weight,
             s.zmp_margin_min,
+            1e3 * s.slip_distance,
+            s.torque_limited_steps,
             s.real_time_factor
         );
     }
-    let _ = writeln!(text, "wrote {}", dir.display());
-    crate::cli::emit(&text)
+    text
 }

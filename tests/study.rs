@@ -29,9 +29,8 @@ fn gain_study_is_identical_on_one_and_two_threads() {
     let rows = study::parse_csv(&one);
     assert_eq!(rows.len(), 6, "3 gain sets × 2 postures");
     for r in &rows {
-        // The study runs in visual_lifting mode (issue 11's acceptance: ≥ 6 of 8 steps without a fall; the
-        // nominal, squatted by 12 cm, lands ≈ 8 mm per step ahead of its plan and misses the 5 cm check once).
-        assert!(r.ok && !r.fell && r.steps_completed >= 6, "{r:?}");
+        // The study runs at the defaults (visual_lifting mode, issue 21: the designed posture walks all 8 steps).
+        assert!(r.ok && !r.fell && r.steps_completed == 8, "{r:?}");
         let (v, n) = (r.walk.value, r.walk.noise);
         assert!(v.drmsi_mean.is_finite() && v.drmsi_mean > 0.0);
         // The dt-vs-dt/2 noise is measured (finite, not zero) and small against the value.

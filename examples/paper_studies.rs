@@ -22,34 +22,14 @@ fn run(file: &str, set: &[String]) -> String {
 }
 
 fn main() {
-    let gain = run("problems/gain-study.json", &[]);
-    let ladder = run("problems/ladder-study.json", &[]);
-    println!("{gain}\n{ladder}");
-    let sweep: Vec<(String, String)> = study::SERVO_SWEEP
-        .iter()
-        .map(|(_, set)| {
-            let set = [set.to_string()];
-            (
-                run("problems/gain-study.json", &set),
-                run("problems/ladder-study.json", &set),
-            )
-        })
-        .collect();
-    let over: Vec<study::StudyCsvs> = study::SERVO_SWEEP
-        .iter()
-        .zip(&sweep)
-        .map(|((label, _), (g, l))| study::StudyCsvs {
-            label,
-            gain: g,
-            ladder: l,
-        })
-        .collect();
-    let default = study::StudyCsvs {
-        label: "defaults",
-        gain: &gain,
-        ladder: &ladder,
-    };
-    let table = study::paper_table(&default, &over);
+    // The defaults' CSVs are printed as they are computed; the sweep's are only tabulated.
+    let table = study::paper_table_from(&|file, set| {
+        let csv = run(file, set);
+        if set.is_empty() {
+            println!("{csv}");
+        }
+        csv
+    });
     println!("{table}");
     if std::env::args().any(|a| a == "--write-readme") {
         let readme = std::fs::read_to_string("README.md").expect("README.md");

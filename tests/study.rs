@@ -48,35 +48,7 @@ fn gain_study_is_identical_on_one_and_two_threads() {
 #[test]
 #[ignore]
 fn readme_paper_table_matches_the_studies() {
-    let (gain, ladder) = (
-        study_csv("problems/gain-study.json", 0),
-        study_csv("problems/ladder-study.json", 0),
-    );
-    let sweep: Vec<(String, String)> = study::SERVO_SWEEP
-        .iter()
-        .map(|(_, set)| {
-            let set = [set.to_string()];
-            (
-                study_csv_with("problems/gain-study.json", 0, &set),
-                study_csv_with("problems/ladder-study.json", 0, &set),
-            )
-        })
-        .collect();
-    let over: Vec<study::StudyCsvs> = study::SERVO_SWEEP
-        .iter()
-        .zip(&sweep)
-        .map(|((label, _), (g, l))| study::StudyCsvs {
-            label,
-            gain: g,
-            ladder: l,
-        })
-        .collect();
-    let default = study::StudyCsvs {
-        label: "defaults",
-        gain: &gain,
-        ladder: &ladder,
-    };
-    let table = study::paper_table(&default, &over);
+    let table = study::paper_table_from(&|file, set| study_csv_with(file, 0, set));
     let readme = std::fs::read_to_string("README.md").unwrap();
     let current = study::marked(&readme).expect("README.md has the paper-table markers");
     assert_eq!(

@@ -305,3 +305,33 @@ pub fn paper_table(default: &StudyCsvs, over: &[StudyCsvs]) -> String {
     }
     s
 }
+
+/// The README table from a study runner `run(problem file, extra --set overrides) → study CSV`: the gain study
+/// (`problems/gain-study.json`) and the ladder study (`problems/ladder-study.json`) at the defaults, and again at
+/// each value of [`SERVO_SWEEP`] for the last column.
+pub fn paper_table_from(run: &dyn Fn(&str, &[String]) -> String) -> String {
+    let (gain_file, ladder_file) = ("problems/gain-study.json", "problems/ladder-study.json");
+    let (gain, ladder) = (run(gain_file, &[]), run(ladder_file, &[]));
+    let sweep: Vec<(String, String)> = SERVO_SWEEP
+        .iter()
+        .map(|(_, set)| {
+            let set = [set.to_string()];
+            (run(gain_file, &set), run(ladder_file, &set))
+        })
+        .collect();
+    let over: Vec<StudyCsvs> = SERVO_SWEEP
+        .iter()
+        .zip(&sweep)
+        .map(|((label, _), (g, l))| StudyCsvs {
+            label,
+            gain: g,
+            ladder: l,
+        })
+        .collect();
+    let default = StudyCsvs {
+        label: "defaults",
+        gain: &gain,
+        ladder: &ladder,
+    };
+    paper_table(&default, &over)
+}

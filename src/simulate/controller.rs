@@ -220,30 +220,39 @@ impl Controller {
                 );
             }
         }
-        // Visual lifting (Eq. 27), and the design lifting force taken out of the feed-forward.
-        if let (Some((head_body, head_point)), Some(feet)) = (model.head, feet) {
-            let ph = data.point_position(model, head_point);
-            let d = [targets.head[0] - ph[0], targets.head[1] - ph[1]];
-            self.head_error = d;
-            let ft = feet[targets.support.index()];
-            let support = if toe_support[targets.support.index()] {
-                ft.toe
-            } else {
-                ft.foot
-            };
-            let f = Force::at_point(ph, [self.kp_head[0] * d[0], self.kp_head[2] * d[1]]);
-            chain_torque(model, data, head_body, support, f, &mut self.tau_h);
-            if self.design.force != 0.0 {
-                let f = Force::at_point(ph, [0.0, -self.design.force]);
-                chain_torque(model, data, head_body, support, f, &mut self.tau_g);
-            }
-        }
+        self.lift(model, data, targets, toe_support);
         for i in 0..n {
             act.tau_ff[i] = if model.actuated[i] {
                 self.tau_g[i] + self.tau_h[i] + self.tau_squat[i]
             } else {
                 0.0
             };
+        }
+    }
+}
+
+impl Controller {
+    /// Visual lifting (Eq. 27) into `tau_h`, and the design lifting force J_hᵀ (0, F*) taken out of the
+    /// feed-forward `tau_g`, on the chain from the support body (the foot, or its toe segment when the foot is
+    /// on its toe) to the head.
+    fn lift(&mut self, model: &Model, data: &Data, targets: &Targets, toe_support: [bool; 2]) {
+        let (Some((head_body, head_point)), Some(feet)) = (model.head, model.feet) else {
+            return;
+        };
+        let ph = data.point_position(model, head_point);
+        let d = [targets.head[0] - ph[0], targets.head[1] - ph[1]];
+        self.head_error = d;
+        let ft = feet[targets.support.index()];
+        let support = if toe_support[targets.support.index()] {
+            ft.toe
+        } else {
+            ft.foot
+        };
+        let f = Force::at_point(ph, [self.kp_head[0] * d[0], self.kp_head[2] * d[1]]);
+        chain_torque(model, data, head_body, support, f, &mut self.tau_h);
+        if self.design.force != 0.0 {
+            let f = Force::at_point(ph, [0.0, -self.design.force]);
+            chain_torque(model, data, head_body, support, f, &mut self.tau_g);
         }
     }
 }

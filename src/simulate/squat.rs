@@ -177,6 +177,25 @@ impl Squat {
         }
     }
 
+    /// The squat direction of leg `side` at the planned configuration `q_ref` (its kinematics into the scratch
+    /// `plan`: a [`Data`] and nv values), for the leg's vertical load as the plan has it.
+    fn planned_direction(
+        &self,
+        model: &Model,
+        plan: (&mut Data, &mut [f64]),
+        q_ref: &[f64],
+        side: usize,
+        waist: usize,
+    ) -> Option<[f64; 3]> {
+        let (fk, qs) = plan;
+        qs.copy_from_slice(q_ref);
+        kinematics::forward_kinematics_chain(model, fk, qs, &self.chain[side]);
+        solve3(
+            point_jacobian(fk, self.joints[side], fk.origin[waist], -1.0),
+            [0.0, 1.0, 0.0],
+        )
+    }
+
     /// Applies the softening for leg `side` with load share `a` (see the module doc): reads `q_ref`, adds the
     /// softening torque to `tau_soft` (nv) and adds the leg's share a·k_leg to `k_pd` (the caller zeroes it). `kp`, `kd`: the
     /// stiff group gains; `q`: the configuration whose kinematics are in `data`; `w`: the leg's planned load weight.
@@ -209,11 +228,7 @@ impl Squat {
             return;
         };
         self.n[side] = n;
-        // The leg's vertical load as the plan has it (n at the planned configuration), m·N per m.
-        let (fk, qs) = plan;
-        qs.copy_from_slice(q_ref);
-        kinematics::forward_kinematics_chain(model, fk, qs, &self.chain[side]);
-        let n_plan = solve3(point_jacobian(fk, js, fk.origin[waist], -1.0), [0.0, 1.0, 0.0]).unwrap_or(n);
+        let n_plan = self.planned_direction(model, plan, q_ref, side, waist).unwrap_or(n);
         let u: [f64; 3] = std::array::from_fn(|k| kp[js[k]] * n[k]);
         let ud: [f64; 3] = std::array::from_fn(|k| kd[js[k]] * n[k]);
         let c: f64 = (0..3).map(|k| n[k] * u[k]).sum();

@@ -181,6 +181,7 @@ def test_study_equals_cli(run_cli, tmp_path, csv_only):
     names = lambda d: sorted(p.name for p in d.iterdir())
     assert names(tmp_path / "py") == names(tmp_path / "cli")
     if csv_only:
-        assert names(tmp_path / "py") == ["study.csv"]
+        # The CSV and the output-set writer's manifest (which lets a later run replace the folder).
+        assert names(tmp_path / "py") == [".manifest", "study.csv"]
     else:
         assert {"study.csv", "run_000.json", "run_001.json", "report.html"} <= set(names(tmp_path / "py"))

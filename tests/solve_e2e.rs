@@ -3,19 +3,26 @@
 
 use std::process::Command;
 
-#[test]
-fn solve_ladder_writes_the_whole_report() {
-    let dir = std::env::temp_dir().join(format!("posture-opt-solve-e2e-{}", std::process::id()));
+/// Runs `posture-opt solve ARGS --quiet --out DIR` into a fresh temporary folder named after `tag`; asserts
+/// success and returns the folder, the printed text and summary.json.
+fn solve(tag: &str, args: &[&str]) -> (std::path::PathBuf, String, serde_json::Value) {
+    let dir = std::env::temp_dir().join(format!("posture-opt-solve-{tag}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let out = Command::new(env!("CARGO_BIN_EXE_posture-opt"))
-        .args(["solve", "problems/ladder.json", "--quiet", "--out"])
+        .arg("solve")
+        .args(args)
+        .args(["--quiet", "--out"])
         .arg(&dir)
         .output()
         .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let printed = String::from_utf8_lossy(&out.stdout);
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    let summary = serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    (dir, String::from_utf8_lossy(&out.stdout).into_owned(), summary)
+}
+
+#[test]
+fn solve_ladder_writes_the_whole_report() {
+    let (dir, printed, summary) = solve("e2e", &["problems/ladder.json"]);
     // The DRMSI row of the table equals the summary's nominal and optimal DRMSI.
     let row = printed
         .lines()
@@ -174,24 +181,13 @@ fn lifting_is_stated(dir: &std::path::Path, summary: &serde_json::Value, printed
 /// summary, the printed table and the report, instead of presenting them as a factor.
 #[test]
 fn tracking_mode_says_the_gains_cannot_differ() {
-    let dir = std::env::temp_dir().join(format!("posture-opt-solve-tracking-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    let out = Command::new(env!("CARGO_BIN_EXE_posture-opt"))
-        .args([
-            "solve",
-            "problems/even.json",
-            "--quiet",
-            "--set",
-            "simulation.control.mode=tracking",
-        ])
-        .args(["--set", "optimize.solver.starts=1", "--out"])
-        .arg(&dir)
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let printed = String::from_utf8_lossy(&out.stdout);
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    let set = [
+        "--set",
+        "simulation.control.mode=tracking",
+        "--set",
+        "optimize.solver.starts=1",
+    ];
+    let (dir, printed, summary) = solve("tracking", &[&["problems/even.json"][..], &set].concat());
     let l = &summary["lifting"];
     assert_eq!(l["control_mode"], "tracking");
     assert_eq!(l["gains_can_differ"], false);

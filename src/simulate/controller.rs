@@ -249,24 +249,10 @@ impl Controller {
             ft.foot
         };
         let f = Force::at_point(ph, [self.kp_head[0] * d[0], self.kp_head[2] * d[1]]);
-        chain_torque(model, data, head_body, support, f, &mut self.tau_h);
+        super::lifting::chain_torque(model, data, head_body, support, f, &mut self.tau_h);
         if self.design.force != 0.0 {
             let f = Force::at_point(ph, [0.0, -self.design.force]);
-            chain_torque(model, data, head_body, support, f, &mut self.tau_g);
-        }
-    }
-}
-
-/// Adds to `out` the generalised force of the spatial force `f` applied to `head_body` and −`f` applied to
-/// `support_body` (on the actuated dofs): `J_hᵀ F` with the support body fixed, the base rows cancelling.
-fn chain_torque(model: &Model, data: &Data, head_body: usize, support_body: usize, f: Force, out: &mut [f64]) {
-    for (start, sign) in [(head_body, 1.0), (support_body, -1.0)] {
-        let mut j = start;
-        while j != NONE {
-            if model.actuated[j] {
-                out[j] += sign * data.s[j].dot(f);
-            }
-            j = model.parent[j];
+            super::lifting::chain_torque(model, data, head_body, support, f, &mut self.tau_g);
         }
     }
 }

@@ -83,13 +83,32 @@ pub fn head_jacobian(model: &Model, data: &Data, support_body: usize, jx: &mut [
         return;
     };
     let ph = data.point_position(model, head_point);
-    let (fx, fz) = (Force::at_point(ph, [1.0, 0.0]), Force::at_point(ph, [0.0, 1.0]));
+    chain_torque(
+        model,
+        data,
+        head_body,
+        support_body,
+        Force::at_point(ph, [1.0, 0.0]),
+        jx,
+    );
+    chain_torque(
+        model,
+        data,
+        head_body,
+        support_body,
+        Force::at_point(ph, [0.0, 1.0]),
+        jz,
+    );
+}
+
+/// Adds to `out` the generalised force of the spatial force `f` applied to `head_body` and −`f` applied to
+/// `support_body` (on the actuated dofs): `J_hᵀ F` with the support body fixed, the base rows cancelling.
+pub fn chain_torque(model: &Model, data: &Data, head_body: usize, support_body: usize, f: Force, out: &mut [f64]) {
     for (start, sign) in [(head_body, 1.0), (support_body, -1.0)] {
         let mut j = start;
         while j != NONE {
             if model.actuated[j] {
-                jx[j] += sign * data.s[j].dot(fx);
-                jz[j] += sign * data.s[j].dot(fz);
+                out[j] += sign * data.s[j].dot(f);
             }
             j = model.parent[j];
         }
@@ -200,8 +219,9 @@ pub struct SurfaceMeans {
 }
 
 /// [`SurfaceMeans`] of a run's record (the samples the summary's `drmsi.surface_contact` is taken over), for
-/// lifting gain `gain` and the setpoint's offset above the planned head `offset` (m).
-pub fn surface_means(model: &Model, r: &WalkRecord, gain: [f64; 3], offset: f64) -> SurfaceMeans {
+/// lifting gain `gain` (the setpoint's offset above the planned head is the record's).
+pub fn surface_means(model: &Model, r: &WalkRecord, gain: [f64; 3]) -> SurfaceMeans {
+    let offset = r.head_setpoint_offset;
     let waist = (0..model.nv).rfind(|&i| !model.actuated[i]).unwrap_or(0);
     let mut data = Data::new(model);
     let mut q = vec![0.0; model.nv];

@@ -38,7 +38,7 @@ pub struct WalkMetrics {
     pub drmsi_window_surface_mean: f64,
     /// Mean head sag below the designed head (planned − actual head-tip height, positive when the head is
     /// low) over the surface-contact samples, m. The lifting error is this plus the setpoint's offset
-    /// (`summary.lifting.offset`), and k_z times that is the lifting force.
+    /// (the record's `head_setpoint_offset`), and k_z times that is the lifting force.
     #[serde(deserialize_with = "nan_if_null")]
     pub head_sag_surface_mean: f64,
     /// Mean waist height (base origin, the hip point) above the support foot's ball over the surface-contact
@@ -135,7 +135,7 @@ impl WalkMetrics {
             drmsi_mean: r.summary.drmsi.all.mean,
             drmsi_surface_mean: mean(surface.iter().map(|&i| at(i).drmsi)),
             drmsi_window_surface_mean: mean(surface.iter().filter(|&&i| in_window(i)).map(|&i| at(i).drmsi)),
-            head_sag_surface_mean: mean(surface.iter().map(|&i| at(i).head_err[1])) - r.summary.lifting.offset,
+            head_sag_surface_mean: mean(surface.iter().map(|&i| at(i).head_err[1])) - rec.head_setpoint_offset,
             waist_height_surface_mean: mean(surface.iter().map(|&i| waist_z(i) - ball_z(i))),
             head_error_rms: r.summary.head_error_rms,
             zmp_margin_min: r.summary.zmp_margin_min,

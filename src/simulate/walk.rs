@@ -195,7 +195,7 @@ fn finish(mut w: Walker, gain: [f64; 3], wall: f64) -> WalkResult {
         control_mode: sim.control.mode,
         head_vertical_stiffness_pd: w.kpd.mean(),
         lifting: w.ctrl.design,
-        surface_contact: super::lifting::surface_means(model, rec, gain, w.ctrl.design.offset),
+        surface_contact: super::lifting::surface_means(model, rec, gain),
         wall_time: wall,
         real_time_factor: if wall > 0.0 { w.plant.t / wall } else { f64::INFINITY },
     };

@@ -3,7 +3,7 @@
 use crate::convert::array1;
 use crate::errors::{invalid, IntoPy};
 use numpy::PyArray1;
-use posture_opt::optimize::{optimize, Method, Optimization, PointReport, SolverStatus};
+use posture_opt::optimize::{Method, Optimization, PointReport, SolverStatus};
 use posture_opt::problem::Problem;
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
@@ -143,7 +143,7 @@ pub fn check_status(pb: &Problem, o: &Optimization) -> PyResult<()> {
 /// Runs the optimisation on a worker thread (GIL released, Ctrl-C honoured).
 pub fn optimize_bg(py: Python<'_>, pb: &Arc<Problem>, method: Option<Method>) -> PyResult<Optimization> {
     let pb2 = Arc::clone(pb);
-    let o = crate::background::run(py, move |_| optimize(&pb2.optimize_inputs(), method, None).py_err())?;
+    let o = crate::background::run(py, move |_| pb2.optimize_walkable(method).map(|r| r.0).py_err())?;
     check_status(pb, &o)?;
     Ok(o)
 }

@@ -61,6 +61,8 @@ pub struct IkResult {
     pub head: [f64; 2],
     /// Some joint ended at a limit.
     pub at_limit: bool,
+    /// The joint (q index) the last iteration pushed furthest past a limit, and whether it was the upper one.
+    pub limit_joint: Option<(usize, bool)>,
 }
 
 /// IK workspace.
@@ -174,6 +176,7 @@ impl Ik {
         let mut r = vec![0.0; rows];
         let mut iterations = 0;
         let mut at_limit = false;
+        let mut limit_joint = None;
         for it in 0..self.spec.max_iterations {
             self.residual(model, q, targets, &mut r);
             let res = r.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
@@ -192,15 +195,19 @@ impl Ik {
             let rv = DVector::from_column_slice(&r);
             let dq = -(j.transpose() * ch.solve(&rv));
             at_limit = false;
+            limit_joint = None;
+            let mut overshoot = 0.0;
             for (k, &i) in self.free.iter().enumerate() {
                 q[i] += dq[k];
                 if model.actuated[i] {
-                    if q[i] < model.lower[i] {
-                        q[i] = model.lower[i];
+                    let past = (model.lower[i] - q[i]).max(q[i] - model.upper[i]);
+                    if past > 0.0 {
                         at_limit = true;
-                    } else if q[i] > model.upper[i] {
-                        q[i] = model.upper[i];
-                        at_limit = true;
+                        if past > overshoot {
+                            overshoot = past;
+                            limit_joint = Some((i, q[i] > model.upper[i]));
+                        }
+                        q[i] = q[i].clamp(model.lower[i], model.upper[i]);
                     }
                 }
             }
@@ -220,6 +227,7 @@ impl Ik {
             head_residual: head[1] - targets.head_z,
             head,
             at_limit,
+            limit_joint,
         }
     }
 }

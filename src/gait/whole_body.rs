@@ -41,6 +41,20 @@ pub(super) struct WholeBody {
     pub feedforward_base_residual: f64,
 }
 
+/// The joint an IK ended against, for the planner's error: ` with JOINT at its upper limit 1.3700 rad`.
+fn limit_text(model: &Model, r: &super::ik::IkResult) -> String {
+    match r.limit_joint {
+        Some((i, upper)) => format!(
+            " with {} at its {} limit {:.4} rad",
+            model.joint_name[i],
+            if upper { "upper" } else { "lower" },
+            if upper { model.upper[i] } else { model.lower[i] }
+        ),
+        None if r.at_limit => " with a joint at its limit".into(),
+        None => String::new(),
+    }
+}
+
 /// The IK of every sample at CoM x `com_x` into `samples`; returns the largest task residual and whether a
 /// joint touched its limit. Errors when the IK cannot reach a sample's tasks (naming the instant).
 #[allow(clippy::too_many_arguments)]
@@ -94,7 +108,7 @@ fn ik_pass(
                     l.step,
                     res,
                     spec.ik.max_residual,
-                    if r.at_limit { " with a joint at its limit" } else { "" }
+                    limit_text(model, &r)
                 ),
             ));
         }

@@ -8,6 +8,7 @@
 //! infeasible with the constraint named, numerical failure), kept apart from errors (bad input), which are
 //! [`crate::Error`]s. Imports the layers below (model, terrain, dynamics, posture, manipulability) only.
 
+mod choose;
 pub mod nelder_mead;
 mod point;
 pub mod posture;
@@ -24,6 +25,7 @@ use crate::manipulability::IndexSettings;
 use crate::model::Model;
 use crate::posture::PostureSpec;
 use crate::terrain::TerrainSpec;
+pub use choose::Choice;
 pub use point::{evaluate_point, PointReport};
 pub use posture::PostureProblem;
 pub use run::{nominal, optimal_posture, optimize, Optimization};

@@ -34,6 +34,8 @@ pub struct Optimization {
     pub method: Method,
     /// The posture problem (scaled by the nominal DRMSI), for reports.
     pub problem: PostureProblem,
+    /// The final solver report of every start, in the order of `starts` ([`Optimization::choose`] picks among them).
+    pub finals: Vec<SolverReport>,
 }
 
 /// Checks what can be decided before solving: a ZMP margin wider than half the support polygon.
@@ -229,7 +231,7 @@ pub fn optimize(inp: &OptimizeInputs, method: Option<Method>, fix: Option<(usize
             solver: solver_for(method, settings.clone()).name(),
         };
         let starts = vec![("nominal".to_string(), f64::NAN, report.status.clone())];
-        (Some(report), starts)
+        (Some(report.clone()), (starts, vec![report]))
     } else {
         let inits = start_points(&p, inp, &x_nom);
         let runs = Starts {
@@ -242,10 +244,12 @@ pub fn optimize(inp: &OptimizeInputs, method: Option<Method>, fix: Option<(usize
             settings: &settings,
         }
         .run(inits)?;
+        let finals = runs.iter().map(|r| r.1.clone()).collect();
         let (best, starts, evaluations) = best_start(runs);
         p.evaluations.set(p.evaluations.get() + evaluations);
-        (best, starts)
+        (best, (starts, finals))
     };
+    let (starts, finals) = starts;
     let mut report = best.expect("at least one start");
     if !matches!(report.status, SolverStatus::Infeasible { .. }) {
         // The same first-order measure for every solver, at the reported optimum.
@@ -261,6 +265,7 @@ pub fn optimize(inp: &OptimizeInputs, method: Option<Method>, fix: Option<(usize
         wall_time_s: t0.elapsed().as_secs_f64(),
         method,
         problem: p,
+        finals,
     })
 }
 

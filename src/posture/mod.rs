@@ -5,6 +5,7 @@
 //! Sits above the dynamics (it places the base by forward kinematics) and below the manipulability index and
 //! the optimiser; it imports neither these nor the problem file.
 
+pub mod derive;
 mod place;
 mod validate;
 
@@ -50,6 +51,25 @@ pub struct PostureSpec {
     /// Base pose. Default: placed so that the support body is level and its contact reference point (ball for
     /// `surface`, toe tip for `toe`/`toe_tip`, heel for `heel`) is at the origin, on the ground z = 0.
     pub base: Option<BasePose>,
+    /// Only for a derived posture (no joint angle given, see [`derive`]): the hip joints' height above the soles
+    /// over the leg length L (1 = straight legs). Default [`DEFAULT_WAIST_RATIO`].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub waist_ratio: Option<f64>,
+    /// Only for a derived posture: ankle x of the second foot minus the support foot's, m. Default half of
+    /// `gait.step_length`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stance_length: Option<f64>,
+}
+
+/// Default [`PostureSpec::waist_ratio`] of a derived posture: the hips at 92 % of the leg length (knees bent by
+/// about 0.8 rad on a leg of two equal segments), low enough for the gait's steps and swing.
+pub const DEFAULT_WAIST_RATIO: f64 = 0.92;
+
+impl PostureSpec {
+    /// True when the posture names no joint angle and no base pose: the tool derives it ([`derive`]).
+    pub fn is_derived(&self) -> bool {
+        self.joints.is_empty() && self.joints_deg.is_empty() && self.base.is_none()
+    }
 }
 
 impl PostureSpec {

@@ -56,5 +56,7 @@ pub fn posture_from_q(model: &Model, q: &[f64], contacts: &[Contact]) -> Posture
             z: q[WAIST_HEIGHT],
             pitch: q[BASE_PITCH],
         }),
+        waist_ratio: None,
+        stance_length: None,
     }
 }

@@ -43,6 +43,7 @@ impl PostureSpec {
                 }
             }
         }
+        self.validate_derive(file, prefix)?;
         if let Some(b) = &self.base {
             if !model.floating_base {
                 return Err(Error::invalid(
@@ -91,6 +92,33 @@ impl PostureSpec {
                 format!("{prefix}.contacts"),
                 "the two contacts must be on different feet",
             ));
+        }
+        Ok(())
+    }
+
+    /// `waist_ratio` in [0.5, 1] and `stance_length` in [−1, 1] m, and only on a derived posture.
+    fn validate_derive(&self, file: &str, prefix: &str) -> Result<()> {
+        for (key, v, lo, hi, unit) in [
+            ("waist_ratio", self.waist_ratio, 0.5, 1.0, ""),
+            ("stance_length", self.stance_length, -1.0, 1.0, " m"),
+        ] {
+            let Some(v) = v else { continue };
+            let field = format!("{prefix}.{key}");
+            if !self.is_derived() {
+                return Err(Error::invalid(
+                    file,
+                    field,
+                    "applies only to a derived posture (one without joints, joints_deg and base); remove it or the \
+                     joint angles",
+                ));
+            }
+            if !(v.is_finite() && (lo..=hi).contains(&v)) {
+                return Err(Error::invalid(
+                    file,
+                    field,
+                    format!("must be in [{lo}, {hi}]{unit} (got {})", crate::error::num(v)),
+                ));
+            }
         }
         Ok(())
     }

@@ -8,6 +8,7 @@
 //! | field | scaled by |
 //! |---|---|
 //! | `gait.step_length`, `gait.step_range`, `gait.swing_clearance`, `gait.edge_margin` | s_L = L / L₀ |
+//! | `optimize.waist_height` (the bounds) | s_L |
 //! | `gait.step_period`, `gait.initial_stand`, `gait.final_stand`, `gait.preview.horizon` | s_T = √s_L (Froude: same dimensionless speed) |
 //! | `simulation.control.{leg,toe,trunk,neck,arm}` k_p | s_M·s_L (torque per radian ∝ m g L) |
 //! | the same k_d | s_M·s_L·s_T |
@@ -19,39 +20,52 @@
 //! model's `effort` (from the URDF's `<limit effort>` for an imported robot). For the bundled humanoid s_L = s_M
 //! = 1 exactly, so its defaults are unchanged.
 
-use crate::model::{Model, NONE};
+use crate::error::{Error, Result};
+use crate::model::Model;
+use crate::posture::derive::{derive, DeriveTargets};
 use serde_json::Value;
 use std::sync::OnceLock;
 
 /// Leg length of a biped: hip joint height above the lowest foot contact point at the neutral configuration, m.
 /// `None` without feet or a floating base.
 pub fn leg_length(model: &Model) -> Option<f64> {
-    let feet = model.feet?;
     if !model.floating_base {
         return None;
     }
-    let q = crate::dynamics::neutral(model);
-    let mut d = crate::dynamics::Data::new(model);
-    crate::dynamics::kinematics::forward_kinematics(model, &mut d, &q);
-    let sole = model
-        .contact_point_indices()
-        .map(|p| d.point_position(model, p)[1])
-        .fold(f64::INFINITY, f64::min);
-    // The hip: the topmost actuated joint on the path from the foot to the base.
-    let mut b = feet[0].foot;
-    let mut hip = NONE;
-    while b != NONE && model.actuated[b] {
-        hip = b;
-        b = model.parent[b];
+    crate::posture::derive::leg_length(model).filter(|l| l.is_finite() && *l > 0.0)
+}
+
+/// A problem whose posture gives contacts and no joint angle gets the derived posture
+/// ([`crate::posture::derive`]): the leg joints are written into `spec.posture.joints` (the others rest), with
+/// `posture.stance_length` defaulting to half of `gait.step_length` and the lift of a single-support posture to
+/// `gait.swing_clearance`. Returns the `derived` line, or `None` when the posture is not derived. Call after
+/// [`apply`] (the gait's size defaults) and after the posture is validated.
+pub fn posture(model: &Model, spec: &mut super::ProblemSpec, file: &str) -> Result<Option<String>> {
+    let p = &mut spec.posture;
+    if !p.is_derived() || !model.floating_base || model.feet.is_none() || p.contacts.is_empty() {
+        return Ok(None);
     }
-    if hip == NONE {
-        return None;
+    let t = DeriveTargets {
+        waist_ratio: p.waist_ratio.unwrap_or(crate::posture::DEFAULT_WAIST_RATIO),
+        stance: p.stance_length.unwrap_or(0.5 * spec.gait.step_length),
+        lift: spec.gait.swing_clearance,
+    };
+    let q = derive(model, &p.contacts, &t).map_err(|m| Error::invalid(file, "posture", m))?;
+    let groups = crate::model::joint_groups(model);
+    let mut angles = Vec::new();
+    for i in (0..model.nv).filter(|&i| groups[i] == crate::model::JointGroup::Leg) {
+        p.joints.insert(model.joint_name[i].clone(), q[i]);
+        angles.push(format!("{} {:.4}", model.joint_name[i], q[i]));
     }
-    let p = model.parent[hip];
-    let o = model.joint_origin[hip];
-    let hz = d.body_point(p, o)[1];
-    let l = hz - sole;
-    (l.is_finite() && l > 0.0).then_some(l)
+    // The posture now names its joints; the derivation's own settings are spent.
+    (p.waist_ratio, p.stance_length) = (None, None);
+    Ok(Some(format!(
+        "posture.joints = derived (hips at {:.3} of the leg length, feet flat {:.4} m apart, CoM over the \
+         support, other joints at rest): {} rad",
+        t.waist_ratio,
+        t.stance,
+        angles.join(", ")
+    )))
 }
 
 /// Leg length and mass of the bundled humanoid (the reference the defaults were tuned on).
@@ -131,6 +145,12 @@ pub fn apply(model: &Model, json: &Value, spec: &mut super::ProblemSpec) -> Vec<
     set(&["gait", "preview", "horizon"], &mut || {
         gait.preview.horizon = g.preview.horizon * st;
         format!("{:.4} s", gait.preview.horizon)
+    });
+    let w0 = crate::optimize::OptimizeSpec::default().waist_height;
+    let w = &mut spec.optimize.waist_height;
+    set(&["optimize", "waist_height"], &mut || {
+        (w.lower, w.upper) = (w0.lower * sl, w0.upper * sl);
+        format!("[{:.4}, {:.4}] m", w.lower, w.upper)
     });
     let c0 = crate::simulate::ControlSpec::default();
     let ctrl = &mut spec.simulation.control;

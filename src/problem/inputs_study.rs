@@ -19,7 +19,7 @@ impl Problem {
         overrides.extend(run.iter().cloned());
         let pb = Problem::load_with(path, &overrides).map_err(|e| e.to_string())?;
         let (posture, posture_drmsi) = if which == "optimal" {
-            let o = crate::optimize::optimize(&pb.optimize_inputs(), None, None).map_err(|e| e.to_string())?;
+            let (o, _) = pb.optimize_walkable(None).map_err(|e| e.to_string())?;
             (
                 posture_from_q(&pb.model, &o.optimal.q, &pb.spec.posture.contacts),
                 o.optimal.drmsi,

@@ -132,9 +132,10 @@ impl Problem {
                 ),
             ));
         }
-        let derived = derived::apply(&model, &json, &mut spec);
+        let mut derived = derived::apply(&model, &json, &mut spec);
         float_bounds::check(&spec, file)?;
         spec.posture.validate(&model, file, "posture")?;
+        derived.extend(derived::posture(&model, &mut spec, file)?);
         spec.index.validate(file)?;
         spec.optimize.validate(&model, file)?;
         spec.terrain.validate(file)?;

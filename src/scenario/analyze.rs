@@ -51,10 +51,14 @@ impl PostureChoice {
                 pb.spec.posture.clone(),
                 "the file's posture as written (unprojected: head not at its target)".to_string(),
             ),
-            PostureChoice::Optimal => (
-                crate::optimize::optimal_posture(&pb.optimize_inputs())?,
-                "optimal (the optimiser's optimum)".to_string(),
-            ),
+            PostureChoice::Optimal => {
+                let (o, _) = pb.optimize_walkable(None)?;
+                super::solve::check_feasible(pb, &o)?;
+                (
+                    crate::posture::posture_from_q(&pb.model, &o.optimal.q, &pb.spec.posture.contacts),
+                    "optimal (the optimiser's optimum the gait planner accepts)".to_string(),
+                )
+            }
             PostureChoice::Path(p) => (load_posture_file(&pb.model, p)?, format!("from {}", p.display())),
         })
     }

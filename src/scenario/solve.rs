@@ -4,7 +4,7 @@
 
 use super::walks::{self, Walk};
 use crate::error::{Error, Result};
-use crate::optimize::{optimize, Method, Optimization, SolverStatus};
+use crate::optimize::{Choice, Method, Optimization, SolverStatus};
 use crate::problem::Problem;
 use crate::report::{SweepCurve, Table};
 use serde_json::json;
@@ -29,9 +29,13 @@ pub struct Solved {
 /// indicators). An infeasible posture problem is [`Error::Infeasible`].
 pub fn solve(pb: &Problem, method: Option<Method>, stage: &mut dyn FnMut(&str)) -> Result<Solved> {
     stage(&format!("optimising {}", pb.spec.name));
-    let o = optimize(&pb.optimize_inputs(), method, None)?;
+    let (o, choice) = pb.optimize_walkable(method)?;
     check_feasible(pb, &o)?;
     let mut text = table(pb, &o);
+    for line in &pb.derived {
+        let _ = writeln!(text, "derived from the model: {line}");
+    }
+    let _ = write!(text, "{}", choice_text(&choice));
     stage("walking nominal and optimal gaits");
     let walks = walks::simulate_both(pb, &o)?;
     stage("sweeping the waist height");
@@ -40,6 +44,7 @@ pub fn solve(pb: &Problem, method: Option<Method>, stage: &mut dyn FnMut(&str)) 
     let verdict = walks::verdict(&walks);
     let _ = write!(text, "\n{comparison}\n{verdict}\n");
     let mut summary = summary_json(pb, &o);
+    summary["optimum_choice"] = choice_json(&choice);
     summary["walks"] = walks::walks_json(&walks);
     if let (Some((statement, acts)), Some(first)) = (
         walks::lifting_statement(&walks),
@@ -58,6 +63,37 @@ pub fn solve(pb: &Problem, method: Option<Method>, stage: &mut dyn FnMut(&str)) 
         text,
         summary,
     })
+}
+
+/// The lines saying which better starts the gait planner refused (empty when the best start walks).
+fn choice_text(c: &Choice) -> String {
+    let mut s = String::new();
+    for (label, d, why) in &c.rejected {
+        let _ = writeln!(s, "refused as the optimum: start {label} (DRMSI {d:.3}): {why}");
+    }
+    match (&c.accepted, c.rejected.is_empty()) {
+        (Some(a), false) => {
+            let _ = writeln!(s, "optimum: start {a}, the best start the gait planner accepts");
+        }
+        (None, false) => {
+            let _ = writeln!(
+                s,
+                "no start is accepted by the gait planner; the optimum is the best start"
+            );
+        }
+        _ => {}
+    }
+    s
+}
+
+/// summary.json's `optimum_choice`: the accepted start and the refused better ones.
+fn choice_json(c: &Choice) -> serde_json::Value {
+    let refused: Vec<_> = c
+        .rejected
+        .iter()
+        .map(|(label, d, why)| json!({"start": label, "drmsi": d, "reason": why}))
+        .collect();
+    json!({"accepted": c.accepted, "refused": refused})
 }
 
 /// [`Error::Infeasible`] (exit 3) when the optimisation found no feasible posture, [`Error::Numerical`] (exit 4,

@@ -18,6 +18,7 @@ pub use super::record::{SampleMeta, WalkRecord};
 pub use super::summary::{DrmsiSummary, Event, EventKind, FallReason, Invariants, Stat, StepSummary, WalkSummary};
 use super::walk_loop::Walker;
 use super::WalkInputs;
+use crate::dynamics::contact::Contact;
 use crate::error::{Error, Result};
 use crate::gait::plan::GaitPlan;
 use crate::posture::PostureSpec;
@@ -63,6 +64,13 @@ impl WalkResult {
 pub fn prepare(inputs: &WalkInputs, posture: &PostureSpec) -> Result<GaitPlan> {
     posture.validate(inputs.model, inputs.file, "posture")?;
     GaitPlan::build(inputs.model, inputs.gait, inputs.terrain, posture, inputs.file)
+}
+
+/// Whether the gait planner accepts configuration `q` (model order) standing on `contacts`: `Ok`, or the
+/// planner's error as text (the test [`crate::optimize::Optimization::choose`] applies to the optimiser's starts).
+pub fn plannable(inputs: &WalkInputs, q: &[f64], contacts: &[Contact]) -> std::result::Result<(), String> {
+    let posture = crate::posture::posture_from_q(inputs.model, q, contacts);
+    prepare(inputs, &posture).map(|_| ()).map_err(|e| e.to_string())
 }
 
 /// Runs one walk with visual-lifting gain `gain` (K_p = diag[k_x, k_y, k_z], N/m, Eq. 27) on a prepared plan.

@@ -4,13 +4,12 @@
 //! level, the CoM over the middle of the support, and every joint off the legs (trunk, neck, arms, toes) at its
 //! rest angle, so that the head is at its natural height.
 //!
-//! Solved by Levenberg–Marquardt on the base (x, z, pitch) and the leg joints, each kept [`LIMIT_MARGIN`] inside
-//! its limits; the start bends each knee (the leg joint nearest the middle of the hip–ankle span) forwards by
-//! the angle a two-segment leg needs for the ratio, so that the solution bends the knees the human way. Rows
-//! (world frame): 0–2 support ankle x, z and foot pitch, 3–5 the other ankle, 6 CoM x, 7 hip height, 8 waist
-//! pitch.
+//! Solved by a prioritised Levenberg–Marquardt on the base (x, z, pitch) and the leg joints, each kept
+//! [`LIMIT_MARGIN`] inside its limits: feet and CoM are hard tasks, hip height and waist pitch soft ones (met
+//! when the limits allow). Each start bends the knees (the leg joint nearest the middle of the hip–ankle span) by
+//! the angle a two-segment leg needs for the ratio, with both signs tried per leg.
 
-use super::{place_on_ground, BASE_PITCH};
+use super::place_on_ground;
 use crate::dynamics::contact::{Contact, ContactKind};
 use crate::dynamics::{com, jacobian, kinematics, Data};
 use crate::model::{Model, NONE};
@@ -19,7 +18,7 @@ use nalgebra::{DMatrix, DVector};
 /// How far inside its limits every derived leg angle stays, rad.
 pub const LIMIT_MARGIN: f64 = 0.02;
 /// Task residual a derived posture must reach, m or rad.
-const TOLERANCE: f64 = 1e-10;
+const TOLERANCE: f64 = 1e-7;
 const ROWS: usize = 9;
 
 /// What to derive: the stance and the knee bend.
@@ -80,9 +79,24 @@ fn bounds(model: &Model, i: usize) -> (f64, f64) {
     (lo + m, hi - m)
 }
 
-/// The derived configuration (q order, base placed so that the support foot is level with its reference point at
-/// the origin), or why it cannot be derived. Needs a floating-base model with feet; `contacts` support first.
-pub fn derive(model: &Model, contacts: &[Contact], t: &DeriveTargets) -> Result<Vec<f64>, String> {
+/// A derived posture: the configuration and what it reached of the soft targets.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Derived {
+    /// The configuration, q order (base placed so that the support foot is level, its reference point at the
+    /// origin).
+    pub q: Vec<f64>,
+    /// Hip-joint height above the soles over the leg length reached (the target when the limits allow it).
+    pub waist_ratio: f64,
+    /// Waist (base) pitch reached, rad (0 when the limits allow it).
+    pub waist_pitch: f64,
+}
+
+/// The derived configuration, or why it cannot be derived. Needs a floating-base model with feet; `contacts`
+/// support first. Feet and CoM are hard tasks; hip height and waist pitch soft ones (met when the limits allow,
+/// else as close as the limits let them, in the null space of the hard ones). Knee bends of both signs are
+/// tried on each leg (an imported robot's knee may bend either way); the start that meets the hard tasks and
+/// comes closest to the soft ones wins.
+pub fn derive(model: &Model, contacts: &[Contact], t: &DeriveTargets) -> Result<Derived, String> {
     let Some(support) = contacts.first() else {
         return Err("a derived posture needs a support contact".into());
     };
@@ -97,117 +111,213 @@ pub fn derive(model: &Model, contacts: &[Contact], t: &DeriveTargets) -> Result<
     let Some((chains, leg)) = legs(model, &mut d) else {
         return Err("the model's legs have no actuated joint".into());
     };
-    let mut q = crate::dynamics::neutral(model);
     let bend = 2.0 * t.waist_ratio.clamp(-1.0, 1.0).acos();
-    for chain in &chains {
-        if let Some(k) = knee(model, &d, chain) {
-            let (lo, hi) = bounds(model, k);
-            q[k] = bend.clamp(lo, hi);
-            let (hlo, hhi) = bounds(model, chain[0]);
-            q[chain[0]] = (-0.5 * q[k]).clamp(hlo, hhi);
-            let a = chain[chain.len() - 1];
-            let (alo, ahi) = bounds(model, a);
-            q[a] = (-0.5 * q[k]).clamp(alo, ahi);
+    let mut best: Option<(f64, f64, Vec<f64>)> = None;
+    for signs in [[1.0, 1.0], [-1.0, -1.0], [1.0, -1.0], [-1.0, 1.0]] {
+        let mut q = start(model, &d, &chains, bend, signs);
+        place_on_ground(model, &mut q, Some(support));
+        let task = Task::new(model, &chains, support, contacts.len(), t, leg, &q);
+        let (hard, soft) = task.run(&mut d, &mut q);
+        if hard.is_finite()
+            && best
+                .as_ref()
+                .is_none_or(|b| (hard > TOLERANCE, soft) < (b.0 > TOLERANCE, b.1))
+        {
+            best = Some((hard, soft, q));
         }
     }
-    place_on_ground(model, &mut q, Some(support));
-    let free: Vec<usize> = (0..model.nv)
-        .filter(|&i| !model.actuated[i] || chains.iter().any(|c| c.contains(&i)))
-        .collect();
-    let residual = solve(model, &mut d, &chains, support, contacts.len(), t, leg, &free, &mut q);
-    if residual > TOLERANCE {
+    let (hard, _, mut q) = best.expect("four starts");
+    if hard > TOLERANCE {
         return Err(format!(
-            "no leg configuration inside the joint limits (margin {LIMIT_MARGIN} rad) puts the hips at {:.3} of \
-             the leg length ({leg:.3} m) with the feet flat {:.3} m apart (task residual {residual:.2e}); change \
-             posture.waist_ratio or posture.stance_length, or give the joint angles",
-            t.waist_ratio, t.stance
+            "no leg configuration inside the joint limits (margin {LIMIT_MARGIN} rad) puts both feet flat \
+             {:.3} m apart with the CoM over the support (task residual {hard:.2e}); change \
+             posture.stance_length or posture.waist_ratio, or give the joint angles",
+            t.stance
         ));
     }
     place_on_ground(model, &mut q, Some(support));
-    Ok(q)
+    kinematics::forward_kinematics(model, &mut d, &q);
+    let hip = chains[0][0];
+    let sole = model
+        .contact_point_indices()
+        .map(|p| d.point_position(model, p)[1])
+        .fold(f64::INFINITY, f64::min);
+    let hip_z = d.body_point(model.parent[hip], model.joint_origin[hip])[1];
+    Ok(Derived {
+        waist_ratio: (hip_z - sole) / leg,
+        waist_pitch: d.angle[model.parent[hip]],
+        q,
+    })
 }
 
-/// Levenberg–Marquardt on the `free` dofs from `q`; returns the final largest task residual.
-#[allow(clippy::too_many_arguments)]
-fn solve(
-    model: &Model,
-    d: &mut Data,
-    chains: &[Vec<usize>; 2],
-    support: &Contact,
-    n_contacts: usize,
-    t: &DeriveTargets,
-    leg: f64,
-    free: &[usize],
-    q: &mut [f64],
-) -> f64 {
-    let feet = model.feet.expect("feet");
-    let s = support.side.index();
-    let o = 1 - s;
-    kinematics::forward_kinematics(model, d, q);
-    let a0 = d.origin[feet[s].foot];
-    let ankle_h = a0[1] - d.point_position(model, feet[s].ball)[1];
-    let sole0 = a0[1] - ankle_h;
-    let lift = if n_contacts == 2 { 0.0 } else { t.lift };
-    let targets = [[a0[0], a0[1], 0.0], [a0[0] + t.stance, a0[1] + lift, 0.0]];
-    let hip = chains[0][0];
-    let hip_z = sole0 + t.waist_ratio * leg;
-    let centre = |d: &Data, side: usize| {
-        let f = feet[side];
-        0.5 * (d.point_position(model, f.heel)[0] + d.point_position(model, f.toe_tip)[0])
-    };
-    let waist = (0..model.nv).rfind(|&i| !model.actuated[i]).unwrap_or(BASE_PITCH);
-    let mut j = DMatrix::zeros(ROWS, model.nv);
-    let mut jp = DMatrix::zeros(3, model.nv);
-    let mut jc = DMatrix::zeros(2, model.nv);
-    let mut r = DVector::zeros(ROWS);
-    let mut best = f64::INFINITY;
-    for _ in 0..200 {
-        kinematics::forward_kinematics(model, d, q);
-        for (row, side) in [(0, s), (3, o)] {
-            let b = feet[side].foot;
-            let tg = targets[row / 3];
+/// The start of one derivation: every knee (the leg joint nearest the middle of the hip–ankle span) bent by
+/// `bend` times its leg's sign, hip and ankle by −bend/2 each, all within [`bounds`].
+fn start(model: &Model, d: &Data, chains: &[Vec<usize>; 2], bend: f64, signs: [f64; 2]) -> Vec<f64> {
+    let mut q = crate::dynamics::neutral(model);
+    for (chain, sign) in chains.iter().zip(signs) {
+        if let Some(k) = knee(model, d, chain) {
+            let clamp = |i: usize, v: f64| {
+                let (lo, hi) = bounds(model, i);
+                v.clamp(lo, hi)
+            };
+            q[k] = clamp(k, sign * bend);
+            q[chain[0]] = clamp(chain[0], -0.5 * q[k]);
+            let a = chain[chain.len() - 1];
+            q[a] = clamp(a, -0.5 * q[k]);
+        }
+    }
+    q
+}
+
+/// The tasks of one derivation (world frame). Hard rows: 0–2 support ankle x, z and foot pitch, 3–5 the other
+/// ankle, 6 CoM x over the support's middle; soft rows: 7 hip-joint height, 8 waist pitch.
+struct Task<'a> {
+    model: &'a Model,
+    side: [usize; 2],
+    targets: [[f64; 3]; 2],
+    double: bool,
+    hip: usize,
+    hip_z: f64,
+    free: Vec<usize>,
+}
+
+impl<'a> Task<'a> {
+    fn new(
+        model: &'a Model,
+        chains: &[Vec<usize>; 2],
+        support: &Contact,
+        n_contacts: usize,
+        t: &DeriveTargets,
+        leg: f64,
+        q: &[f64],
+    ) -> Self {
+        let feet = model.feet.expect("feet");
+        let s = support.side.index();
+        let mut d = Data::new(model);
+        kinematics::forward_kinematics(model, &mut d, q);
+        let a0 = d.origin[feet[s].foot];
+        let sole0 = d.point_position(model, feet[s].ball)[1];
+        let lift = if n_contacts == 2 { 0.0 } else { t.lift };
+        Task {
+            model,
+            side: [s, 1 - s],
+            targets: [[a0[0], a0[1], 0.0], [a0[0] + t.stance, a0[1] + lift, 0.0]],
+            double: n_contacts == 2,
+            hip: chains[0][0],
+            hip_z: sole0 + t.waist_ratio * leg,
+            free: (0..model.nv)
+                .filter(|&i| !model.actuated[i] || chains.iter().any(|c| c.contains(&i)))
+                .collect(),
+        }
+    }
+
+    /// The task residuals `r` and their Jacobian `j` (all dofs) at the kinematics in `d`.
+    fn residuals(&self, d: &mut Data, r: &mut DVector<f64>, j: &mut DMatrix<f64>, jc: &mut DMatrix<f64>) {
+        let (model, feet) = (self.model, self.model.feet.expect("feet"));
+        for (k, &side) in self.side.iter().enumerate() {
+            let (b, tg, row) = (feet[side].foot, self.targets[k], 3 * k);
             r[row] = d.origin[b][0] - tg[0];
             r[row + 1] = d.origin[b][1] - tg[1];
             r[row + 2] = d.angle[b] - tg[2];
-            jacobian::point_jacobian(model, d, b, [0.0, 0.0], true, row, &mut j);
+            jacobian::point_jacobian(model, d, b, [0.0, 0.0], true, row, j);
         }
-        let support_x = if n_contacts == 2 {
+        let centre = |d: &Data, side: usize| {
+            let f = feet[side];
+            0.5 * (d.point_position(model, f.heel)[0] + d.point_position(model, f.toe_tip)[0])
+        };
+        let [s, o] = self.side;
+        let support_x = if self.double {
             0.5 * (centre(d, s) + centre(d, o))
         } else {
             centre(d, s)
         };
         r[6] = com::center_of_mass(model, d)[0] - support_x;
-        com::com_jacobian(model, d, &mut jc);
-        let (p, local) = (model.parent[hip], model.joint_origin[hip]);
-        r[7] = d.body_point(p, local)[1] - hip_z;
-        jacobian::point_jacobian(model, d, p, local, true, 0, &mut jp);
-        r[8] = d.angle[waist];
+        com::com_jacobian(model, d, jc);
+        let (p, local) = (model.parent[self.hip], model.joint_origin[self.hip]);
+        r[7] = d.body_point(p, local)[1] - self.hip_z;
+        r[8] = d.angle[p];
+        // Rows 6–8: the hip point's (x, z, pitch of the waist body carrying it), then row 6 replaced by the CoM's.
+        jacobian::point_jacobian(model, d, p, local, true, 6, j);
         for c in 0..model.nv {
             j[(6, c)] = jc[(0, c)];
-            j[(7, c)] = jp[(1, c)];
-            j[(8, c)] = if c == BASE_PITCH { 1.0 } else { 0.0 };
-        }
-        // The CoM row's target moves with the feet; its Jacobian is the CoM's (the feet are held by rows 0–5).
-        best = r.amax();
-        if best < TOLERANCE {
-            break;
-        }
-        let jf = DMatrix::from_fn(ROWS, free.len(), |a, b| j[(a, free[b])]);
-        let mut jjt = &jf * jf.transpose();
-        for k in 0..ROWS {
-            jjt[(k, k)] += 1e-10 + 1e-3 * best * best;
-        }
-        let Some(ch) = jjt.cholesky() else { break };
-        let dq = -(jf.transpose() * ch.solve(&r));
-        for (k, &i) in free.iter().enumerate() {
-            q[i] += dq[k];
-            if model.actuated[i] {
-                let (lo, hi) = bounds(model, i);
-                q[i] = q[i].clamp(lo, hi);
-            }
         }
     }
-    best
+
+    /// Prioritised Levenberg–Marquardt from `q`: the hard rows by a damped least-squares step, the soft rows in
+    /// their null space; a joint pushed past its bounds is clamped and held there (an active set). Returns the
+    /// largest hard residual and the soft residual |Δz_hip| + |waist pitch| (m + rad) at the end.
+    fn run(&self, d: &mut Data, q: &mut [f64]) -> (f64, f64) {
+        let model = self.model;
+        let mut free = self.free.clone();
+        let (mut j, mut jc) = (DMatrix::zeros(ROWS, model.nv), DMatrix::zeros(2, model.nv));
+        let mut r = DVector::zeros(ROWS);
+        let (mut hard, mut soft) = (f64::INFINITY, f64::INFINITY);
+        for it in 0..ITERATIONS {
+            if it % 100 == 0 {
+                // Release the held joints now and then: the limit that stopped a joint may no longer bind.
+                free.clone_from(&self.free);
+            }
+            kinematics::forward_kinematics(model, d, q);
+            self.residuals(d, &mut r, &mut j, &mut jc);
+            hard = r.rows(0, HARD).amax();
+            soft = r[7].abs() + r[8].abs();
+            if hard < TOLERANCE && soft < TOLERANCE {
+                break;
+            }
+            let Some(mut dq) = prioritised_step(&j, &r, &free, hard) else {
+                break;
+            };
+            // Short steps (at most MAX_STEP rad or m), so that a far start does not slam joints into their limits.
+            let big = dq.amax();
+            if big > MAX_STEP {
+                dq *= MAX_STEP / big;
+            }
+            let mut clamped = Vec::new();
+            for (k, &i) in free.iter().enumerate() {
+                q[i] += dq[k];
+                if model.actuated[i] {
+                    let (lo, hi) = bounds(model, i);
+                    if q[i] < lo || q[i] > hi {
+                        clamped.push(i);
+                    }
+                    q[i] = q[i].clamp(lo, hi);
+                }
+            }
+            free.retain(|i| !clamped.contains(i));
+        }
+        (hard, soft)
+    }
+}
+
+/// Rows of a derivation that must be met (both feet, CoM).
+const HARD: usize = 7;
+/// Largest change of one coordinate in one iteration, rad or m.
+const MAX_STEP: f64 = 0.1;
+/// Iterations of one derivation start.
+const ITERATIONS: usize = 600;
+
+/// One prioritised step on the `free` columns: Δ₁ = −J_hᵀ(J_hJ_hᵀ + λI)⁻¹ r_h (λ grows with the residual), then
+/// the soft rows through B = J_s N (N the hard rows' damped null-space projector): Δ₂ = Bᵀ(BBᵀ + μI)⁻¹(−r_s −
+/// J_s Δ₁). `None` when a factorisation fails.
+fn prioritised_step(j: &DMatrix<f64>, r: &DVector<f64>, free: &[usize], hard: f64) -> Option<DVector<f64>> {
+    let n = free.len();
+    let jh = DMatrix::from_fn(HARD, n, |a, b| j[(a, free[b])]);
+    let js = DMatrix::from_fn(ROWS - HARD, n, |a, b| j[(HARD + a, free[b])]);
+    let (rh, rs) = (r.rows(0, HARD).into_owned(), r.rows(HARD, ROWS - HARD).into_owned());
+    let mut a = &jh * jh.transpose();
+    for k in 0..HARD {
+        a[(k, k)] += 1e-12 + 1e-3 * hard * hard;
+    }
+    let ca = a.cholesky()?;
+    let dq1 = -(jh.transpose() * ca.solve(&rh));
+    let nproj = DMatrix::identity(n, n) - jh.transpose() * ca.solve(&jh);
+    let b = &js * &nproj;
+    let mut c = &b * b.transpose();
+    for k in 0..ROWS - HARD {
+        c[(k, k)] += 1e-6;
+    }
+    let dq2 = b.transpose() * c.cholesky()?.solve(&(-rs - &js * &dq1));
+    Some(dq1 + dq2)
 }
 
 /// The leg length L used by [`DeriveTargets::waist_ratio`]: the hip joint's height above the soles with every

@@ -50,7 +50,8 @@ pub fn posture(model: &Model, spec: &mut super::ProblemSpec, file: &str) -> Resu
         stance: p.stance_length.unwrap_or(0.5 * spec.gait.step_length),
         lift: spec.gait.swing_clearance,
     };
-    let q = derive(model, &p.contacts, &t).map_err(|m| Error::invalid(file, "posture", m))?;
+    let dv = derive(model, &p.contacts, &t).map_err(|m| Error::invalid(file, "posture", m))?;
+    let q = &dv.q;
     let groups = crate::model::joint_groups(model);
     let mut angles = Vec::new();
     for i in (0..model.nv).filter(|&i| groups[i] == crate::model::JointGroup::Leg) {
@@ -60,9 +61,11 @@ pub fn posture(model: &Model, spec: &mut super::ProblemSpec, file: &str) -> Resu
     // The posture now names its joints; the derivation's own settings are spent.
     (p.waist_ratio, p.stance_length) = (None, None);
     Ok(Some(format!(
-        "posture.joints = derived (hips at {:.3} of the leg length, feet flat {:.4} m apart, CoM over the \
-         support, other joints at rest): {} rad",
+        "posture.joints = derived (hips at {:.3} of the leg length (asked {:.3}), waist pitch {:.4} rad, feet \
+         flat {:.4} m apart, CoM over the support, other joints at rest): {} rad",
+        dv.waist_ratio,
         t.waist_ratio,
+        dv.waist_pitch,
         t.stance,
         angles.join(", ")
     )))

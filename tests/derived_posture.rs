@@ -43,7 +43,7 @@ fn check_derived(model: &Model, ratio: f64, stance: f64) -> f64 {
         0.5 * (d.point_position(model, f.heel)[0] + d.point_position(model, f.toe_tip)[0])
     };
     let mid = 0.5 * (centre(feet[0]) + centre(feet[1]));
-    let cx = com::center_of_mass(model, &mut d)[0];
+    let cx = com::center_of_mass(model, &d)[0];
     assert!((cx - mid).abs() < 1e-6, "CoM x {cx} over the support's middle {mid}");
     let groups = posture_opt::model::joint_groups(model);
     let neutral = posture_opt::dynamics::neutral(model);
@@ -126,10 +126,10 @@ fn waist_ratio_out_of_range_is_refused_naming_the_field() {
     let text = r#"{"name": "t", "model": "models/talos.json", "terrain": {"type": "flat"},
         "posture": {"contacts": [{"side": "right", "kind": "surface"}], "waist_ratio": 1.5}}"#;
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("problems");
-    let e = Problem::from_json("t.json", text, Some(&dir))
-        .err()
-        .expect("refused")
-        .to_string();
+    let Err(e) = Problem::from_json("t.json", text, Some(&dir)) else {
+        panic!("a waist ratio of 1.5 was accepted");
+    };
+    let e = e.to_string();
     assert!(e.contains("posture.waist_ratio"), "{e}");
 }
 

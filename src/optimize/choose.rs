@@ -13,6 +13,9 @@ pub struct Choice {
     pub accepted: Option<String>,
     /// Every start tested and refused, best DRMSI first: (label, final DRMSI, why).
     pub rejected: Vec<(String, f64, String)>,
+    /// The waist-height bound (m) the optimum was re-solved with when no start was accepted (set by the caller
+    /// that tightened it, e.g. `Problem::optimize_walkable`).
+    pub waist_bound: Option<f64>,
 }
 
 impl Optimization {

@@ -8,7 +8,7 @@
 //! | field | scaled by |
 //! |---|---|
 //! | `gait.step_length`, `gait.step_range`, `gait.swing_clearance`, `gait.edge_margin` | s_L = L / L₀ |
-//! | `optimize.waist_height` (the bounds) | s_L |
+//! | `optimize.waist_height` (the bounds) | s_B = B / B₀, B the base's height standing straight (the coordinate the bounds bound) |
 //! | `gait.step_period`, `gait.initial_stand`, `gait.final_stand`, `gait.preview.horizon` | s_T = √s_L (Froude: same dimensionless speed) |
 //! | `simulation.control.{leg,toe,trunk,neck,arm}` k_p | s_M·s_L (torque per radian ∝ m g L) |
 //! | the same k_d | s_M·s_L·s_T |
@@ -71,6 +71,21 @@ pub fn posture(model: &Model, spec: &mut super::ProblemSpec, file: &str) -> Resu
     )))
 }
 
+/// The base's height (world z of the base frame, the `waist_height` coordinate) with every joint at rest and
+/// the right foot flat on the ground, m; `None` without feet.
+fn base_height(model: &Model) -> Option<f64> {
+    use crate::dynamics::contact::{Contact, ContactKind, Side};
+    model.feet?;
+    let mut q = crate::dynamics::neutral(model);
+    let c = Contact {
+        side: Side::Right,
+        kind: ContactKind::Surface,
+    };
+    crate::posture::place_on_ground(model, &mut q, Some(&c));
+    let z = q[crate::posture::WAIST_HEIGHT];
+    (z.is_finite() && z > 0.0).then_some(z)
+}
+
 /// Leg length and mass of the bundled humanoid (the reference the defaults were tuned on).
 fn reference() -> (f64, f64) {
     static REF: OnceLock<(f64, f64)> = OnceLock::new();
@@ -88,7 +103,8 @@ pub fn scales(model: &Model) -> Option<(f64, f64, f64)> {
     Some((sl, model.total_mass() / m0, sl.sqrt()))
 }
 
-fn given(json: &Value, path: &[&str]) -> bool {
+/// True when the problem document gives the field at `path`.
+pub(super) fn given(json: &Value, path: &[&str]) -> bool {
     let mut v = json;
     for k in path {
         match v.get(k) {
@@ -151,8 +167,11 @@ pub fn apply(model: &Model, json: &Value, spec: &mut super::ProblemSpec) -> Vec<
     });
     let w0 = crate::optimize::OptimizeSpec::default().waist_height;
     let w = &mut spec.optimize.waist_height;
+    let sb = base_height(model)
+        .zip(base_height(&Model::default_humanoid()))
+        .map_or(sl, |(b, b0)| b / b0);
     set(&["optimize", "waist_height"], &mut || {
-        (w.lower, w.upper) = (w0.lower * sl, w0.upper * sl);
+        (w.lower, w.upper) = (w0.lower * sb, w0.upper * sb);
         format!("[{:.4}, {:.4}] m", w.lower, w.upper)
     });
     let c0 = crate::simulate::ControlSpec::default();

@@ -9,6 +9,7 @@ mod inputs_report;
 mod inputs_study;
 mod inputs_walk;
 mod overrides;
+pub mod walkable;
 
 use crate::error::{from_json_str, read_file, Error, Result};
 use crate::manipulability::IndexSettings;
@@ -143,14 +144,19 @@ impl Problem {
         spec.gait.validate(file)?;
         spec.simulation.validate(file)?;
         bounds::check(&spec, &model, file)?;
-        Ok(Problem {
+        let given = derived::given(&json, &["gait", "step_length"]) || derived.is_empty();
+        let mut pb = Problem {
             spec,
             file: file.to_string(),
             model,
             overrides: Vec::new(),
             json,
             derived,
-        })
+        };
+        if let Some(line) = walkable::adapt_step_length(&mut pb, given) {
+            pb.derived.push(line);
+        }
+        Ok(pb)
     }
 }
 

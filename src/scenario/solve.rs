@@ -72,9 +72,18 @@ fn choice_text(c: &Choice) -> String {
         let _ = writeln!(s, "refused as the optimum: start {label} (DRMSI {d:.3}): {why}");
     }
     match (&c.accepted, c.rejected.is_empty()) {
-        (Some(a), false) => {
-            let _ = writeln!(s, "optimum: start {a}, the best start the gait planner accepts");
-        }
+        (Some(a), false) => match c.waist_bound {
+            Some(w) => {
+                let _ = writeln!(
+                    s,
+                    "optimum: start {a} of the posture problem re-solved with the waist height bounded at {w:.4} m \
+                     (bisected towards the nominal's waist), the best the gait planner accepts"
+                );
+            }
+            None => {
+                let _ = writeln!(s, "optimum: start {a}, the best start the gait planner accepts");
+            }
+        },
         (None, false) => {
             let _ = writeln!(
                 s,
@@ -93,7 +102,7 @@ fn choice_json(c: &Choice) -> serde_json::Value {
         .iter()
         .map(|(label, d, why)| json!({"start": label, "drmsi": d, "reason": why}))
         .collect();
-    json!({"accepted": c.accepted, "refused": refused})
+    json!({"accepted": c.accepted, "refused": refused, "waist_bound_m": c.waist_bound})
 }
 
 /// [`Error::Infeasible`] (exit 3) when the optimisation found no feasible posture, [`Error::Numerical`] (exit 4,

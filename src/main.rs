@@ -64,6 +64,8 @@ enum Command {
         #[arg(value_parser = ["problem", "model"])]
         kind: String,
     },
+    /// Write a complete, commented starter problem for a robot (contacts only: the posture is derived).
+    Init(cli::init::InitArgs),
     /// Import a robot into our model format.
     Import {
         #[command(subcommand)]
@@ -145,6 +147,7 @@ fn run(cli: Cli) -> ExitCode {
         Command::Simulate(args) => cli::simulate::run(&args),
         Command::Study(args) => cli::study::run(&args),
         Command::Schema { kind } => cli::schema::run(&kind),
+        Command::Init(args) => cli::init::run(&args),
         Command::Import {
             format: ImportFormat::Urdf(args),
         } => cli::import::urdf(&args),

@@ -3,6 +3,7 @@
 pub mod analyze;
 pub mod export;
 pub mod import;
+pub mod init;
 pub mod model_show;
 pub mod progress;
 pub mod schema;

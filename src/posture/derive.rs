@@ -113,7 +113,9 @@ pub fn derive(model: &Model, contacts: &[Contact], t: &DeriveTargets) -> Result<
     };
     let bend = 2.0 * t.waist_ratio.clamp(-1.0, 1.0).acos();
     let mut best: Option<(f64, f64, Vec<f64>)> = None;
-    for signs in [[1.0, 1.0], [-1.0, -1.0], [1.0, -1.0], [-1.0, 1.0]] {
+    // Knee bends of both signs per leg, and straight legs (for limits that allow no usual bend).
+    let starts = [[1.0, 1.0], [-1.0, -1.0], [1.0, -1.0], [-1.0, 1.0], [0.0, 0.0]];
+    for signs in starts {
         let mut q = start(model, &d, &chains, bend, signs);
         place_on_ground(model, &mut q, Some(support));
         let task = Task::new(model, &chains, support, contacts.len(), t, leg, &q);
@@ -126,7 +128,7 @@ pub fn derive(model: &Model, contacts: &[Contact], t: &DeriveTargets) -> Result<
             best = Some((hard, soft, q));
         }
     }
-    let (hard, _, mut q) = best.expect("four starts");
+    let (hard, _, mut q) = best.expect("five starts");
     if hard > TOLERANCE {
         return Err(format!(
             "no leg configuration inside the joint limits (margin {LIMIT_MARGIN} rad) puts both feet flat \
@@ -248,15 +250,10 @@ impl<'a> Task<'a> {
     /// largest hard residual and the soft residual |Δz_hip| + |waist pitch| (m + rad) at the end.
     fn run(&self, d: &mut Data, q: &mut [f64]) -> (f64, f64) {
         let model = self.model;
-        let mut free = self.free.clone();
         let (mut j, mut jc) = (DMatrix::zeros(ROWS, model.nv), DMatrix::zeros(2, model.nv));
         let mut r = DVector::zeros(ROWS);
         let (mut hard, mut soft) = (f64::INFINITY, f64::INFINITY);
-        for it in 0..ITERATIONS {
-            if it % 100 == 0 {
-                // Release the held joints now and then: the limit that stopped a joint may no longer bind.
-                free.clone_from(&self.free);
-            }
+        for _ in 0..ITERATIONS {
             kinematics::forward_kinematics(model, d, q);
             self.residuals(d, &mut r, &mut j, &mut jc);
             hard = r.rows(0, HARD).amax();
@@ -264,7 +261,7 @@ impl<'a> Task<'a> {
             if hard < TOLERANCE && soft < TOLERANCE {
                 break;
             }
-            let Some(mut dq) = prioritised_step(&j, &r, &free, hard) else {
+            let Some((free, mut dq)) = self.active_step(&j, &r, q, hard) else {
                 break;
             };
             // Short steps (at most MAX_STEP rad or m), so that a far start does not slam joints into their limits.
@@ -272,20 +269,43 @@ impl<'a> Task<'a> {
             if big > MAX_STEP {
                 dq *= MAX_STEP / big;
             }
-            let mut clamped = Vec::new();
             for (k, &i) in free.iter().enumerate() {
                 q[i] += dq[k];
                 if model.actuated[i] {
                     let (lo, hi) = bounds(model, i);
-                    if q[i] < lo || q[i] > hi {
-                        clamped.push(i);
-                    }
                     q[i] = q[i].clamp(lo, hi);
                 }
             }
-            free.retain(|i| !clamped.contains(i));
         }
         (hard, soft)
+    }
+
+    /// The step on the joints free to move: a joint at a bound that the step would push further out is held
+    /// for this step and the step recomputed without it (an active set, rebuilt every iteration).
+    fn active_step(
+        &self,
+        j: &DMatrix<f64>,
+        r: &DVector<f64>,
+        q: &[f64],
+        hard: f64,
+    ) -> Option<(Vec<usize>, DVector<f64>)> {
+        let mut free = self.free.clone();
+        loop {
+            let dq = prioritised_step(j, r, &free, hard)?;
+            let held: Vec<usize> = free
+                .iter()
+                .enumerate()
+                .filter(|&(k, &i)| {
+                    let (lo, hi) = bounds(self.model, i);
+                    self.model.actuated[i] && ((q[i] <= lo && dq[k] < 0.0) || (q[i] >= hi && dq[k] > 0.0))
+                })
+                .map(|(_, &i)| i)
+                .collect();
+            if held.is_empty() {
+                return Some((free, dq));
+            }
+            free.retain(|i| !held.contains(i));
+        }
     }
 }
 

@@ -29,6 +29,9 @@ pub struct ProblemSpec {
     /// A JSON Schema reference for editors (e.g. `"schemas/problem.schema.json"`); ignored.
     #[serde(rename = "$schema", default, skip_serializing_if = "Option::is_none")]
     pub schema: Option<String>,
+    /// Notes for the reader (e.g. what `posture-opt init` derived and what to edit); ignored.
+    #[serde(rename = "$comment", default, skip_serializing_if = "Vec::is_empty")]
+    pub comment: Vec<String>,
     /// Identifier used for output folders (`out/<name>/`): 1–64 letters, digits, `-`, `_`, `.`, `+`, not starting
     /// with `.`.
     pub name: String,

@@ -6,6 +6,7 @@
 
 pub mod analyze;
 pub mod files;
+pub mod init;
 pub mod lock;
 pub mod manifest;
 pub mod simulation;

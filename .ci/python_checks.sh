@@ -8,6 +8,7 @@
 # 3. Imported robots vs Pinocchio's locked-joint reduction of the ORIGINAL URDF and their URDF export
 #    (.ci/import_robots.sh: TALOS ×3, Romeo, G1, simple_humanoid, iCub ×2 from example-robot-data and icub-models,
 #    human.urdf's y-up refusal), in the same venv.
+#    Then .ci/robot_table.sh: import → init → solve on each, the README's robot table checked (not stale).
 # 4. MuJoCo: exported URDF and MJCF load unchanged; the MJCF stands 1 s (.ci/mujoco_check.py) for the default
 #    humanoid, TALOS, G1, Romeo and iCub (iCubGazeboV2_5, from step 3).
 set -euo pipefail
@@ -38,6 +39,8 @@ run "$PY" .ci/pinocchio_check.py
 "$BIN" import urdf --quiet "$ERD/g1_description/urdf/g1_29dof_rev_1_0.urdf" --tilt-tolerance 1e-9 -o "$OUT/g1.json"
 "$BIN" import urdf --quiet "$ERD/romeo_description/urdf/romeo_small.urdf" --tilt-tolerance 1e-9 -o "$OUT/romeo.json"
 run env VENV="$VENV" bash .ci/import_robots.sh
+# Import → init → solve on every humanoid above, and the README's robot table checked against it.
+run env VENV="$VENV" bash .ci/robot_table.sh --check
 
 run "$PY" .ci/mujoco_check.py default "$OUT/talos.json" "$OUT/g1.json" "$OUT/romeo.json" target/import-robots/icub_gazebo_v2_5.json
 

@@ -165,7 +165,7 @@ class Simulation:
     @property
     def summary(self) -> Dict[str, Any]: ...
     def write(self, out: PathLike) -> List[Path]:
-        """The CLI's files: timeseries_<label>.csv, events_<label>.csv, summary.json."""
+        """The CLI's files: timeseries_<posture>_<label>.csv, events_<posture>_<label>.csv, columns.json, summary.json."""
 
 class Problem:
     """A loaded, validated problem file."""

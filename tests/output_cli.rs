@@ -122,16 +122,17 @@ fn simulate_replaces_its_own_set_whole_with_a_matching_manifest() {
         c
     };
     assert!(args("[[20,290,1000],[20,290,1100]]").status().unwrap().success());
-    assert_eq!(names(&out).len(), 6, "{:?}", names(&out));
+    assert_eq!(names(&out).len(), 7, "{:?}", names(&out));
     let o = args("[[20,290,1050]]").output().unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(
         names(&out),
         [
             MANIFEST,
-            "events_kp_20_290_1050.csv",
+            "columns.json",
+            "events_nominal_kp_20_290_1050.csv",
             "summary.json",
-            "timeseries_kp_20_290_1050.csv"
+            "timeseries_nominal_kp_20_290_1050.csv"
         ]
     );
     assert_eq!(

@@ -46,7 +46,7 @@ fn simulate_writes_timeseries_events_and_summary() {
         stdout.contains("20_290_1050") && stdout.contains("terrain.rise=0.02"),
         "{stdout}"
     );
-    let csv = std::fs::read_to_string(out.join("timeseries_kp_20_290_1050.csv")).unwrap();
+    let csv = std::fs::read_to_string(out.join("timeseries_nominal_kp_20_290_1050.csv")).unwrap();
     let mut lines = csv.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     let model = posture_opt::Model::default_humanoid();
@@ -80,13 +80,29 @@ fn simulate_writes_timeseries_events_and_summary() {
     }
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
     assert!(rows.iter().all(|r| r.len() == header.len()));
+    // Numbers at the precision they carry: at most 9 significant digits (was 17, `-0.00000000000000000020785…`).
+    let digits = |c: &str| {
+        c.split('e')
+            .next()
+            .unwrap()
+            .chars()
+            .filter(char::is_ascii_digit)
+            .collect::<String>()
+    };
+    let longest = rows
+        .iter()
+        .flatten()
+        .map(|c| digits(c).trim_start_matches('0').len())
+        .max()
+        .unwrap();
+    assert!((6..=9).contains(&longest), "longest mantissa {longest} digits");
     assert!(rows.len() as f64 >= 2.5 * 100.0, "{} rows", rows.len());
     let ti = header.iter().position(|h| *h == "t").unwrap();
     let dt: f64 = rows[1][ti].parse::<f64>().unwrap() - rows[0][ti].parse::<f64>().unwrap();
     assert!(dt <= 0.01 + 1e-9, "sampling interval {dt}");
     let si = header.iter().position(|h| *h == "state_left").unwrap();
     assert!(rows.iter().any(|r| r[si] == "surface") && rows.iter().any(|r| r[si] == "none"));
-    let events = std::fs::read_to_string(out.join("events_kp_20_290_1050.csv")).unwrap();
+    let events = std::fs::read_to_string(out.join("events_nominal_kp_20_290_1050.csv")).unwrap();
     assert!(events.starts_with("t,event,foot,from,to,value,reason"));
     assert!(events.lines().any(|l| l.contains(",contact,")) && events.lines().any(|l| l.contains(",step,")));
     let s: serde_json::Value =
@@ -116,7 +132,43 @@ fn simulate_writes_timeseries_events_and_summary() {
     assert!(r["steps_completed"].as_u64().unwrap() >= 1);
     assert_eq!(r["fell"], false);
     assert!(r["drmsi"]["surface_contact"]["mean"].as_f64().unwrap() > 0.0);
+    columns_json_names_every_column_of_every_csv(&out);
     let _ = std::fs::remove_dir_all(&out);
+}
+
+/// `columns.json` lists, for every CSV in `dir`, exactly its header in file order, each with a unit and a meaning.
+fn columns_json_names_every_column_of_every_csv(dir: &Path) {
+    let cols: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("columns.json")).unwrap()).unwrap();
+    let files = cols["files"].as_object().unwrap();
+    let mut csvs = 0;
+    for e in std::fs::read_dir(dir).unwrap() {
+        let name = e.unwrap().file_name().to_string_lossy().to_string();
+        let Some(kind) = name.split('_').next().filter(|_| name.ends_with(".csv")) else {
+            continue;
+        };
+        let documented = &files[&format!("{kind}_*.csv")];
+        let names: Vec<&str> = documented
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|c| c["name"].as_str().unwrap())
+            .collect();
+        let text = std::fs::read_to_string(dir.join(&name)).unwrap();
+        let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+        assert_eq!(names, header, "{name}: columns.json vs the header");
+        for c in documented.as_array().unwrap() {
+            assert!(c["unit"].as_str().is_some_and(|u| u != "?"), "{name}: no unit for {c}");
+            assert!(
+                c["meaning"]
+                    .as_str()
+                    .is_some_and(|m| m.len() > 3 && m != "undocumented"),
+                "{name}: {c}"
+            );
+        }
+        csvs += 1;
+    }
+    assert_eq!(csvs, 2, "a time series and an events file");
 }
 
 fn fails(args: &[&str], code: i32, needle: &str) {

@@ -114,7 +114,7 @@ fn one_nominal_and_round_trip(dir: &std::path::Path, summary: &serde_json::Value
     // The nominal walk starts from the nominal posture: the gait places the feet (together at the start), and
     // takes the trunk and neck joints, the waist pitch and the head height from the posture.
     let q0 = summary["nominal"]["q"].as_array().unwrap();
-    let csv = dir.join("walk_nominal_20-290-1050.csv");
+    let csv = dir.join("timeseries_nominal_kp_20_290_1050.csv");
     let text = std::fs::read_to_string(&csv).unwrap();
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
@@ -134,9 +134,9 @@ fn one_nominal_and_round_trip(dir: &std::path::Path, summary: &serde_json::Value
         );
     }
     // Both walks hold the same head target (mean head_ref_z within 1 mm).
-    for g in ["20-290-1000", "20-290-1050", "20-290-1100"] {
-        let n = column_mean(&dir.join(format!("walk_nominal_{g}.csv")), "head_ref_z");
-        let o = column_mean(&dir.join(format!("walk_optimal_{g}.csv")), "head_ref_z");
+    for g in ["kp_20_290_1000", "kp_20_290_1050", "kp_20_290_1100"] {
+        let n = column_mean(&dir.join(format!("timeseries_nominal_{g}.csv")), "head_ref_z");
+        let o = column_mean(&dir.join(format!("timeseries_optimal_{g}.csv")), "head_ref_z");
         assert!((n - o).abs() < 1e-3, "{g}: mean head_ref_z nominal {n} vs optimal {o}");
     }
     // Every compared walk value carries its noise.
@@ -165,7 +165,7 @@ fn lifting_is_stated(dir: &std::path::Path, summary: &serde_json::Value, printed
     assert!((l["design"]["weight"].as_f64().unwrap() - m * g).abs() < 0.5);
     for w in summary["walks"].as_array().unwrap() {
         let f = w["summary"]["surface_contact"]["lifting_force"].as_f64().unwrap();
-        assert!(f >= 0.1 * m * g, "{}: lifting {f} N", w["csv"]);
+        assert!(f >= 0.1 * m * g, "{}: lifting {f} N", w["files"]["timeseries"]);
     }
     let statement = l["statement"].as_str().unwrap();
     assert!(statement.contains("visual_lifting") && statement.contains("% of the") && statement.contains("k_s = 2535"));
@@ -201,7 +201,11 @@ fn tracking_mode_says_the_gains_cannot_differ() {
     assert!(walked.len() >= 3, "the nominal walks at least");
     for w in walked {
         let f = w["summary"]["surface_contact"]["lifting_force"].as_f64().unwrap();
-        assert!(f.abs() < 0.01 * 64.2 * 9.81, "{}: lifting {f} N", w["csv"]);
+        assert!(
+            f.abs() < 0.01 * 64.2 * 9.81,
+            "{}: lifting {f} N",
+            w["files"]["timeseries"]
+        );
     }
     assert!(printed.contains("the gain sets cannot differ here"), "{printed}");
     let html = std::fs::read_to_string(dir.join("report.html")).unwrap();

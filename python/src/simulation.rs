@@ -73,13 +73,13 @@ impl Simulation {
     }
 
     /// Writes the CLI's files for this run as the output set `out` (as `posture-opt simulate`: locked, staged,
-    /// swapped in whole, with a manifest): `timeseries_<label>.csv`, `events_<label>.csv` and `summary.json`.
+    /// swapped in whole, with a manifest): `timeseries_<posture>_<label>.csv`, `events_<posture>_<label>.csv`, `columns.json` and `summary.json`.
     /// Returns the paths written.
     fn write(&self, out: PathBuf) -> PyResult<Vec<PathBuf>> {
         let runs = std::slice::from_ref(&*self.run);
         let summary = output::summary_json(&self.pb.summary_inputs(), &self.posture, &self.plan, runs);
         let summary = serde_json::to_string_pretty(&summary).unwrap_or_default();
-        posture_opt::scenario::simulation::write(&out, runs, &summary).map_err(crate::errors::to_py)
+        posture_opt::scenario::simulation::write(&out, &self.posture, runs, &summary).map_err(crate::errors::to_py)
     }
 
     fn __repr__(&self) -> String {

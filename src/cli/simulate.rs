@@ -101,7 +101,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     bar.finish_and_clear();
     let summary =
         serde_json::to_string_pretty(&output::summary_json(&pb.summary_inputs(), &args.posture, &plan, &runs))?;
-    set.write(|stage| posture_opt::scenario::simulation::write_into(stage, &runs, &summary))?;
+    set.write(|stage| posture_opt::scenario::simulation::write_into(stage, &args.posture, &runs, &summary))?;
     let mut text = String::new();
     let _ = writeln!(
         text,

@@ -27,7 +27,7 @@ impl Output for ContactSnapshots {
         "contact_snapshots.png"
     }
     fn caption(&self) -> &'static str {
-        "The optimal walk of each visual-lifting gain set at its surface-contact instants in the \
+        "The optimal walk (the nominal one where no optimal walk ran) of each visual-lifting gain set at its surface-contact instants in the \
          2.5–3.5 s window (cf. Fig. 9; the walk's first instants when the window holds none), with the DRMEs at \
          the index-link tips; each title gives the DRMSI at that sample. Equal axes, one ellipse scale; the \
          legend's bar is a semi-axis of the stated σ, ×10ᵏ marks an ellipse drawn 10ᵏ times larger."
@@ -40,6 +40,16 @@ impl Output for ContactSnapshots {
         let size = (CELL.0 * COLS as u32, 90 + CELL.1 * n.div_ceil(COLS) as u32);
         draw::png_and_svg(path, size, &Plot(inputs))
     }
+}
+
+/// The figure's title, from the postures of the walks it draws: "Nominal walks at …" when no gain set has an
+/// optimal walk with snapshots.
+pub fn title(inputs: &ReportInputs) -> String {
+    let postures: Vec<&str> = rows(inputs).iter().map(|(w, _)| w.posture.as_str()).collect();
+    format!(
+        "{} at their surface-contact instants, with DRMEs",
+        super::truth::postures_title(&postures)
+    )
 }
 
 /// (walk, instants picked) per row: each gain set's optimal walk (else its first walk) with contact snapshots.
@@ -118,10 +128,7 @@ impl Drawing for Plot<'_, '_> {
         }
         let (wx, z0, z1) = (wx + 2.0 * semi, z0.min(0.0) - 0.05, z1 + semi);
         let root = root
-            .titled(
-                "Optimal walks at their surface-contact instants, with DRMEs",
-                draw::bold(draw::TITLE - 2),
-            )
+            .titled(&title(inputs), draw::bold(draw::TITLE - 2))
             .map_err(derr(path))?;
         let (ww, hh) = root.dim_in_pixel();
         let (grid, legend_row) = root.split_vertically(hh - 44);
@@ -139,13 +146,7 @@ impl Drawing for Plot<'_, '_> {
         for ((w, i, f), area) in panels.zip(cells.iter()) {
             let t = w.contact_snapshots[i].0;
             let d = super::snapshots::interp(w, t).unwrap_or(f.drmsi);
-            let g = w.gain;
-            let head = format!(
-                "Kp = diag[{}, {}, {}]",
-                draw::short(g[0]),
-                draw::short(g[1]),
-                draw::short(g[2])
-            );
+            let head = super::truth::gain_name(w.gain);
             let area = area.titled(&head, draw::font(draw::TICK - 2)).map_err(derr(path))?;
             let area = area
                 .titled(

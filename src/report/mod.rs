@@ -7,19 +7,22 @@
 //! run leaves no half-written report. Units: SI throughout (s, m, rad); DRMSI in the index's own unit (see
 //! [`crate::manipulability::settings::IndexSettings`]).
 
-mod contact_snapshots;
+pub mod contact_snapshots;
 mod convergence;
 pub mod draw;
 pub mod gif;
 mod gif_encode;
 mod html;
 pub mod postures;
+mod rises;
 pub mod series_panel;
 mod snapshots;
 pub mod stick;
 mod sweep;
 mod table;
+pub mod time_plan;
 pub mod time_series;
+pub mod truth;
 mod walk_detail;
 mod walk_series;
 

@@ -4,6 +4,7 @@
 //! of over the tick labels).
 
 use super::draw::{self, derr, Area, PanelMap};
+use super::truth::{LegendEntry, Stroke};
 use super::WalkSeries;
 use crate::error::Result;
 use plotters::prelude::*;
@@ -18,6 +19,8 @@ pub struct Curve<'w> {
     pub colour: RGBColor,
     /// Dashed line (the nominal posture's walks).
     pub dashed: bool,
+    /// Line width, px ([`super::truth::widths`]: coinciding curves are stacked widest first).
+    pub width: u32,
 }
 
 /// Where a panel's data landed: its pixel map and whether y is log10(DRMSI).
@@ -82,7 +85,10 @@ pub fn draw_panel<DB: DrawingBackend>(
     path: &Path,
 ) -> Result<Panel> {
     let (y0, y1, log) = range.unwrap_or_else(|| y_range(curves, (t0, t1)));
-    let area = area.titled(title, draw::font(draw::TICK - 2)).map_err(derr(path))?;
+    let mut area = area.clone();
+    for line in title.lines() {
+        area = area.titled(line, draw::font(draw::TICK - 2)).map_err(derr(path))?;
+    }
     let mut chart = ChartBuilder::on(&area)
         .margin(8)
         .margin_right(16)
@@ -155,7 +161,7 @@ pub fn draw_panel<DB: DrawingBackend>(
                 .filter(|(t, d)| **t >= t0 && **t <= t1 && d.is_finite())
                 .map(|(t, d)| (*t, tr(*d)))
                 .collect();
-        let style = c.colour.stroke_width(2);
+        let style = c.colour.stroke_width(c.width);
         if c.dashed {
             chart
                 .draw_series(DashedLineSeries::new(pts, 10, 6, style))
@@ -184,26 +190,38 @@ pub fn draw_panel<DB: DrawingBackend>(
     })
 }
 
-/// A legend strip: (colour, dashed, label) entries and the contact-instant marker, left to right.
-pub fn legend<DB: DrawingBackend>(area: &Area<DB>, entries: &[(RGBColor, bool, String)], path: &Path) -> Result<()> {
-    let (_, h) = area.dim_in_pixel();
-    let y = h as i32 / 2;
+/// A legend strip: the entries (stroke and width as drawn) and the contact-instant marker, left to right.
+pub fn legend<DB: DrawingBackend>(area: &Area<DB>, entries: &[LegendEntry], path: &Path) -> Result<()> {
+    let (w, h) = area.dim_in_pixel();
+    let rows = if h >= 56 { 2 } else { 1 };
+    let mut y = h as i32 / (2 * rows);
     let f = draw::font(draw::TICK - 1);
     let mut x = 20;
-    for (c, dashed, label) in entries {
-        if *dashed {
+    let room = |x: i32, text: &str| -> Result<bool> {
+        let tw = area.estimate_text_size(text, &f).map_err(derr(path))?.0 as i32;
+        Ok(x + 36 + tw + 10 <= w as i32)
+    };
+    for e in entries {
+        if rows > 1 && x > 20 && !room(x, &e.text)? {
+            (x, y) = (20, y + h as i32 / 2);
+        }
+        let c = RGBColor(e.colour.0, e.colour.1, e.colour.2).stroke_width(e.width.max(1));
+        if e.stroke == Stroke::Dashed {
             for s in [0, 12, 24] {
-                area.draw(&PathElement::new(vec![(x + s, y), (x + s + 7, y)], c.stroke_width(3)))
+                area.draw(&PathElement::new(vec![(x + s, y), (x + s + 7, y)], c))
                     .map_err(derr(path))?;
             }
         } else {
-            area.draw(&PathElement::new(vec![(x, y), (x + 30, y)], c.stroke_width(3)))
+            area.draw(&PathElement::new(vec![(x, y), (x + 30, y)], c))
                 .map_err(derr(path))?;
         }
         x += 36;
-        area.draw(&Text::new(label.clone(), (x, y - 8), f.clone()))
+        area.draw(&Text::new(e.text.clone(), (x, y - 8), f.clone()))
             .map_err(derr(path))?;
-        x += area.estimate_text_size(label, &f).map_err(derr(path))?.0 as i32 + 22;
+        x += area.estimate_text_size(&e.text, &f).map_err(derr(path))?.0 as i32 + 22;
+    }
+    if rows > 1 && x > 20 && !room(x, "surface contact begins")? {
+        (x, y) = (20, y + h as i32 / 2);
     }
     area.draw(&(EmptyElement::at((x + 6, y)) + Circle::new((0, 0), 6, BLACK.mix(0.5).filled())))
         .map_err(derr(path))?;

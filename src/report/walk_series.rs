@@ -51,6 +51,9 @@ pub struct WalkSeries {
     pub drmsi_mean: Option<f64>,
     /// Numerical noise of that mean (e.g. |mean at dt − mean at dt/2|), drawn as an error bar when given.
     pub drmsi_noise: Option<f64>,
+    /// How the walk went (steps, fall, slips, head error), when its summary is known: figures mark a degraded
+    /// walk ([`super::truth::degraded_mark`]).
+    pub health: Option<super::truth::Health>,
 }
 
 impl WalkSeries {
@@ -144,6 +147,7 @@ impl WalkSeries {
             contact_snapshots,
             drmsi_mean: None,
             drmsi_noise: None,
+            health: None,
             t,
         })
     }
@@ -189,6 +193,7 @@ impl WalkSeries {
             contact_left: feet.iter().map(|f| f[1]).collect(),
             drmsi_mean: None,
             drmsi_noise: None,
+            health: None,
             t: rec.t.clone(),
         }
     }

@@ -89,13 +89,25 @@ impl Solved {
     pub fn write_with(&self, pb: &Problem, out: &Path, embed_images: bool) -> Result<Vec<PathBuf>> {
         let mut data_files = vec!["summary.json".to_string()];
         let mut written = Vec::new();
-        for (w, r) in self.walks.iter().filter_map(|w| w.result.as_ref().ok().map(|r| (w, r))) {
-            let name = format!("walk_{}_{}.csv", w.posture, walks::gain_tag(w.gain));
-            let path = out.join(&name);
-            super::files::write_new(&path, walks::csv(r).as_bytes())?;
-            written.push(path);
-            data_files.push(name);
+        let ran: Vec<_> = self
+            .walks
+            .iter()
+            .filter_map(|w| w.result.as_ref().ok().map(|r| (w, r)))
+            .collect();
+        for (w, r) in &ran {
+            // The same files and columns as `simulate` writes for this walk.
+            written.extend(super::simulation::write_walk(out, w.posture, r)?);
         }
+        written.extend(super::simulation::write_columns(
+            out,
+            &ran.iter().map(|(_, r)| *r).collect::<Vec<_>>(),
+        )?);
+        data_files.extend(
+            written
+                .iter()
+                .filter_map(|p| p.file_name())
+                .map(|n| n.to_string_lossy().to_string()),
+        );
         // The two postures in the posture-file format (`analyze`/`simulate --posture FILE` read them back).
         let contacts = &pb.spec.posture.contacts;
         for (name, q) in [

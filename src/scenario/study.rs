@@ -5,8 +5,7 @@
 use super::files::write_new;
 use crate::error::Result;
 use crate::problem::Problem;
-use crate::report::{ReportInputs, WalkSeries};
-use crate::simulate::walk;
+use crate::report::{truth, ReportInputs, WalkSeries};
 use crate::study::shard::{self, RunRecord};
 use crate::study::Run;
 use std::path::{Path, PathBuf};
@@ -46,11 +45,15 @@ pub fn write_into(
             data_files.push(name);
             if let Some(w) = &r.walk {
                 let rise = run.rise.unwrap_or(pb.spec.terrain.rise);
+                let gain = truth::gain_name(run.gain);
                 let label = match run.rise {
-                    Some(h) => format!("{}, δh = {h} m, {}", run.posture, walk::gain_label(run.gain)),
-                    None => format!("{}, {}", run.posture, walk::gain_label(run.gain)),
+                    Some(h) => format!("{} posture, δh = {} m, {gain}", run.posture, truth::num(h)),
+                    None => format!("{} posture, {gain}", run.posture),
                 };
                 let mut s = WalkSeries::from_record(&label, &run.posture, run.gain, rise, w, 0.0);
+                s.health = serde_json::from_str::<serde_json::Value>(&r.run_json)
+                    .ok()
+                    .and_then(|v| v.get("summary").and_then(truth::Health::from_summary));
                 if let Some(m) = &r.metrics {
                     s.drmsi_mean = Some(m.value.drmsi_mean);
                     s.drmsi_noise = Some(m.noise.drmsi_mean);

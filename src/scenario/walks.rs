@@ -74,11 +74,6 @@ pub fn gain_tag(g: [f64; 3]) -> String {
     format!("{}-{}-{}", g[0], g[1], g[2])
 }
 
-/// The time series as CSV (the simulator's numeric columns, shortest round-trip numbers).
-pub fn csv(r: &WalkResult) -> String {
-    crate::simulate::output::samples_csv(&r.record)
-}
-
 /// Distinct gain sets of the walks, in order.
 fn gain_sets(walks: &[Walk]) -> Vec<[f64; 3]> {
     let mut g: Vec<[f64; 3]> = Vec::new();
@@ -272,12 +267,14 @@ pub fn verdict(walks: &[Walk]) -> String {
     }
 }
 
-/// The `walks` array of summary.json: per walk its posture, gain, CSV name, metrics, noise and summary (or error).
+/// The `walks` array of summary.json: per walk its posture, gain, file names, metrics, noise and summary (or error).
 pub fn walks_json(walks: &[Walk]) -> serde_json::Value {
     json!(walks
         .iter()
         .map(|w| match &w.result {
-            Ok(r) => json!({"posture": w.posture, "gain": w.gain, "csv": format!("walk_{}_{}.csv", w.posture, gain_tag(w.gain)),
+            Ok(r) => json!({"posture": w.posture, "gain": w.gain, "files": {
+                    "timeseries": crate::simulate::output::file_names(w.posture, r).0,
+                    "events": crate::simulate::output::file_names(w.posture, r).1},
                 "metrics": w.metrics.map(|m| m.value), "noise_dt_vs_half_dt": w.metrics.map(|m| m.noise), "summary": r.summary}),
             Err(e) => json!({"posture": w.posture, "gain": w.gain, "error": e}),
         })
@@ -334,12 +331,16 @@ pub fn report_inputs<'a>(
     let mut series = Vec::new();
     for w in walks {
         let Ok(r) = &w.result else { continue };
-        let label = format!("{}, {}", w.posture, walk::gain_label(w.gain));
+        let label = format!("{} posture, {}", w.posture, crate::report::truth::gain_name(w.gain));
         // One snapshot per GIF frame.
         let snapshot_dt = 1.0 / crate::report::gif::FPS;
         let mut s = WalkSeries::from_record(&label, w.posture, w.gain, pb.spec.terrain.rise, &r.record, snapshot_dt);
         s.drmsi_mean = Some(r.summary.drmsi.all.mean);
         s.drmsi_noise = w.metrics.map(|m| m.noise.drmsi_mean);
+        s.health = serde_json::to_value(&r.summary)
+            .ok()
+            .as_ref()
+            .and_then(crate::report::truth::Health::from_summary);
         series.push(s);
     }
     ReportInputs {

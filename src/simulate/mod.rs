@@ -15,6 +15,7 @@
 //!   current contact state into a typed [`record::WalkRecord`], events (contact changes, slips, falls) and a
 //!   [`summary::WalkSummary`]; [`output`] writes them, [`metrics`] reads the comparisons' figures from them.
 
+pub mod columns;
 pub mod contact;
 pub mod controller;
 mod drm_cache;

@@ -1,6 +1,6 @@
 //! Output files of `posture-opt simulate`, as text (the binary writes them atomically).
 //!
-//! * `timeseries_<label>.csv`: one row per output sample. Columns: `t` (s); `q_<joint>` and `qd_<joint>` for
+//! * `timeseries_<posture>_<label>.csv`: one row per output sample (numbers at 9 significant digits). Columns: `t` (s); `q_<joint>` and `qd_<joint>` for
 //!   every joint in URDF joint order (m or rad, m/s or rad/s, base first); `tau_<joint>` for the actuated joints
 //!   (N·m, the applied torque); per contact point `<point>_x`, `_z` (m, world) and `_fx`, `_fz` (N, force on the
 //!   robot); `zmp_x` (centre of pressure of the contact forces on the plane `zmp_plane_z`), `zmp_momentum_x`
@@ -11,8 +11,9 @@
 //!   `right:surface+left:toe`), `phase` (stand, single, double) and `step`. The state (q, q̇) is at time t; the
 //!   contact forces, torques, accelerations and ZMPs are those of the step starting at t (evaluated at the
 //!   leapfrog's half-step configuration, see [`super::integrator`]).
-//! * `events_<label>.csv`: `t,event,foot,from,to,value,reason` — contact-state changes (debounced 2 ms), slips,
+//! * `events_<posture>_<label>.csv`: `t,event,foot,from,to,value,reason` — contact-state changes (debounced 2 ms), slips,
 //!   completed steps (value = step index) and falls (reason and value).
+//! * `columns.json`: every column's name, unit, frame and meaning ([`super::columns`]).
 //! * `summary.json`: the problem, overrides, posture, settings, the gait plan's figures and one
 //!   [`super::walk::WalkSummary`] per gain set.
 
@@ -24,16 +25,32 @@ use serde::ser::{SerializeSeq, Serializer};
 use serde::Serialize;
 use serde_json::json;
 
-/// A number in the time series' fixed format, `{:.7e}` (8 significant digits); empty when not finite.
-pub struct Sci7(pub f64);
+/// A number of the time series at the precision it carries: 9 significant digits, in the shortest form that
+/// reads back as that 9-digit value (`0.75`, `1234.56789`, `2.0785e-20`), `0` for zero (also `-0`); empty when
+/// not finite.
+pub struct Sig9(pub f64);
 
-impl Serialize for Sci7 {
-    fn serialize<S: Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
-        if self.0.is_finite() {
-            s.collect_str(&format_args!("{:.7e}", self.0))
-        } else {
-            s.serialize_str("")
+impl Sig9 {
+    /// The text of the number.
+    pub fn text(v: f64) -> String {
+        if !v.is_finite() {
+            return String::new();
         }
+        if v == 0.0 {
+            return "0".into();
+        }
+        let r: f64 = format!("{v:.8e}").parse().unwrap_or(v);
+        if (1e-4..1e9).contains(&r.abs()) {
+            format!("{r}")
+        } else {
+            format!("{r:e}")
+        }
+    }
+}
+
+impl Serialize for Sig9 {
+    fn serialize<S: Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        s.serialize_str(&Sig9::text(self.0))
     }
 }
 
@@ -84,7 +101,7 @@ impl Serialize for TimeseriesRow<'_> {
         let m = &self.rec.meta[self.i];
         let mut seq = s.serialize_seq(None)?;
         for v in self.rec.numeric_row(self.i) {
-            seq.serialize_element(&Sci7(v))?;
+            seq.serialize_element(&Sig9(v))?;
         }
         seq.serialize_element(m.states[0].name())?;
         seq.serialize_element(m.states[1].name())?;
@@ -147,14 +164,6 @@ pub fn events_csv(events: &[Event]) -> String {
     csv_text(EVENT_COLUMNS, rows, 64 * events.len() + 64)
 }
 
-/// The numeric samples as CSV with the shortest round-trip numbers (`solve`'s `walk_<posture>_<gain>.csv`):
-/// the record's numeric columns only.
-pub fn samples_csv(rec: &WalkRecord) -> String {
-    let header = rec.column_names();
-    let rows = (0..rec.len()).map(|i| rec.numeric_row(i).map(Shortest).collect::<Vec<_>>());
-    csv_text(&header, rows, rec.len() * header.len() * 20 + 1024)
-}
-
 /// What `summary.json` echoes besides the walk inputs: the problem's name, its `--set` overrides and the
 /// defaults derived from the model's size (`Problem::summary_inputs` borrows them).
 #[derive(Clone, Copy, Debug)]
@@ -169,12 +178,26 @@ pub struct SummaryInputs<'a> {
     pub derived: &'a [String],
 }
 
-/// File names of one run's outputs.
-pub fn file_names(r: &WalkResult) -> (String, String) {
-    (
-        format!("timeseries_{}.csv", r.summary.label),
-        format!("events_{}.csv", r.summary.label),
-    )
+/// The name of a walk in every command's files: `<posture>_<gain label>`, e.g. `nominal_kp_20_290_1050`
+/// (`posture`: nominal, optimal, file, or a posture file's name reduced to letters, digits, `-` and `_`).
+pub fn walk_name(posture: &str, r: &WalkResult) -> String {
+    let stem = std::path::Path::new(posture)
+        .file_stem()
+        .map(|s| s.to_string_lossy().to_string())
+        .unwrap_or_default();
+    let tag: String = stem
+        .chars()
+        .map(|c| if c.is_ascii_alphanumeric() || c == '-' { c } else { '_' })
+        .collect();
+    let tag = if tag.is_empty() { "posture".to_string() } else { tag };
+    format!("{tag}_{}", r.summary.label)
+}
+
+/// File names of one walk's outputs, the same from `solve`, `simulate`, `study` and Python:
+/// (`timeseries_<name>.csv`, `events_<name>.csv`) with the name of [`walk_name`].
+pub fn file_names(posture: &str, r: &WalkResult) -> (String, String) {
+    let n = walk_name(posture, r);
+    (format!("timeseries_{n}.csv"), format!("events_{n}.csv"))
 }
 
 /// The `summary.json` document for the runs of one problem and posture.
@@ -189,7 +212,7 @@ pub fn summary_json(inputs: &SummaryInputs, posture: &str, plan: &GaitPlan, runs
     let runs: Vec<_> = runs
         .iter()
         .map(|r| {
-            let (ts, ev) = file_names(r);
+            let (ts, ev) = file_names(posture, r);
             let mut v = serde_json::to_value(&r.summary).unwrap_or(serde_json::Value::Null);
             if let Some(o) = v.as_object_mut() {
                 o.insert("files".into(), json!({"timeseries": ts, "events": ev}));

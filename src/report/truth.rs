@@ -1,0 +1,259 @@
+//! What a figure may claim, decided before anything is drawn (and tested without looking at pixels): which
+//! plotted series coincide and in which styles they are drawn so that each stays visible, the annotation that says
+//! so, legends and titles built from the series actually plotted, bar axes from zero, which walks are degraded and
+//! why, and the names and numbers a reader sees (`K_p = diag[20, 290, 1050] N/m`, never `kp_20_290_1050` or
+//! `-0.000`).
+
+use super::WalkSeries;
+
+/// Relative difference below which two plotted series are said to coincide (0.01 %).
+pub const COINCIDE: f64 = 1e-4;
+
+/// Line widths, px, of the members of a group of coinciding curves, in drawing order: the first is drawn widest,
+/// each later one narrower on top of it, so that every colour shows as a band of the stack.
+pub const STACK_WIDTHS: [u32; 4] = [9, 6, 3, 1];
+
+/// Line width, px, of a curve that coincides with no other.
+pub const WIDTH: u32 = 2;
+
+/// The human-readable name of a visual-lifting gain set: `K_p = diag[20, 290, 1050] N/m`.
+pub fn gain_name(g: [f64; 3]) -> String {
+    format!("K_p = diag[{}, {}, {}] N/m", num(g[0]), num(g[1]), num(g[2]))
+}
+
+/// The same gain without the `K_p =` and the unit, for a crowded legend: `diag[20, 290, 1050]`.
+pub fn gain_short(g: [f64; 3]) -> String {
+    format!("diag[{}, {}, {}]", num(g[0]), num(g[1]), num(g[2]))
+}
+
+/// A number as a reader wants it: at most 6 significant digits, trailing zeros dropped, no negative zero
+/// (`-0.000000000` and `-1e-20` are `0`), scientific only outside [1e-4, 1e6).
+pub fn num(v: f64) -> String {
+    if !v.is_finite() {
+        return "n/a".into();
+    }
+    let a = v.abs();
+    if a < 1e-12 {
+        return "0".into();
+    }
+    let s = if (1e-4..1e6).contains(&a) {
+        let decimals = (5 - a.log10().floor() as i32).clamp(0, 12) as usize;
+        let s = format!("{v:.decimals$}");
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        }
+    } else {
+        let s = format!("{v:.5e}");
+        let (m, e) = s.split_once('e').unwrap_or((&s, "0"));
+        let m = m.trim_end_matches('0').trim_end_matches('.');
+        format!("{m}e{e}")
+    };
+    if s.trim_start_matches('-').chars().all(|c| c == '0' || c == '.') {
+        "0".into()
+    } else {
+        s
+    }
+}
+
+/// Largest relative difference of two series over their common samples: max |a − b| / max(|a|, |b|) over the
+/// samples where both are finite (∞ if they share no finite sample or differ in length).
+pub fn rel_diff(a: &[f64], b: &[f64]) -> f64 {
+    if a.len() != b.len() {
+        return f64::INFINITY;
+    }
+    let (mut diff, mut scale, mut any) = (0.0f64, 0.0f64, false);
+    for (x, y) in a.iter().zip(b) {
+        if x.is_finite() && y.is_finite() {
+            diff = diff.max((x - y).abs());
+            scale = scale.max(x.abs()).max(y.abs());
+            any = true;
+        } else if x.is_finite() != y.is_finite() {
+            return f64::INFINITY;
+        }
+    }
+    match (any, scale > 0.0) {
+        (false, _) => f64::INFINITY,
+        (true, false) => 0.0,
+        (true, true) => diff / scale,
+    }
+}
+
+/// Groups of coinciding series (each group ≥ 2 members, indices in input order): series `k` joins the group of
+/// the first earlier series it coincides with (relative difference ≤ `tol`).
+pub fn coinciding(series: &[&[f64]], tol: f64) -> Vec<Vec<usize>> {
+    let mut group_of: Vec<Option<usize>> = vec![None; series.len()];
+    let mut groups: Vec<Vec<usize>> = Vec::new();
+    for k in 0..series.len() {
+        for j in 0..k {
+            if rel_diff(series[j], series[k]) <= tol {
+                let g = *group_of[j].get_or_insert_with(|| {
+                    groups.push(vec![j]);
+                    groups.len() - 1
+                });
+                groups[g].push(k);
+                group_of[k] = Some(g);
+                break;
+            }
+        }
+    }
+    groups
+}
+
+/// Line width of every series: [`WIDTH`], or for the members of a coinciding group their place in
+/// [`STACK_WIDTHS`] (widest first).
+pub fn widths(n: usize, groups: &[Vec<usize>]) -> Vec<u32> {
+    let mut w = vec![WIDTH; n];
+    for g in groups {
+        for (place, &k) in g.iter().enumerate() {
+            w[k] = STACK_WIDTHS[place.min(STACK_WIDTHS.len() - 1)];
+        }
+    }
+    w
+}
+
+/// The bound a coincidence is stated with: 0.01 % when within [`COINCIDE`], else the difference rounded up to
+/// two significant digits.
+pub fn percent_bound(rel: f64) -> String {
+    if rel <= COINCIDE {
+        return "0.01 %".into();
+    }
+    let p = rel * 100.0;
+    let mag = 10f64.powi(p.log10().floor() as i32 - 1);
+    format!("{} %", num((p / mag).ceil() * mag))
+}
+
+/// The annotation of a coinciding group: `the three gain sets coincide within 0.01 %` (`what`: "gain sets",
+/// "walks"), with the stacking that keeps them visible.
+pub fn coincidence_note(members: usize, what: &str, rel: f64) -> String {
+    let count = match members {
+        2 => "both".to_string(),
+        3 => "the three".into(),
+        4 => "the four".into(),
+        n => format!("all {n}"),
+    };
+    format!(
+        "{count} {what} coincide within {} (drawn stacked, widest first)",
+        percent_bound(rel)
+    )
+}
+
+/// Largest pairwise relative difference inside a group.
+pub fn group_spread(series: &[&[f64]], group: &[usize]) -> f64 {
+    let mut m = 0.0f64;
+    for (i, &a) in group.iter().enumerate() {
+        for &b in &group[i + 1..] {
+            m = m.max(rel_diff(series[a], series[b]));
+        }
+    }
+    m
+}
+
+/// Line pattern of a legend entry.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Stroke {
+    /// A solid line.
+    Solid,
+    /// A dashed line.
+    Dashed,
+}
+
+/// One legend entry: colour (RGB), stroke, width in px and text.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LegendEntry {
+    /// Line colour, RGB.
+    pub colour: (u8, u8, u8),
+    /// Line pattern.
+    pub stroke: Stroke,
+    /// Line width, px.
+    pub width: u32,
+    /// Legend text.
+    pub text: String,
+}
+
+/// The posture word of a set of walks as a title says it: "Optimal walks", "Nominal walks", "Nominal and
+/// optimal walks" (from the postures actually drawn, in first-seen order).
+pub fn postures_title(postures: &[&str]) -> String {
+    let mut seen: Vec<&str> = Vec::new();
+    for p in postures {
+        if !seen.contains(p) {
+            seen.push(p);
+        }
+    }
+    let mut s = match seen.as_slice() {
+        [] => "Walks".to_string(),
+        [one] => format!("{one} walks"),
+        many => format!("{} walks", many.join(" and ")),
+    };
+    if let Some(c) = s.get(..1) {
+        s = c.to_uppercase() + &s[1..];
+    }
+    s
+}
+
+/// Bar-chart y range: from zero to 10 % above the highest bar top (value + error), so bar lengths compare.
+pub fn bar_axis(tops: &[f64]) -> (f64, f64) {
+    let hi = tops.iter().copied().filter(|v| v.is_finite()).fold(0.0f64, f64::max);
+    (0.0, if hi > 0.0 { 1.1 * hi } else { 1.0 })
+}
+
+/// How a walk went, from its summary: what the figures need to mark a failed or degraded walk.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Health {
+    /// Steps completed.
+    pub steps_completed: usize,
+    /// Steps planned.
+    pub steps_planned: usize,
+    /// Whether the walk ended in a fall.
+    pub fell: bool,
+    /// Slip events.
+    pub slips: usize,
+    /// Largest head height error, m.
+    pub head_error_max: f64,
+}
+
+/// Largest head error, m, above which a walk is degraded (its head task was not held).
+pub const HEAD_ERROR_LIMIT: f64 = 0.05;
+/// Slip events per planned step above which a walk is degraded.
+pub const SLIPS_PER_STEP: f64 = 2.0;
+
+impl Health {
+    /// Reads a walk summary as serialised (`summary.json`'s runs, `run_NNN.json`'s `summary`): the fields
+    /// `steps_completed`, `steps_planned`, `fall_time`, `slip_events`, `head_error_max`.
+    pub fn from_summary(v: &serde_json::Value) -> Option<Health> {
+        let u = |k: &str| v.get(k).and_then(|x| x.as_u64()).map(|x| x as usize);
+        Some(Health {
+            steps_completed: u("steps_completed")?,
+            steps_planned: u("steps_planned")?,
+            fell: v.get("fall_time").is_some_and(|x| !x.is_null()),
+            slips: u("slip_events").unwrap_or(0),
+            head_error_max: v.get("head_error_max").and_then(|x| x.as_f64()).unwrap_or(0.0),
+        })
+    }
+
+    /// Why the walk is degraded (empty: it walked as planned): fall, missing steps, slips, head error.
+    pub fn problems(&self) -> Vec<String> {
+        let mut p = Vec::new();
+        if self.fell {
+            p.push("fell".to_string());
+        }
+        if self.steps_completed < self.steps_planned {
+            p.push(format!("{}/{} steps", self.steps_completed, self.steps_planned));
+        }
+        if self.slips as f64 > SLIPS_PER_STEP * self.steps_planned.max(1) as f64 {
+            p.push(format!("{} slips", self.slips));
+        }
+        if self.head_error_max > HEAD_ERROR_LIMIT {
+            p.push(format!("head error {} m", num(self.head_error_max)));
+        }
+        p
+    }
+}
+
+/// The degraded mark of a walk: `DEGRADED (6/8 steps, 79 slips)`, or `None` for a walk as planned or one whose
+/// health is unknown.
+pub fn degraded_mark(w: &WalkSeries) -> Option<String> {
+    let p = w.health.as_ref()?.problems();
+    (!p.is_empty()).then(|| format!("DEGRADED ({})", p.join(", ")))
+}

@@ -29,8 +29,8 @@ fn walk(posture: &str, gain: [f64; 3], level: f64) -> WalkSeries {
 fn drmsi_time_top_panel_hid_two_of_three_coinciding_gain_sets() {
     // The defect: three identical optimal curves drawn alike, the last one covering the others.
     let mut walks: Vec<WalkSeries> = GAINS.iter().map(|&g| walk("nominal", g, 1000.0)).collect();
-    walks[1].drmsi.iter_mut().for_each(|d| *d *= 1.02);
-    walks[2].drmsi.iter_mut().for_each(|d| *d *= 1.04);
+    walks[1].drmsi.iter_mut().for_each(|d| *d *= 1.10);
+    walks[2].drmsi.iter_mut().for_each(|d| *d *= 1.25);
     walks.extend(GAINS.iter().map(|&g| walk("optimal", g, 3000.0)));
     let plan = time_plan(&walks);
     let top = &plan.panels[0];
@@ -51,7 +51,7 @@ fn drmsi_time_top_panel_hid_two_of_three_coinciding_gain_sets() {
         top.notes[0]
     );
     assert!(top.title.contains("coincide within 0.01 %"), "{}", top.title);
-    // The nominal walks differ by 2 % and 4 %: not annotated, drawn at the plain width.
+    // The nominal walks differ by 10 % and 25 %: told apart on the axis, not annotated, drawn at the plain width.
     let nom: Vec<u32> = top
         .curves
         .iter()
@@ -59,6 +59,38 @@ fn drmsi_time_top_panel_hid_two_of_three_coinciding_gain_sets() {
         .map(|c| c.width)
         .collect();
     assert_eq!(nom, vec![truth::WIDTH; 3]);
+}
+
+#[test]
+fn drmsi_time_top_panel_showed_only_green_where_the_gain_sets_differ_by_one_percent() {
+    // The ladder's walks: the three gain sets' DRMSI differ by 0.2–1.5 % at most samples (a pixel on the log
+    // axis) and by up to 54 % at a few contact changes; drawn alike, the last one hid the others.
+    let mut walks: Vec<WalkSeries> = GAINS.iter().map(|&g| walk("optimal", g, 3000.0)).collect();
+    walks[1].drmsi.iter_mut().for_each(|d| *d *= 1.005);
+    walks[2].drmsi.iter_mut().for_each(|d| *d *= 1.012);
+    // A jump 1 sample earlier in the third walk, at the peak (t = 0.25 s): 1 of 401 samples, the largest
+    // difference 3900 − 0.5 · 1.012 · 3900 over the largest value 1.012 · 3900 = 0.488.
+    walks[2].drmsi[25] *= 0.5;
+    let typical = truth::typical_diff(&walks[0].drmsi, &walks[2].drmsi);
+    assert!((typical - 0.012 / 1.012).abs() < 1e-12, "{typical}");
+    assert!((truth::rel_diff(&walks[0].drmsi, &walks[2].drmsi) - 0.488_142).abs() < 1e-6);
+    // The group's largest difference is walks 2 and 3 at the jump: (1.005 − 0.506) · 3900 / 3946.8 = 0.493.
+    let plan = time_plan(&walks);
+    let top = &plan.panels[0];
+    let widths: Vec<u32> = top.curves.iter().map(|c| c.width).collect();
+    assert_eq!(widths, vec![9, 6, 3], "stacked widest first");
+    assert_eq!(
+        top.notes,
+        vec![
+            "the three optimal walks of different gain sets lie within 1.2 % of each other at 90 % of the samples \
+              (at most 50 %; drawn stacked, widest first)"
+                .to_string()
+        ]
+    );
+    assert!(top.title.ends_with(&top.notes[0]), "{}", top.title);
+    // The legend draws each gain set at the width it is drawn with.
+    let w: Vec<u32> = plan.legend.iter().take(3).map(|e| e.width).collect();
+    assert_eq!(w, vec![9, 6, 3]);
 }
 
 #[test]
@@ -121,7 +153,7 @@ fn fig10_window_titles_gave_all_sample_means_instead_of_the_surface_contact_mean
     assert!(w.title.contains(&format!("optimal {:.0}", got)), "{}", w.title);
     assert!(
         w.title
-            .starts_with("K_p = diag[20, 290, 1000] N/m\nmean in surface contact"),
+            .starts_with("K_p = diag[20, 290, 1000] N/m\nsurface-contact mean"),
         "{}",
         w.title
     );
@@ -262,4 +294,34 @@ fn walk_csv_wrote_values_like_minus_0_00000000000000000020785_at_17_digits() {
         let back: f64 = Sig9::text(v).parse().unwrap();
         assert!((back - v).abs() <= 5e-9 * v.abs(), "{v} → {back}");
     }
+}
+
+#[test]
+fn walk_detail_hid_the_nominal_head_height_under_the_optimal_without_a_word() {
+    // Head heights 0.84 mm apart at 90 % of the samples on an axis spanning 180 mm: hidden, and said so with the
+    // gap rounded up to two digits.
+    let a: Vec<f64> = (0..100).map(|i| 1.6 + 1e-3 * i as f64).collect();
+    let mut b: Vec<f64> = a.iter().map(|v| v + 0.000_842_381).collect();
+    b[99] += 0.05; // one sample in a hundred far off: above the 90 % quantile
+    assert!((truth::typical_gap(&a, &b) - 0.000_842_381).abs() < 1e-12);
+    assert_eq!(
+        truth::hidden_note("optimal", truth::typical_gap(&a, &b) * 1e3, 180.0, "mm").as_deref(),
+        Some(" (coincides with the optimal: within 0.85 mm at 90 % of the samples)")
+    );
+    // 2 mm apart on a 180 mm axis (1.1 %) is told apart: no note.
+    assert_eq!(truth::hidden_note("optimal", 2.0, 180.0, "mm"), None);
+    assert_eq!(truth::up2(0.842_381), 0.85);
+    assert_eq!(truth::up2(36.2), 37.0);
+}
+
+#[test]
+fn convergence_plotted_the_winning_start_without_saying_which() {
+    assert_eq!(
+        posture_opt::report::convergence_title("start \"random 4\", the best of 8"),
+        "Optimiser convergence from start \"random 4\", the best of 8"
+    );
+    assert_eq!(
+        posture_opt::report::convergence_title(""),
+        "Optimiser convergence of the best start"
+    );
 }

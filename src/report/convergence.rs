@@ -49,6 +49,16 @@ pub fn every_iteration(h: &[crate::optimize::IterRecord], last: usize) -> Vec<(u
     out
 }
 
+/// The figure's title, naming the start whose history it plots: `Optimiser convergence from start "random 4",
+/// the best of 8`.
+pub fn title(start: &str) -> String {
+    if start.is_empty() {
+        "Optimiser convergence of the best start".into()
+    } else {
+        format!("Optimiser convergence from {start}")
+    }
+}
+
 struct Plot<'r, 'a>(&'r ReportInputs<'a>);
 
 impl Drawing for Plot<'_, '_> {
@@ -88,7 +98,7 @@ impl Drawing for Plot<'_, '_> {
         };
 
         let root = root
-            .titled("Optimiser convergence", draw::bold(draw::TITLE))
+            .titled(&title(&inputs.history_start), draw::bold(draw::TITLE))
             .map_err(derr(path))?;
         let (top, bottom) = root.split_vertically(330);
         let c0 = draw::PALETTE[0];

@@ -34,6 +34,7 @@ use crate::optimize::IterRecord;
 use crate::terrain::TerrainSpec;
 use std::path::{Path, PathBuf};
 
+pub use convergence::title as convergence_title;
 pub use draw::PanelMap;
 pub use table::Table;
 pub use walk_series::{SampleTable, WalkSeries};
@@ -102,6 +103,9 @@ pub struct ReportInputs<'a> {
     pub history: Vec<IterRecord>,
     /// Iterations the optimiser ran (the history may end earlier: rejected steps leave no record).
     pub iterations: usize,
+    /// Which start the history is of, as the convergence figure says it (`start "random 4", the best of 8`);
+    /// empty when unknown.
+    pub history_start: String,
     /// Walks to plot (nominal and optimal per gain set, typically).
     pub walks: Vec<WalkSeries>,
     /// Walks over several ladder rises (Fig. 12); may be empty.
@@ -129,6 +133,7 @@ impl<'a> ReportInputs<'a> {
             postures: Vec::new(),
             history: Vec::new(),
             iterations: 0,
+            history_start: String::new(),
             walks: Vec::new(),
             rises: Vec::new(),
             sweep: None,

@@ -101,7 +101,12 @@ impl Drawing for Plot<'_, '_> {
                     EmptyElement::at((v, d))
                         + TriangleMarker::new((0, 0), 11, o.filled())
                         + Text::new(
-                            format!("optimum {} = {}, DRMSI = {}", s.var, draw::short(v), draw::short(d)),
+                            format!(
+                                "free optimum {} = {} {unit}, DRMSI = {}",
+                                s.var,
+                                draw::short(v),
+                                draw::short(d)
+                            ),
                             (12, -22),
                             draw::font(draw::TICK),
                         ),

@@ -128,7 +128,7 @@ fn styled(
 ) -> (Vec<Drawn>, Vec<String>) {
     let series: Vec<Vec<f64>> = ks.iter().map(|&k| in_window(&walks[k], span)).collect();
     let refs: Vec<&[f64]> = series.iter().map(|s| s.as_slice()).collect();
-    let groups = truth::coinciding(&refs, truth::COINCIDE);
+    let groups = truth::visually_coinciding(&refs);
     let widths = truth::widths(ks.len(), &groups);
     let notes = groups
         .iter()
@@ -140,7 +140,8 @@ fn styled(
             } else {
                 "walks".into()
             };
-            truth::coincidence_note(g.len(), &what, truth::group_spread(&refs, g))
+            let max = truth::group_spread(&refs, g, truth::rel_diff);
+            truth::closeness_note(g.len(), &what, max, truth::group_spread(&refs, g, truth::typical_diff))
         })
         .collect();
     let drawn = ks
@@ -160,7 +161,7 @@ fn with_notes(title: String, notes: &[String]) -> String {
     if notes.is_empty() {
         title
     } else {
-        format!("{title}\n{}", notes.join("; "))
+        format!("{title}\n{}", notes.join("\n"))
     }
 }
 
@@ -247,11 +248,7 @@ pub fn time_plan(walks: &[WalkSeries]) -> Plan {
             })
             .collect();
         let (curves, notes) = styled(walks, &ks, window, &colour);
-        let title = format!(
-            "{}\nmean in surface contact: {}",
-            truth::gain_name(*g),
-            means.join(", ")
-        );
+        let title = format!("{}\nsurface-contact mean: {}", truth::gain_name(*g), means.join(", "));
         panels.push(PanelPlan {
             title: with_notes(title, &notes),
             span: window,

@@ -80,14 +80,92 @@ pub fn rel_diff(a: &[f64], b: &[f64]) -> f64 {
     }
 }
 
+/// Relative difference a reader cannot see on a panel (3 %: about 2 px of the log axes these figures use,
+/// one line width), at [`SHARE`] of the samples: curves this close hide each other.
+pub const VISUAL: f64 = 0.03;
+/// Share of the samples at which curves must be within [`VISUAL`] to hide each other.
+pub const SHARE: f64 = 0.9;
+
+/// The [`SHARE`]-quantile of the pointwise relative difference |a − b| / max(|a|, |b|) of two series (a sample
+/// where one is finite and the other not counts as ∞; ∞ if they differ in length or share no finite sample).
+pub fn typical_diff(a: &[f64], b: &[f64]) -> f64 {
+    if a.len() != b.len() {
+        return f64::INFINITY;
+    }
+    let d: Vec<f64> = a
+        .iter()
+        .zip(b)
+        .filter(|(x, y)| x.is_finite() || y.is_finite())
+        .map(|(x, y)| match (x.is_finite() && y.is_finite(), x.abs().max(y.abs())) {
+            (false, _) => f64::INFINITY,
+            (true, s) if s > 0.0 => (x - y).abs() / s,
+            _ => 0.0,
+        })
+        .collect();
+    quantile(d)
+}
+
+/// The [`SHARE`]-quantile of `d` (∞ when empty).
+fn quantile(mut d: Vec<f64>) -> f64 {
+    if d.is_empty() {
+        return f64::INFINITY;
+    }
+    d.sort_by(f64::total_cmp);
+    d[((SHARE * d.len() as f64).ceil() as usize).clamp(1, d.len()) - 1]
+}
+
+/// Share of a linear axis's span below which two curves hide each other (1 %: 2 px of a 200 px panel).
+pub const AXIS_HIDE: f64 = 0.01;
+
+/// The [`SHARE`]-quantile of |a − b| over the samples where both are finite, in their unit (∞ if they differ
+/// in length or share no finite sample).
+pub fn typical_gap(a: &[f64], b: &[f64]) -> f64 {
+    if a.len() != b.len() {
+        return f64::INFINITY;
+    }
+    let d = a
+        .iter()
+        .zip(b)
+        .filter(|(x, y)| x.is_finite() && y.is_finite())
+        .map(|(x, y)| (x - y).abs());
+    quantile(d.collect())
+}
+
+/// Whether a curve `under` drawn beneath `over` on a linear axis spanning `span` is hidden by it, and if so the
+/// legend note that says so: ` (coincides with the optimal: within 1.2 mm at 90 % of the samples)`, `gap` from
+/// [`typical_gap`] in `unit`.
+pub fn hidden_note(over: &str, gap: f64, span: f64, unit: &str) -> Option<String> {
+    (gap <= AXIS_HIDE * span.abs()).then(|| {
+        format!(
+            " (coincides with the {over}: within {} {unit} at {} % of the samples)",
+            num(up2(gap)),
+            num(SHARE * 100.0)
+        )
+    })
+}
+
+/// Groups of series that hide each other where drawn: within [`COINCIDE`] everywhere, or within [`VISUAL`] at
+/// [`SHARE`] of the samples.
+pub fn visually_coinciding(series: &[&[f64]]) -> Vec<Vec<usize>> {
+    coinciding_by(series, |a, b| {
+        rel_diff(a, b) <= COINCIDE || typical_diff(a, b) <= VISUAL
+    })
+}
+
 /// Groups of coinciding series (each group ≥ 2 members, indices in input order): series `k` joins the group of
 /// the first earlier series it coincides with (relative difference ≤ `tol`).
 pub fn coinciding(series: &[&[f64]], tol: f64) -> Vec<Vec<usize>> {
+    coinciding_by(series, |a, b| rel_diff(a, b) <= tol)
+}
+
+/// Groups of series by `close` (each group ≥ 2 members, indices in input order): series `k` joins the group of
+/// the first earlier series it is close to.
+pub fn coinciding_by(series: &[&[f64]], close: impl Fn(&[f64], &[f64]) -> bool) -> Vec<Vec<usize>> {
     let mut group_of: Vec<Option<usize>> = vec![None; series.len()];
     let mut groups: Vec<Vec<usize>> = Vec::new();
     for k in 0..series.len() {
         for j in 0..k {
-            if rel_diff(series[j], series[k]) <= tol {
+            if close(series[j], series[k]) {
                 let g = *group_of[j].get_or_insert_with(|| {
                     groups.push(vec![j]);
                     groups.len() - 1
@@ -119,32 +197,63 @@ pub fn percent_bound(rel: f64) -> String {
     if rel <= COINCIDE {
         return "0.01 %".into();
     }
-    let p = rel * 100.0;
-    let mag = 10f64.powi(p.log10().floor() as i32 - 1);
-    format!("{} %", num((p / mag).ceil() * mag))
+    format!("{} %", num(up2(rel * 100.0)))
+}
+
+/// `v` rounded up to two significant digits (a bound stated as a reader reads it: 0.842381 → 0.85).
+pub fn up2(v: f64) -> f64 {
+    if !(v.is_finite() && v > 0.0) {
+        return v;
+    }
+    let mag = 10f64.powi(v.log10().floor() as i32 - 1);
+    (v / mag).ceil() * mag
+}
+
+fn count_word(members: usize) -> String {
+    match members {
+        2 => "both".to_string(),
+        3 => "the three".into(),
+        4 => "the four".into(),
+        n => format!("all {n}"),
+    }
 }
 
 /// The annotation of a coinciding group: `the three gain sets coincide within 0.01 %` (`what`: "gain sets",
 /// "walks"), with the stacking that keeps them visible.
 pub fn coincidence_note(members: usize, what: &str, rel: f64) -> String {
-    let count = match members {
-        2 => "both".to_string(),
-        3 => "the three".into(),
-        4 => "the four".into(),
-        n => format!("all {n}"),
-    };
+    let count = count_word(members);
     format!(
         "{count} {what} coincide within {} (drawn stacked, widest first)",
         percent_bound(rel)
     )
 }
 
-/// Largest pairwise relative difference inside a group.
-pub fn group_spread(series: &[&[f64]], group: &[usize]) -> f64 {
+/// The annotation of a group of [`visually_coinciding`] series, from their largest pairwise difference `max`
+/// ([`rel_diff`]) and their [`typical_diff`] `typical`: [`coincidence_note`] when `max` ≤ [`COINCIDE`], else
+/// `the three walks lie within 1.3 % of each other at 90 % of the samples (at most 54 %; drawn stacked, …)`.
+pub fn closeness_note(members: usize, what: &str, max: f64, typical: f64) -> String {
+    if max <= COINCIDE {
+        return coincidence_note(members, what, max);
+    }
+    let (t, m) = (percent_bound(typical), percent_bound(max));
+    let most = if m == t {
+        String::new()
+    } else {
+        format!("at most {m}; ")
+    };
+    format!(
+        "{} {what} lie within {t} of each other at {} % of the samples ({most}drawn stacked, widest first)",
+        count_word(members),
+        num(SHARE * 100.0)
+    )
+}
+
+/// Largest pairwise difference inside a group by `metric` ([`rel_diff`], [`typical_diff`]).
+pub fn group_spread(series: &[&[f64]], group: &[usize], metric: impl Fn(&[f64], &[f64]) -> f64) -> f64 {
     let mut m = 0.0f64;
     for (i, &a) in group.iter().enumerate() {
         for &b in &group[i + 1..] {
-            m = m.max(rel_diff(series[a], series[b]));
+            m = m.max(metric(series[a], series[b]));
         }
     }
     m

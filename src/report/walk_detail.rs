@@ -3,6 +3,7 @@
 //! the distance to the nearer polygon edge, negative outside); a gait diagram of each foot's contact state.
 
 use super::draw::{self, derr, Area, Drawing};
+use super::truth;
 use super::{Output, ReportInputs, WalkSeries};
 use crate::error::Result;
 use plotters::prelude::*;
@@ -48,6 +49,26 @@ pub fn zmp_margin_mm(w: &WalkSeries) -> Vec<f64> {
 
 struct Plot<'r, 'a>(&'r ReportInputs<'a>);
 
+/// When the nominal walk's curve (`walks[0]`, drawn first) is hidden under the optimal one on an axis spanning
+/// `span`: the legend note that says so, with their typical gap × `scale` in `unit`.
+fn hidden(walks: &[&WalkSeries], series: &[&[f64]], span: f64, scale: f64, unit: &str) -> Option<String> {
+    match (walks, series) {
+        ([n, o], [a, b]) if n.posture == "nominal" && o.posture == "optimal" => {
+            truth::hidden_note("optimal", truth::typical_gap(a, b) * scale, span * scale, unit)
+        }
+        _ => None,
+    }
+}
+
+/// Width and legend note of a curve: the nominal one, when `hidden`, drawn 4 px wider than `width` beneath the
+/// optimal so that it shows as a border, with the note.
+fn stacked(w: &WalkSeries, hidden: &Option<String>, width: u32) -> (u32, String) {
+    match hidden {
+        Some(note) if w.posture == "nominal" => (width + 4, note.clone()),
+        _ => (width, String::new()),
+    }
+}
+
 impl Drawing for Plot<'_, '_> {
     type Layout = ();
     fn draw<DB: DrawingBackend>(&self, base: &Area<DB>, path: &Path) -> Result<()> {
@@ -84,12 +105,7 @@ impl Drawing for Plot<'_, '_> {
         let (t0, t1) = range(&mut walks.iter().flat_map(|w| w.t.iter().copied()));
         let pad = |(a, b): (f64, f64), top: f64| (a - 0.08 * (b - a), b + top * (b - a));
 
-        let title = format!(
-            "Walk detail, Kp = diag[{}, {}, {}]",
-            draw::short(first.gain[0]),
-            draw::short(first.gain[1]),
-            draw::short(first.gain[2])
-        );
+        let title = format!("Walk detail, {}", truth::gain_name(first.gain));
         let root = base.titled(&title, draw::bold(draw::TITLE)).map_err(derr(path))?;
         let (top, rest) = root.split_vertically(245);
         let (mid, bottom) = rest.split_vertically(215);
@@ -129,15 +145,18 @@ impl Drawing for Plot<'_, '_> {
             .y_labels(5)
             .draw()
             .map_err(derr(path))?;
+        let head: Vec<&[f64]> = walks.iter().map(|w| w.head_z.as_slice()).collect();
+        let head_hidden = hidden(&walks, &head, hz.1 - hz.0, 1e3, "mm");
         for w in &walks {
             let c = colour(w);
             let pts: Vec<(f64, f64)> = w.t.iter().copied().zip(w.head_z.iter().copied()).collect();
-            let line = draw::polyline(&chart, &pts, c.stroke_width(3));
+            let (width, note) = stacked(w, &head_hidden, 3);
+            let line = draw::polyline(&chart, &pts, c.stroke_width(width));
             chart
                 .draw_series(line)
                 .map_err(derr(path))?
-                .label(format!("head z, {}", w.posture))
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], c.stroke_width(3)));
+                .label(format!("head z, {}{note}", w.posture))
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], c.stroke_width(width)));
             let pts: Vec<(f64, f64)> = w.t.iter().copied().zip(w.head_error.iter().map(|e| e * 1e3)).collect();
             chart
                 .draw_secondary_series(DashedLineSeries::new(pts, 8, 5, c.mix(0.8).stroke_width(2)))
@@ -196,8 +215,11 @@ impl Drawing for Plot<'_, '_> {
             .label("support-polygon edge (margin 0)")
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], BLACK.mix(0.7).stroke_width(1)));
         // Optimal first, so that the dashed nominal stays visible where the two coincide.
+        let refs: Vec<&[f64]> = margins.iter().map(|m| m.as_slice()).collect();
+        let zmp_hidden = hidden(&walks, &refs, zr.1 - zr.0, 1.0, "mm");
         for (w, m) in walks.iter().zip(&margins).rev() {
             let c = colour(w);
+            let (_, note) = stacked(w, &zmp_hidden, 2);
             let pts: Vec<(f64, f64)> =
                 w.t.iter()
                     .zip(m)
@@ -214,11 +236,12 @@ impl Drawing for Plot<'_, '_> {
                 chart.draw_series(line).map_err(derr(path))?
             };
             let gap = if dashed { (8, 13) } else { (11, 11) };
-            ann.label(format!("ZMP margin, {}", w.posture)).legend(move |(x, y)| {
-                EmptyElement::at((x, y))
-                    + PathElement::new(vec![(0, 0), (gap.0, 0)], c.stroke_width(2))
-                    + PathElement::new(vec![(gap.1, 0), (22, 0)], c.stroke_width(2))
-            });
+            ann.label(format!("ZMP margin, {}{note}", w.posture))
+                .legend(move |(x, y)| {
+                    EmptyElement::at((x, y))
+                        + PathElement::new(vec![(0, 0), (gap.0, 0)], c.stroke_width(2))
+                        + PathElement::new(vec![(gap.1, 0), (22, 0)], c.stroke_width(2))
+                });
         }
         chart
             .configure_series_labels()

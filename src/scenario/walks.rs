@@ -303,6 +303,23 @@ pub fn waist_sweep(pb: &Problem, o: &Optimization) -> Option<SweepCurve> {
     })
 }
 
+/// The start the optimum came from, as the convergence figure names it: the feasible start of highest DRMSI,
+/// the first on ties (as the optimiser picks it).
+fn best_start_label(o: &Optimization) -> String {
+    let mut best: Option<(&str, f64)> = None;
+    for (label, d, st) in &o.starts {
+        let feasible = !matches!(st, crate::optimize::SolverStatus::Infeasible { .. });
+        if feasible && best.is_none_or(|(_, b)| *d > b) {
+            best = Some((label, *d));
+        }
+    }
+    match best {
+        Some((l, _)) if o.starts.len() > 1 => format!("start \"{l}\", the best of {}", o.starts.len()),
+        Some((l, _)) => format!("start \"{l}\""),
+        None => String::new(),
+    }
+}
+
 /// The report's inputs for a solve: both postures, the optimiser's history, every walk that ran as a series, the
 /// sweep, the posture and walk tables and the verdict.
 pub fn report_inputs<'a>(
@@ -347,6 +364,7 @@ pub fn report_inputs<'a>(
         postures,
         history: o.report.history.clone(),
         iterations: o.report.iterations,
+        history_start: best_start_label(o),
         walks: series,
         rises: Vec::new(),
         sweep,

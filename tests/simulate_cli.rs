@@ -169,6 +169,28 @@ fn columns_json_names_every_column_of_every_csv(dir: &Path) {
         csvs += 1;
     }
     assert_eq!(csvs, 2, "a time series and an events file");
+    // docs/columns.md is the table of this columns.json.
+    let md =
+        posture_opt::simulate::columns::markdown(&std::fs::read_to_string(dir.join("columns.json")).unwrap()).unwrap();
+    let doc = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/columns.md");
+    if std::env::var_os("UPDATE_DOCS").is_some() {
+        std::fs::write(&doc, &md).unwrap();
+    }
+    assert_eq!(
+        md.lines()
+            .filter(|l| l.starts_with("| ") && !l.starts_with("| #"))
+            .count(),
+        106 + 7
+    );
+    assert!(
+        md.contains("| 2 | `q_base_x` | m | world | position of base_x |"),
+        "{md}"
+    );
+    assert_eq!(
+        std::fs::read_to_string(&doc).unwrap_or_default(),
+        md,
+        "docs/columns.md is stale: UPDATE_DOCS=1 cargo test --test simulate_cli"
+    );
 }
 
 fn fails(args: &[&str], code: i32, needle: &str) {

@@ -66,7 +66,49 @@ fn solve_ladder_writes_the_whole_report() {
     }
     assert!(refs >= 3, "the report links its figures and data");
     one_nominal_and_round_trip(&dir, &summary, &printed);
+    simulate_writes_the_same_files_for_the_same_walk(&dir);
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `simulate` of solve's nominal walk at K_p = diag[20, 290, 1050] writes the same file names with the same
+/// bytes (columns, precision, rows) and the same `columns.json`: one data format, whatever wrote the walk.
+fn simulate_writes_the_same_files_for_the_same_walk(dir: &std::path::Path) {
+    let sim = dir.with_extension("simulate");
+    let _ = std::fs::remove_dir_all(&sim);
+    let out = Command::new(env!("CARGO_BIN_EXE_posture-opt"))
+        .args([
+            "simulate",
+            "problems/ladder.json",
+            "--gain",
+            "20,290,1050",
+            "--quiet",
+            "--out",
+        ])
+        .arg(&sim)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    for f in [
+        "timeseries_nominal_kp_20_290_1050.csv",
+        "events_nominal_kp_20_290_1050.csv",
+        "columns.json",
+    ] {
+        let (a, b) = (std::fs::read(dir.join(f)).unwrap(), std::fs::read(sim.join(f)).unwrap());
+        assert!(
+            a.len() > 1000 && a == b,
+            "{f}: solve {} bytes, simulate {} bytes",
+            a.len(),
+            b.len()
+        );
+    }
+    let header = std::fs::read_to_string(sim.join("timeseries_nominal_kp_20_290_1050.csv")).unwrap();
+    let header: Vec<&str> = header.lines().next().unwrap().split(',').collect();
+    assert_eq!(header.len(), 106);
+    assert_eq!(
+        header[101..],
+        ["state_right", "state_left", "contacts", "phase", "step"]
+    );
+    let _ = std::fs::remove_dir_all(&sim);
 }
 
 /// Mean of a CSV column.

@@ -36,6 +36,16 @@ fn q_unit(joint: &str) -> (&'static str, &'static str) {
     }
 }
 
+/// Frame of a generalised coordinate: the planar base (the waist's x, z and pitch) is in the world frame, every
+/// other joint relative to its parent body.
+fn frame(joint: &str) -> &'static str {
+    if joint.starts_with("base_") {
+        "world"
+    } else {
+        "joint"
+    }
+}
+
 /// Unit, frame and meaning of one of the record's scalar columns.
 fn scalar(name: &str) -> (&'static str, &'static str, &'static str) {
     match name {
@@ -72,10 +82,15 @@ pub fn timeseries_columns(rec: &WalkRecord) -> Vec<Column> {
         "sample time; the state is at t, forces and torques are those of the step starting at t",
     )];
     for j in &rec.joints {
-        c.push(col(format!("q_{j}"), q_unit(j).0, "joint", format!("position of {j}")));
+        c.push(col(format!("q_{j}"), q_unit(j).0, frame(j), format!("position of {j}")));
     }
     for j in &rec.joints {
-        c.push(col(format!("qd_{j}"), q_unit(j).1, "joint", format!("velocity of {j}")));
+        c.push(col(
+            format!("qd_{j}"),
+            q_unit(j).1,
+            frame(j),
+            format!("velocity of {j}"),
+        ));
     }
     for j in &rec.actuated {
         c.push(col(
@@ -177,4 +192,36 @@ pub fn walk_columns_json(rec: &WalkRecord) -> String {
         ("timeseries_*.csv", timeseries_columns(rec)),
         ("events_*.csv", event_columns()),
     ])
+}
+
+/// The Markdown tables of a `columns.json` text (`docs/columns.md` is this for the default humanoid): one table
+/// per file pattern, a row per column (name, unit, frame, meaning). `None` if the text is not a columns document.
+pub fn markdown(columns_json: &str) -> Option<String> {
+    let v: serde_json::Value = serde_json::from_str(columns_json).ok()?;
+    let mut md = String::from(
+        "# The columns of a walk's CSV files\n\n\
+         Generated from the `columns.json` that `solve`, `simulate` and Python's `Simulation.write` write beside \
+         the CSV files (here for the default humanoid, `problems/models/humanoid18.json`); another model has its \
+         own joint and contact-point names. Do not edit: `UPDATE_DOCS=1 cargo test --test simulate_cli` \
+         rewrites it.\n\n",
+    );
+    md.push_str(v.get("about")?.as_str()?);
+    md.push('\n');
+    for (pattern, cols) in v.get("files")?.as_object()? {
+        md.push_str(&format!(
+            "\n## `{pattern}`\n\n| # | column | unit | frame | meaning |\n|---|---|---|---|---|\n"
+        ));
+        for (i, c) in cols.as_array()?.iter().enumerate() {
+            let f = |k: &str| c.get(k).and_then(|x| x.as_str()).unwrap_or("").replace('|', "\\|");
+            md.push_str(&format!(
+                "| {} | `{}` | {} | {} | {} |\n",
+                i + 1,
+                f("name"),
+                f("unit"),
+                f("frame"),
+                f("meaning")
+            ));
+        }
+    }
+    Some(md)
 }

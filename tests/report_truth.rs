@@ -256,6 +256,11 @@ fn the_report_printed_minus_zero_as_minus_0_000000000() {
     assert_eq!(truth::num(125_300.0), "125300");
     assert_eq!(truth::num(2.5e-7), "2.5e-7");
     assert_eq!(truth::num(f64::NAN), "n/a");
+    // The posture table's fixed decimals: `-0.0000` and `+0.0000` (report.html's toe and head rows) are `0.0000`.
+    assert_eq!(truth::fixed(-0.000_01, 4, false), "0.0000");
+    assert_eq!(truth::fixed(0.000_01, 4, true), "0.0000");
+    assert_eq!(truth::fixed(-0.000_07, 4, true), "-0.0001");
+    assert_eq!(truth::fixed(0.0998, 4, true), "+0.0998");
 }
 
 #[test]

@@ -57,6 +57,21 @@ pub fn num(v: f64) -> String {
     }
 }
 
+/// `v` with `prec` decimals (and a sign when `sign`), never a signed zero: `-0.0000` and `+0.0000` are `0.0000`.
+pub fn fixed(v: f64, prec: usize, sign: bool) -> String {
+    let s = if sign {
+        format!("{v:+.prec$}")
+    } else {
+        format!("{v:.prec$}")
+    };
+    let digits = s.trim_start_matches(['-', '+']);
+    if digits.chars().all(|c| c == '0' || c == '.') {
+        digits.to_string()
+    } else {
+        s
+    }
+}
+
 /// Largest relative difference of two series over their common samples: max |a − b| / max(|a|, |b|) over the
 /// samples where both are finite (∞ if they share no finite sample or differ in length).
 pub fn rel_diff(a: &[f64], b: &[f64]) -> f64 {

@@ -6,7 +6,7 @@ use super::walks::{self, Walk};
 use crate::error::{Error, Result};
 use crate::optimize::{optimize, Method, Optimization, SolverStatus};
 use crate::problem::Problem;
-use crate::report::{SweepCurve, Table};
+use crate::report::{truth, SweepCurve, Table};
 use serde_json::json;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -171,20 +171,21 @@ pub fn posture_table(pb: &Problem, o: &Optimization) -> Table {
         ),
     ];
     let mut rows = Vec::new();
+    // Fixed decimals, never `-0.0000`; `prec` 0 for a residual, written as `truth::num` writes it (`1.2e-10`, `0`).
     let mut row = |name: &str, a: f64, b: f64, prec: usize| {
-        rows.push(vec![
-            name.to_string(),
-            format!("{a:.prec$}"),
-            format!("{b:.prec$}"),
-            format!("{:+.prec$}", b - a),
-        ]);
+        let f = |v: f64, sign: bool| match prec {
+            0 if sign && v > 0.0 && truth::num(v) != "0" => format!("+{}", truth::num(v)),
+            0 => truth::num(v),
+            _ => truth::fixed(v, prec, sign),
+        };
+        rows.push(vec![name.to_string(), f(a, false), f(b, false), f(b - a, true)]);
     };
     row("DRMSI (static posture)", n.drmsi, x.drmsi, 3);
     if pb.model.floating_base {
         row("waist height [m]", n.waist_height, x.waist_height, 4);
     }
     row("head height [m]", n.head[1], x.head[1], 4);
-    row("head error [m]", n.head_error, x.head_error, 9);
+    row("head error [m]", n.head_error, x.head_error, 0);
     if let (Some(a), Some(b)) = (n.zmp_margin, x.zmp_margin) {
         row("ZMP margin [m]", a, b, 4);
     }

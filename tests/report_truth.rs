@@ -330,3 +330,33 @@ fn convergence_plotted_the_winning_start_without_saying_which() {
         "Optimiser convergence of the best start"
     );
 }
+
+/// The gain study's three nominal rows (study.csv of `study problems/gain-study.json`, 2026-12-22).
+const GAIN_STUDY_CSV: &str = "index,posture,k_x,k_y,k_z,rise,status,steps_completed,steps_planned,fell,drmsi_mean,drmsi_mean_noise,drmsi_surface_mean,drmsi_surface_mean_noise,drmsi_window_surface_mean,drmsi_window_surface_mean_noise,head_sag_surface_mean_m,head_sag_surface_mean_m_noise,waist_height_surface_mean_m,waist_height_surface_mean_m_noise,head_error_rms_m,head_error_rms_m_noise,zmp_margin_min_m,zmp_margin_min_m_noise,posture_drmsi
+0,nominal,20,290,1000,,ok,8,8,false,1408.406092892,1.973e0,1536.428081902,8.030e-1,1604.448084903,1.317e0,0.002175800,2.727e-5,0.737281745,2.451e-5,0.002400988,2.504e-5,0.096746038,3.959e-5,1154.956349
+1,nominal,20,290,1050,,ok,8,8,false,1062.914023502,1.381e-1,1173.197587183,1.769e0,1197.522799266,1.599e0,0.000234783,2.883e-5,0.738944732,2.608e-5,0.001279379,8.634e-6,0.095668346,4.500e-5,1154.956349
+2,nominal,20,290,1100,,ok,8,8,false,1127.196552970,2.122e0,1217.971472132,2.541e0,1240.882438259,1.725e0,-0.001666310,3.007e-5,0.740585809,2.733e-5,0.003842291,2.297e-5,0.094613448,4.976e-5,1154.956349
+";
+
+#[test]
+fn the_study_report_showed_raw_csv_columns_at_9_decimals_and_no_verdict() {
+    use posture_opt::scenario::study_table;
+    let t = study_table::claims_table(GAIN_STUDY_CSV).unwrap();
+    assert_eq!(t.header[2], "verdict");
+    let verdicts: Vec<&str> = t.rows.iter().map(|r| r[2].as_str()).collect();
+    assert_eq!(
+        verdicts,
+        [
+            "does not hold: k_z = 1000 is larger",
+            "does not hold: k_z = 1000 is larger",
+            "holds"
+        ],
+        "Fig. 10 window, Fig. 10 whole walk, Sec. 5 waist heights (no optimal rows: no conclusion)"
+    );
+    assert!(t.rows[2][1].contains("k_z = 1050: 738.94 ± 2.6e-2"), "{}", t.rows[2][1]);
+    // A value at the precision its noise allows, the noise in two digits: 1408.406092892 ± 1.973 → 1408 ± 2.
+    assert_eq!(study_table::pm(1_408.406_092_892, 1.973, 1.0, 0), "1408 ± 2");
+    assert_eq!(study_table::pm(0.737_281_745, 2.451e-5, 1e3, 2), "737.28 ± 0.025");
+    assert_eq!(study_table::pm(-0.000_001, 0.0, 1e3, 2), "0.00");
+    assert_eq!(study_table::pm(f64::NAN, 1.0, 1.0, 0), "n/a");
+}

@@ -12,5 +12,6 @@ pub mod simulation;
 pub mod solve;
 pub mod staging;
 pub mod study;
+pub mod study_table;
 pub mod sweep;
 pub mod walks;

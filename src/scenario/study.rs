@@ -69,10 +69,10 @@ pub fn write_into(
             walks,
             rises,
             sweep: None,
-            tables: vec![crate::report::Table::from_csv(
-                "Study: one row per run (DRMSI columns are means over the walk's samples)",
-                &csv,
-            )],
+            tables: super::study_table::claims_table(&csv)
+                .into_iter()
+                .chain([super::study_table::runs_table(runs, records)])
+                .collect(),
             data_files,
             ..pb.report_inputs()
         };

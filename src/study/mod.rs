@@ -7,7 +7,7 @@ pub mod shard;
 mod csv_file;
 mod paper;
 pub use csv_file::{csv, parse_csv, Row};
-pub use paper::{paper_table, paper_table_from, StudyCsvs, SERVO_SWEEP};
+pub use paper::{paper_table, paper_table_from, study_claims, StudyCsvs, SERVO_SWEEP};
 
 use crate::error::{Error, Result};
 use crate::gait::GaitSpec;

@@ -335,3 +335,24 @@ pub fn paper_table_from(run: &dyn Fn(&str, &[String]) -> String) -> String {
     };
     paper_table(&default, &over)
 }
+
+/// The claims one study's CSV can decide, as (claim, our numbers, verdict): the ladder claims (Fig. 12) when
+/// its nominal runs cover two rises or more, else the gain claims (Fig. 10, Sec. 5) and, with optimal runs,
+/// the conclusion. The study report shows them as the README table does.
+pub fn study_claims(csv: &str) -> Vec<(String, String, String)> {
+    let rows = parse_csv(csv);
+    let nominal: Vec<&Row> = rows.iter().filter(|r| r.posture == "nominal").collect();
+    let optimal: Vec<&Row> = rows.iter().filter(|r| r.posture == "optimal").collect();
+    let mut rises: Vec<f64> = nominal.iter().filter_map(|r| r.rise).collect();
+    rises.sort_by(f64::total_cmp);
+    rises.dedup();
+    let mut out = Vec::new();
+    if rises.len() >= 2 {
+        ladder_claims(&nominal, &mut out);
+    } else if !nominal.is_empty() {
+        gain_claims(&nominal, &mut out);
+        waist_claim(&nominal, &mut out);
+        optimum_claim(&nominal, &optimal, &mut out);
+    }
+    out.into_iter().map(|c| (c.claim, c.numbers, c.verdict)).collect()
+}

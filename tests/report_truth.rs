@@ -158,6 +158,16 @@ fn fig10_window_titles_gave_all_sample_means_instead_of_the_surface_contact_mean
         w.title
     );
     assert!(plan.shared_y);
+    // With the walk metrics' window mean known (the study table's drmsi_window_surface_mean, 1604.448 for the
+    // gain study's nominal diag[20, 290, 1000]), the title gives that number, so figure and table agree.
+    let mut walks = walks;
+    walks[0].window_surface_mean = Some(1_604.448_084_903);
+    let plan = time_plan(&walks);
+    assert!(
+        plan.panels[1].title.contains("nominal 1604, optimal"),
+        "{}",
+        plan.panels[1].title
+    );
 }
 
 #[test]

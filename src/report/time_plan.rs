@@ -241,7 +241,9 @@ pub fn time_plan(walks: &[WalkSeries]) -> Plan {
         let means: Vec<String> = ks
             .iter()
             .map(|&k| {
-                let m = window_mean(&walks[k], window, true)
+                let known = walks[k].window_surface_mean.filter(|_| window == WINDOW);
+                let m = known
+                    .or_else(|| window_mean(&walks[k], window, true))
                     .map(draw::full)
                     .unwrap_or("n/a".into());
                 format!("{} {m}", walks[k].posture)

@@ -51,6 +51,9 @@ pub struct WalkSeries {
     pub drmsi_mean: Option<f64>,
     /// Numerical noise of that mean (e.g. |mean at dt − mean at dt/2|), drawn as an error bar when given.
     pub drmsi_noise: Option<f64>,
+    /// The walk metrics' mean DRMSI over its surface-contact samples in the paper's 2.5–3.5 s window (the number
+    /// the Fig. 10 claim and the study table give), when known: `drmsi_time` shows it instead of recomputing it.
+    pub window_surface_mean: Option<f64>,
     /// How the walk went (steps, fall, slips, head error), when its summary is known: figures mark a degraded
     /// walk ([`super::truth::degraded_mark`]).
     pub health: Option<super::truth::Health>,
@@ -147,6 +150,7 @@ impl WalkSeries {
             contact_snapshots,
             drmsi_mean: None,
             drmsi_noise: None,
+            window_surface_mean: None,
             health: None,
             t,
         })
@@ -193,6 +197,7 @@ impl WalkSeries {
             contact_left: feet.iter().map(|f| f[1]).collect(),
             drmsi_mean: None,
             drmsi_noise: None,
+            window_surface_mean: None,
             health: None,
             t: rec.t.clone(),
         }

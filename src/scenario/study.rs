@@ -57,6 +57,7 @@ pub fn write_into(
                 if let Some(m) = &r.metrics {
                     s.drmsi_mean = Some(m.value.drmsi_mean);
                     s.drmsi_noise = Some(m.noise.drmsi_mean);
+                    s.window_surface_mean = Some(m.value.drmsi_window_surface_mean);
                 }
                 if run.rise.is_some() && pb.spec.study.rises.len() > 1 {
                     rises.push(s);

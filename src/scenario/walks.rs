@@ -354,6 +354,7 @@ pub fn report_inputs<'a>(
         let mut s = WalkSeries::from_record(&label, w.posture, w.gain, pb.spec.terrain.rise, &r.record, snapshot_dt);
         s.drmsi_mean = Some(r.summary.drmsi.all.mean);
         s.drmsi_noise = w.metrics.map(|m| m.noise.drmsi_mean);
+        s.window_surface_mean = w.metrics.map(|m| m.value.drmsi_window_surface_mean);
         s.health = serde_json::to_value(&r.summary)
             .ok()
             .as_ref()

@@ -370,3 +370,14 @@ fn the_study_report_showed_raw_csv_columns_at_9_decimals_and_no_verdict() {
     assert_eq!(study_table::pm(-0.000_001, 0.0, 1e3, 2), "0.00");
     assert_eq!(study_table::pm(f64::NAN, 1.0, 1.0, 0), "n/a");
 }
+
+#[test]
+fn contact_snapshots_left_two_empty_slots_for_six_panels() {
+    use posture_opt::report::contact_snapshots::cols;
+    // 3 gain sets × 2 instants: 3 × 2, no empty cell (was 4 + 2).
+    assert_eq!(cols(6), 3);
+    assert_eq!(cols(8), 4);
+    assert_eq!(cols(3), 3);
+    assert_eq!(cols(5), 3, "one empty cell, not three");
+    assert_eq!(cols(1), 1);
+}

@@ -37,9 +37,20 @@ impl Output for ContactSnapshots {
     }
     fn render(&self, path: &Path, inputs: &ReportInputs) -> Result<()> {
         let n: usize = rows(inputs).iter().map(|r| r.1.len()).sum();
-        let size = (CELL.0 * COLS as u32, 90 + CELL.1 * n.div_ceil(COLS) as u32);
+        // The full width whatever the columns: the legend row needs it.
+        let size = (CELL.0 * COLS as u32, 90 + CELL.1 * n.div_ceil(cols(n)) as u32);
         draw::png_and_svg(path, size, &Plot(inputs))
     }
+}
+
+/// Columns of the grid for `n` panels: at least √n (no taller than wide) and at most [`COLS`], leaving the
+/// fewest empty cells (the most columns on a tie): 6 panels are 3 × 2, not 4 + 2 with two empty slots.
+pub fn cols(n: usize) -> usize {
+    let least = ((n.max(1) as f64).sqrt().ceil() as usize).min(COLS);
+    (least..=COLS)
+        .rev()
+        .min_by_key(|&c| n.max(1).div_ceil(c) * c - n.max(1))
+        .unwrap_or(COLS)
 }
 
 /// The figure's title, from the postures of the walks it draws: "Nominal walks at …" when no gain set has an
@@ -133,9 +144,10 @@ impl Drawing for Plot<'_, '_> {
         let (ww, hh) = root.dim_in_pixel();
         let (grid, legend_row) = root.split_vertically(hh - 44);
         let n: usize = rows.iter().map(|r| r.1.len()).sum();
-        let nr = n.div_ceil(COLS).max(1) as u32;
+        let nc = cols(n);
+        let nr = n.div_ceil(nc).max(1) as u32;
         let row_breaks: Vec<u32> = (1..nr).map(|k| (hh - 44) * k / nr).collect();
-        let col_breaks: Vec<u32> = (1..COLS as u32).map(|k| ww * k / COLS as u32).collect();
+        let col_breaks: Vec<u32> = (1..nc as u32).map(|k| ww * k / nc as u32).collect();
         let cells = grid.split_by_breakpoints(col_breaks, row_breaks);
         let (margin, xl, yl) = (6u32, 44u32, 54u32);
         let mut px_per_m = f64::NAN;

@@ -66,7 +66,49 @@ fn solve_ladder_writes_the_whole_report() {
     }
     assert!(refs >= 3, "the report links its figures and data");
     one_nominal_and_round_trip(&dir, &summary, &printed);
+    simulate_writes_the_same_files_for_the_same_walk(&dir);
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `simulate` of solve's nominal walk at K_p = diag[20, 290, 1050] writes the same file names with the same
+/// bytes (columns, precision, rows) and the same `columns.json`: one data format, whatever wrote the walk.
+fn simulate_writes_the_same_files_for_the_same_walk(dir: &std::path::Path) {
+    let sim = dir.with_extension("simulate");
+    let _ = std::fs::remove_dir_all(&sim);
+    let out = Command::new(env!("CARGO_BIN_EXE_posture-opt"))
+        .args([
+            "simulate",
+            "problems/ladder.json",
+            "--gain",
+            "20,290,1050",
+            "--quiet",
+            "--out",
+        ])
+        .arg(&sim)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    for f in [
+        "timeseries_nominal_kp_20_290_1050.csv",
+        "events_nominal_kp_20_290_1050.csv",
+        "columns.json",
+    ] {
+        let (a, b) = (std::fs::read(dir.join(f)).unwrap(), std::fs::read(sim.join(f)).unwrap());
+        assert!(
+            a.len() > 1000 && a == b,
+            "{f}: solve {} bytes, simulate {} bytes",
+            a.len(),
+            b.len()
+        );
+    }
+    let header = std::fs::read_to_string(sim.join("timeseries_nominal_kp_20_290_1050.csv")).unwrap();
+    let header: Vec<&str> = header.lines().next().unwrap().split(',').collect();
+    assert_eq!(header.len(), 106);
+    assert_eq!(
+        header[101..],
+        ["state_right", "state_left", "contacts", "phase", "step"]
+    );
+    let _ = std::fs::remove_dir_all(&sim);
 }
 
 /// Mean of a CSV column.
@@ -114,7 +156,7 @@ fn one_nominal_and_round_trip(dir: &std::path::Path, summary: &serde_json::Value
     // The nominal walk starts from the nominal posture: the gait places the feet (together at the start), and
     // takes the trunk and neck joints, the waist pitch and the head height from the posture.
     let q0 = summary["nominal"]["q"].as_array().unwrap();
-    let csv = dir.join("walk_nominal_20-290-1050.csv");
+    let csv = dir.join("timeseries_nominal_kp_20_290_1050.csv");
     let text = std::fs::read_to_string(&csv).unwrap();
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
@@ -134,9 +176,9 @@ fn one_nominal_and_round_trip(dir: &std::path::Path, summary: &serde_json::Value
         );
     }
     // Both walks hold the same head target (mean head_ref_z within 1 mm).
-    for g in ["20-290-1000", "20-290-1050", "20-290-1100"] {
-        let n = column_mean(&dir.join(format!("walk_nominal_{g}.csv")), "head_ref_z");
-        let o = column_mean(&dir.join(format!("walk_optimal_{g}.csv")), "head_ref_z");
+    for g in ["kp_20_290_1000", "kp_20_290_1050", "kp_20_290_1100"] {
+        let n = column_mean(&dir.join(format!("timeseries_nominal_{g}.csv")), "head_ref_z");
+        let o = column_mean(&dir.join(format!("timeseries_optimal_{g}.csv")), "head_ref_z");
         assert!((n - o).abs() < 1e-3, "{g}: mean head_ref_z nominal {n} vs optimal {o}");
     }
     // Every compared walk value carries its noise.
@@ -165,7 +207,7 @@ fn lifting_is_stated(dir: &std::path::Path, summary: &serde_json::Value, printed
     assert!((l["design"]["weight"].as_f64().unwrap() - m * g).abs() < 0.5);
     for w in summary["walks"].as_array().unwrap() {
         let f = w["summary"]["surface_contact"]["lifting_force"].as_f64().unwrap();
-        assert!(f >= 0.1 * m * g, "{}: lifting {f} N", w["csv"]);
+        assert!(f >= 0.1 * m * g, "{}: lifting {f} N", w["files"]["timeseries"]);
     }
     let statement = l["statement"].as_str().unwrap();
     assert!(statement.contains("visual_lifting") && statement.contains("% of the") && statement.contains("k_s = 2535"));
@@ -201,7 +243,11 @@ fn tracking_mode_says_the_gains_cannot_differ() {
     assert!(walked.len() >= 3, "the nominal walks at least");
     for w in walked {
         let f = w["summary"]["surface_contact"]["lifting_force"].as_f64().unwrap();
-        assert!(f.abs() < 0.01 * 64.2 * 9.81, "{}: lifting {f} N", w["csv"]);
+        assert!(
+            f.abs() < 0.01 * 64.2 * 9.81,
+            "{}: lifting {f} N",
+            w["files"]["timeseries"]
+        );
     }
     assert!(printed.contains("the gain sets cannot differ here"), "{printed}");
     let html = std::fs::read_to_string(dir.join("report.html")).unwrap();

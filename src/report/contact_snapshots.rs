@@ -27,7 +27,7 @@ impl Output for ContactSnapshots {
         "contact_snapshots.png"
     }
     fn caption(&self) -> &'static str {
-        "The optimal walk of each visual-lifting gain set at its surface-contact instants in the \
+        "The optimal walk (the nominal one where no optimal walk ran) of each visual-lifting gain set at its surface-contact instants in the \
          2.5–3.5 s window (cf. Fig. 9; the walk's first instants when the window holds none), with the DRMEs at \
          the index-link tips; each title gives the DRMSI at that sample. Equal axes, one ellipse scale; the \
          legend's bar is a semi-axis of the stated σ, ×10ᵏ marks an ellipse drawn 10ᵏ times larger."
@@ -37,9 +37,30 @@ impl Output for ContactSnapshots {
     }
     fn render(&self, path: &Path, inputs: &ReportInputs) -> Result<()> {
         let n: usize = rows(inputs).iter().map(|r| r.1.len()).sum();
-        let size = (CELL.0 * COLS as u32, 90 + CELL.1 * n.div_ceil(COLS) as u32);
+        // The full width whatever the columns: the legend row needs it.
+        let size = (CELL.0 * COLS as u32, 90 + CELL.1 * n.div_ceil(cols(n)) as u32);
         draw::png_and_svg(path, size, &Plot(inputs))
     }
+}
+
+/// Columns of the grid for `n` panels: at least √n (no taller than wide) and at most [`COLS`], leaving the
+/// fewest empty cells (the most columns on a tie): 6 panels are 3 × 2, not 4 + 2 with two empty slots.
+pub fn cols(n: usize) -> usize {
+    let least = ((n.max(1) as f64).sqrt().ceil() as usize).min(COLS);
+    (least..=COLS)
+        .rev()
+        .min_by_key(|&c| n.max(1).div_ceil(c) * c - n.max(1))
+        .unwrap_or(COLS)
+}
+
+/// The figure's title, from the postures of the walks it draws: "Nominal walks at …" when no gain set has an
+/// optimal walk with snapshots.
+pub fn title(inputs: &ReportInputs) -> String {
+    let postures: Vec<&str> = rows(inputs).iter().map(|(w, _)| w.posture.as_str()).collect();
+    format!(
+        "{} at their surface-contact instants, with DRMEs",
+        super::truth::postures_title(&postures)
+    )
 }
 
 /// (walk, instants picked) per row: each gain set's optimal walk (else its first walk) with contact snapshots.
@@ -118,17 +139,15 @@ impl Drawing for Plot<'_, '_> {
         }
         let (wx, z0, z1) = (wx + 2.0 * semi, z0.min(0.0) - 0.05, z1 + semi);
         let root = root
-            .titled(
-                "Optimal walks at their surface-contact instants, with DRMEs",
-                draw::bold(draw::TITLE - 2),
-            )
+            .titled(&title(inputs), draw::bold(draw::TITLE - 2))
             .map_err(derr(path))?;
         let (ww, hh) = root.dim_in_pixel();
         let (grid, legend_row) = root.split_vertically(hh - 44);
         let n: usize = rows.iter().map(|r| r.1.len()).sum();
-        let nr = n.div_ceil(COLS).max(1) as u32;
+        let nc = cols(n);
+        let nr = n.div_ceil(nc).max(1) as u32;
         let row_breaks: Vec<u32> = (1..nr).map(|k| (hh - 44) * k / nr).collect();
-        let col_breaks: Vec<u32> = (1..COLS as u32).map(|k| ww * k / COLS as u32).collect();
+        let col_breaks: Vec<u32> = (1..nc as u32).map(|k| ww * k / nc as u32).collect();
         let cells = grid.split_by_breakpoints(col_breaks, row_breaks);
         let (margin, xl, yl) = (6u32, 44u32, 54u32);
         let mut px_per_m = f64::NAN;
@@ -139,13 +158,7 @@ impl Drawing for Plot<'_, '_> {
         for ((w, i, f), area) in panels.zip(cells.iter()) {
             let t = w.contact_snapshots[i].0;
             let d = super::snapshots::interp(w, t).unwrap_or(f.drmsi);
-            let g = w.gain;
-            let head = format!(
-                "Kp = diag[{}, {}, {}]",
-                draw::short(g[0]),
-                draw::short(g[1]),
-                draw::short(g[2])
-            );
+            let head = super::truth::gain_name(w.gain);
             let area = area.titled(&head, draw::font(draw::TICK - 2)).map_err(derr(path))?;
             let area = area
                 .titled(

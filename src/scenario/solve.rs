@@ -6,7 +6,7 @@ use super::walks::{self, Walk};
 use crate::error::{Error, Result};
 use crate::optimize::{Choice, Method, Optimization, SolverStatus};
 use crate::problem::Problem;
-use crate::report::{SweepCurve, Table};
+use crate::report::{truth, SweepCurve, Table};
 use serde_json::json;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -134,13 +134,25 @@ impl Solved {
     pub fn write_with(&self, pb: &Problem, out: &Path, embed_images: bool) -> Result<Vec<PathBuf>> {
         let mut data_files = vec!["summary.json".to_string()];
         let mut written = Vec::new();
-        for (w, r) in self.walks.iter().filter_map(|w| w.result.as_ref().ok().map(|r| (w, r))) {
-            let name = format!("walk_{}_{}.csv", w.posture, walks::gain_tag(w.gain));
-            let path = out.join(&name);
-            super::files::write_new(&path, walks::csv(r).as_bytes())?;
-            written.push(path);
-            data_files.push(name);
+        let ran: Vec<_> = self
+            .walks
+            .iter()
+            .filter_map(|w| w.result.as_ref().ok().map(|r| (w, r)))
+            .collect();
+        for (w, r) in &ran {
+            // The same files and columns as `simulate` writes for this walk.
+            written.extend(super::simulation::write_walk(out, w.posture, r)?);
         }
+        written.extend(super::simulation::write_columns(
+            out,
+            &ran.iter().map(|(_, r)| *r).collect::<Vec<_>>(),
+        )?);
+        data_files.extend(
+            written
+                .iter()
+                .filter_map(|p| p.file_name())
+                .map(|n| n.to_string_lossy().to_string()),
+        );
         // The two postures in the posture-file format (`analyze`/`simulate --posture FILE` read them back).
         let contacts = &pb.spec.posture.contacts;
         for (name, q) in [
@@ -204,20 +216,21 @@ pub fn posture_table(pb: &Problem, o: &Optimization) -> Table {
         ),
     ];
     let mut rows = Vec::new();
+    // Fixed decimals, never `-0.0000`; `prec` 0 for a residual, written as `truth::num` writes it (`1.2e-10`, `0`).
     let mut row = |name: &str, a: f64, b: f64, prec: usize| {
-        rows.push(vec![
-            name.to_string(),
-            format!("{a:.prec$}"),
-            format!("{b:.prec$}"),
-            format!("{:+.prec$}", b - a),
-        ]);
+        let f = |v: f64, sign: bool| match prec {
+            0 if sign && v > 0.0 && truth::num(v) != "0" => format!("+{}", truth::num(v)),
+            0 => truth::num(v),
+            _ => truth::fixed(v, prec, sign),
+        };
+        rows.push(vec![name.to_string(), f(a, false), f(b, false), f(b - a, true)]);
     };
     row("DRMSI (static posture)", n.drmsi, x.drmsi, 3);
     if pb.model.floating_base {
         row("waist height [m]", n.waist_height, x.waist_height, 4);
     }
     row("head height [m]", n.head[1], x.head[1], 4);
-    row("head error [m]", n.head_error, x.head_error, 9);
+    row("head error [m]", n.head_error, x.head_error, 0);
     if let (Some(a), Some(b)) = (n.zmp_margin, x.zmp_margin) {
         row("ZMP margin [m]", a, b, 4);
     }

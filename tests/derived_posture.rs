@@ -110,15 +110,13 @@ fn talos_contacts_only_problem_gets_a_derived_posture() {
     // planner. Without a tightened waist bound the refused starts are the better ones of the same run.
     assert!(o.optimal.drmsi <= best * (1.0 + 1e-9));
     assert!(choice.rejected.iter().all(|r| r.2.contains("gait")), "{choice:?}");
-    if choice.waist_bound.is_none() {
-        assert!(choice.rejected.iter().all(|r| r.1 >= o.optimal.drmsi));
-    } else {
-        let w = choice.waist_bound.unwrap();
-        assert!(
+    match choice.waist_bound {
+        None => assert!(choice.rejected.iter().all(|r| r.1 >= o.optimal.drmsi)),
+        Some(w) => assert!(
             o.optimal.q[1] <= w + 1e-9 && w > o.nominal.q[1],
             "waist {} bound {w}",
             o.optimal.q[1]
-        );
+        ),
     }
     assert!(pb.walk_inputs().gait.step_length > 0.0);
     assert!(posture_opt::simulate::walk::plannable(&pb.walk_inputs(), &o.optimal.q, &pb.spec.posture.contacts).is_ok());

@@ -138,3 +138,34 @@ fn a_sample_table_maps_column_by_column() {
     };
     assert!(WalkSeries::from_table("x", "nominal", [0.0; 3], 0.0, model, &t3).is_err());
 }
+
+/// Regression: a walk that could not be simulated put its long reason in the first metric column, so that column
+/// (and the whole printed comparison) became as wide as the reason. The reason spans the rest of its row now.
+#[test]
+fn a_not_simulated_reason_does_not_widen_the_metric_column() {
+    let t = posture_opt::report::Table {
+        header: vec!["gain".into(), "posture".into(), "DRMSI".into(), "steps".into()],
+        rows: vec![
+            vec!["kp_1".into(), "nominal".into(), "1937.3".into(), "8/8".into()],
+            vec![
+                "kp_1".into(),
+                "optimal".into(),
+                format!("not simulated: {}", "x".repeat(200)),
+            ],
+        ],
+        ..Default::default()
+    };
+    let text = t.text();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines[0], "gain  posture   DRMSI  steps");
+    assert_eq!(lines[1], "kp_1  nominal  1937.3    8/8");
+    assert!(
+        lines[2].starts_with("kp_1  optimal  not simulated: xxx"),
+        "{}",
+        lines[2]
+    );
+    assert_eq!(
+        lines[2].chars().count(),
+        "kp_1  optimal  ".len() + "not simulated: ".len() + 200
+    );
+}

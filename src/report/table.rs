@@ -9,7 +9,7 @@ pub struct Table {
     pub intro: Vec<String>,
     /// Column headers, units included.
     pub header: Vec<String>,
-    /// Each row as many cells as `header` (shorter rows are padded with empty cells).
+    /// Each row as many cells as `header`; a shorter row's last cell spans the remaining columns.
     pub rows: Vec<Vec<String>>,
     /// Lines printed below the table (legend of marks, starts, …).
     pub notes: Vec<String>,
@@ -36,7 +36,9 @@ impl Table {
         }
     }
 
-    /// Aligned text: the first column left-aligned, the others right-aligned, one space between columns.
+    /// Aligned text: the first column left-aligned, the others right-aligned, two spaces between columns; the
+    /// last cell of a row shorter than the widest spans the columns after it (left-aligned, not counted in the
+    /// column widths).
     pub fn text(&self) -> String {
         let nc = self
             .rows
@@ -46,28 +48,34 @@ impl Table {
             .max()
             .unwrap_or(0);
         let cell = |r: &Vec<String>, c: usize| r.get(c).cloned().unwrap_or_default();
+        // The last cell of a short row spans the columns after it (e.g. why a walk was not simulated).
+        let spans = |r: &Vec<String>, c: usize| c > 0 && c + 1 == r.len() && r.len() < nc;
         let width: Vec<usize> = (0..nc)
             .map(|c| {
                 self.rows
                     .iter()
                     .chain([&self.header])
+                    .filter(|r| !spans(r, c))
                     .map(|r| cell(r, c).chars().count())
                     .max()
                     .unwrap_or(0)
             })
             .collect();
         let line = |r: &Vec<String>| {
-            let cells: Vec<String> = (0..nc)
-                .map(|c| {
-                    let s = cell(r, c);
-                    let pad = " ".repeat(width[c] - s.chars().count());
-                    if c == 0 {
-                        format!("{s}{pad}")
-                    } else {
-                        format!("{pad}{s}")
-                    }
-                })
-                .collect();
+            let mut cells = Vec::with_capacity(nc);
+            for c in 0..nc {
+                let s = cell(r, c);
+                if spans(r, c) {
+                    cells.push(s);
+                    break;
+                }
+                let pad = " ".repeat(width[c].saturating_sub(s.chars().count()));
+                cells.push(if c == 0 {
+                    format!("{s}{pad}")
+                } else {
+                    format!("{pad}{s}")
+                });
+            }
             cells.join("  ").trim_end().to_string()
         };
         let mut out = String::new();

@@ -22,12 +22,16 @@ pub use drm_cache::walk_cache;
 pub mod integrator;
 pub mod lifting;
 pub mod metrics;
+#[cfg(feature = "mujoco")]
+pub mod mujoco;
 pub mod output;
+pub mod physics;
 pub mod record;
 pub mod squat;
 pub mod summary;
 mod validate;
 pub mod walk;
+pub mod walk_controller;
 mod walk_loop;
 mod walk_state;
 

@@ -142,6 +142,8 @@ pub struct Invariants {
 pub struct WalkSummary {
     /// The run's label, [`super::walk::gain_label`] of its gain (file names).
     pub label: String,
+    /// The engine that stepped the robot: `posture-opt` (our simulator) or `mujoco`.
+    pub engine: &'static str,
     /// Visual-lifting gain K_p = diag[k_x, k_y, k_z], N/m.
     pub gain: [f64; 3],
     /// What the gain means (echoed in `summary.json`).

@@ -74,6 +74,17 @@ pub fn run(
     gain: [f64; 3],
     progress: &mut dyn FnMut(f64, f64),
 ) -> Result<WalkResult> {
+    run_with(inputs, plan, gain, Box::new(super::physics::Native), progress)
+}
+
+/// [`run`] on the engine `physics` (our plant: [`super::physics::Native`]; MuJoCo: `simulate::mujoco`).
+pub fn run_with<'a>(
+    inputs: &WalkInputs<'a>,
+    plan: &'a GaitPlan,
+    gain: [f64; 3],
+    physics: Box<dyn super::physics::Physics + 'a>,
+    progress: &mut dyn FnMut(f64, f64),
+) -> Result<WalkResult> {
     let started = std::time::Instant::now();
     if gain.iter().any(|g| !g.is_finite() || *g < 0.0) {
         return Err(Error::invalid(
@@ -89,13 +100,13 @@ pub fn run(
         plan.duration
     };
     let nsteps = (duration / sim.dt).round() as usize;
-    let mut w = Walker::new(inputs, plan, gain, nsteps)?;
+    let mut w = Walker::new(inputs, plan, gain, nsteps, physics)?;
     for k in 0..=nsteps {
-        let falling = w.step(k, k == nsteps);
+        let falling = w.step(k, k == nsteps)?;
         if (falling && sim.fall.stop) || k == nsteps {
             break;
         }
-        w.plant.advance(inputs.model)?;
+        w.physics.advance(inputs.model, &mut w.plant)?;
         if k % PROGRESS_EVERY == 0 {
             progress(w.plant.t, duration);
         }
@@ -141,7 +152,7 @@ fn settled_margin(rec: &WalkRecord, events: &[Event]) -> f64 {
 
 /// The run's summary from the loop's statistics and record (`wall`: wall-clock time of the run, s).
 fn finish(mut w: Walker, gain: [f64; 3], wall: f64) -> WalkResult {
-    w.record.head_setpoint_offset = w.ctrl.design.offset;
+    w.record.head_setpoint_offset = w.wc.ctrl.design.offset;
     let (model, plan, sim) = (w.model, w.plan, w.sim);
     let rec = &w.record;
     let s = &w.stats;
@@ -152,6 +163,7 @@ fn finish(mut w: Walker, gain: [f64; 3], wall: f64) -> WalkResult {
     let count = |kind| w.events.iter().filter(|e| e.kind == kind).count();
     let summary = WalkSummary {
         label: gain_label(gain),
+        engine: w.physics.name(),
         gain,
         gain_note: GAIN_NOTE,
         duration_planned: plan.duration,
@@ -194,7 +206,7 @@ fn finish(mut w: Walker, gain: [f64; 3], wall: f64) -> WalkResult {
         invariants: s.inv.clone(),
         control_mode: sim.control.mode,
         head_vertical_stiffness_pd: w.kpd.mean(),
-        lifting: w.ctrl.design,
+        lifting: w.wc.ctrl.design,
         surface_contact: super::lifting::surface_means(model, rec, gain),
         wall_time: wall,
         real_time_factor: if wall > 0.0 { w.plant.t / wall } else { f64::INFINITY },

@@ -3,9 +3,10 @@
 //! a step allocates nothing.
 
 use super::contact::{ContactModel, FootContact, FootState};
-use super::controller::{Controller, Targets};
 use super::drm_cache::WalkDrm;
-use super::integrator::{Actuation, Plant};
+use super::integrator::Plant;
+use super::physics::Physics;
+use super::walk_controller::WalkController;
 use super::lifting::StiffnessMeter;
 use super::record::{SampleMeta, SampleScalars, SampleState, WalkRecord};
 use super::summary::{Event, EventKind, FallReason, StepSummary};
@@ -37,15 +38,13 @@ pub(crate) struct Walker<'a> {
     pub sim: &'a SimulationSpec,
     pub plan: &'a GaitPlan,
     pub plant: Plant,
-    pub ctrl: Controller,
+    /// The engine stepping the plant.
+    pub physics: Box<dyn Physics + 'a>,
+    /// The controller (plan, PD, feed-forward, visual lifting).
+    pub wc: WalkController<'a>,
     pub kpd: StiffnessMeter,
-    act: Actuation,
     drm: WalkDrm,
     zdata: Data,
-    qref: Vec<f64>,
-    vref: Vec<f64>,
-    tff: Vec<f64>,
-    use_ff: bool,
     /// Output every this many integration steps.
     pub every: usize,
     fpoints: Vec<(usize, [f64; 2])>,
@@ -71,7 +70,13 @@ pub(crate) struct Walker<'a> {
 
 impl<'a> Walker<'a> {
     /// Builds the plant, the controller and every buffer for a run of `nsteps` integration steps.
-    pub fn new(inputs: &WalkInputs<'a>, plan: &'a GaitPlan, gain: [f64; 3], nsteps: usize) -> Result<Self> {
+    pub fn new(
+        inputs: &WalkInputs<'a>,
+        plan: &'a GaitPlan,
+        gain: [f64; 3],
+        nsteps: usize,
+        physics: Box<dyn Physics + 'a>,
+    ) -> Result<Self> {
         let (model, sim, file) = (inputs.model, inputs.simulation, inputs.file);
         let n = model.nv;
         let dt = sim.dt;
@@ -81,9 +86,8 @@ impl<'a> Walker<'a> {
         let (joints, actuated, points) = record_names(model, &contact);
         let q0 = plan.samples[0].q.clone();
         let plant = Plant::new(model, contact, dt, &q0, &vec![0.0; n]);
-        let ctrl = Controller::new(model, &sim.control, gain, sim.design_gain_z(), file)?;
-        super::lifting::prepare(&ctrl, file)?;
-        let use_ff = sim.control.feedforward == super::Feedforward::InverseDynamics;
+        let wc = WalkController::new(inputs, plan, gain)?;
+        let use_ff = wc.use_ff;
         let (head_body, head_point) = model.head.expect("walking model has a head");
         let steps = plan
             .steps
@@ -103,15 +107,11 @@ impl<'a> Walker<'a> {
             sim,
             plan,
             plant,
-            ctrl,
+            physics,
+            wc,
             kpd: StiffnessMeter::new(n),
-            act: Actuation::passive(model),
             drm: WalkDrm::new(model, inputs.index, file, inputs.drm),
             zdata: Data::new(model),
-            qref: vec![0.0; n],
-            vref: vec![0.0; n],
-            tff: vec![0.0; n],
-            use_ff,
             every,
             fpoints: fall_points(model),
             feet: model.feet.expect("walking model has feet"),
@@ -136,9 +136,9 @@ impl<'a> Walker<'a> {
 
     /// One integration step's work before the plant advances (`k`: step number, `last`: the final step).
     /// Returns whether a fall is detected now.
-    pub fn step(&mut self, k: usize, last: bool) -> bool {
+    pub fn step(&mut self, k: usize, last: bool) -> Result<bool> {
         let t = self.plant.t;
-        let c = self.control(t);
+        let c = self.control(t)?;
         let states = [c.feet[0].state(), c.feet[1].state()];
         self.accumulate();
         self.foot_events(t, states);
@@ -150,50 +150,33 @@ impl<'a> Walker<'a> {
         if let Some((reason, value)) = fall_now {
             self.record_fall(t, reason, value);
         }
-        fall_now.is_some()
+        Ok(fall_now.is_some())
     }
 
-    /// The plan's references at t, the sensed contacts, the controller and the plant's forces and accelerations.
-    fn control(&mut self, t: f64) -> Control {
-        let (model, plan) = (self.model, self.plan);
-        let sample = plan.reference(t, &mut self.qref, &mut self.vref);
-        let ps = &plan.samples[sample];
-        let [hx, hz] = plan.head(t);
-        let head_ref = [hx, hz + self.ctrl.design.offset]; // ψ_d: the lifting setpoint
-        if self.use_ff {
-            plan.feedforward(t, &mut self.tff);
-        }
-        let targets = Targets {
-            q_ref: &self.qref,
-            v_ref: &self.vref,
-            head: head_ref,
-            support: ps.support,
-            weights: plan.weights(t),
-            tau_ff: self.use_ff.then_some(&self.tff[..]),
-        };
-        self.plant.sense(model);
+    /// The sensed state and contacts, the controller on the plan at t, the engine's forces and accelerations.
+    fn control(&mut self, t: f64) -> Result<Control> {
+        let model = self.model;
+        self.physics.sense(model, &mut self.plant)?;
         let feet = [
             self.plant.contact.foot(Side::Right),
             self.plant.contact.foot(Side::Left),
         ];
         let toe_support = feet.map(|f| matches!(f.kind(), Some(ContactKind::Toe | ContactKind::ToeTip)));
-        self.ctrl.compute(
-            model,
-            &self.plant.qh,
-            &self.plant.data,
-            &targets,
-            toe_support,
-            &mut self.act,
-        );
-        self.plant.evaluate(model, &self.act);
-        Control { sample, head_ref, feet }
+        let p = &self.plant;
+        let cs = self.wc.actuate(t, &p.qh, &p.data, toe_support);
+        self.physics.evaluate(model, &mut self.plant, &self.wc.act)?;
+        Ok(Control {
+            sample: cs.sample,
+            head_ref: cs.head_ref,
+            feet,
+        })
     }
 
     /// Per-step statistics: feed-forward residual, penetration, friction cone, peak torques, work, saturation.
     fn accumulate(&mut self) {
         let (model, plant, s) = (self.model, &self.plant, &mut self.stats);
-        if !self.use_ff {
-            s.inv.max_feedforward_base_residual = s.inv.max_feedforward_base_residual.max(self.ctrl.base_residual);
+        if !self.wc.use_ff {
+            s.inv.max_feedforward_base_residual = s.inv.max_feedforward_base_residual.max(self.wc.ctrl.base_residual);
         }
         s.inv.max_penetration = s.inv.max_penetration.max(plant.contact.max_penetration());
         s.inv.max_friction_cone_excess = s.inv.max_friction_cone_excess.max(plant.contact.max_cone_violation());
@@ -341,9 +324,9 @@ impl<'a> Walker<'a> {
         s.com = com::center_of_mass(model, &plant.data);
         s.head = plant.data.point_position(model, self.head_point);
         s.head_ref = c.head_ref;
-        self.kpd.sample(model, &plant.data, ps.support, &self.ctrl);
-        s.head_err = self.ctrl.head_error;
-        let e = s.head_err[0].hypot(s.head_err[1] - self.ctrl.design.offset); // against the designed head
+        self.kpd.sample(model, &plant.data, ps.support, &self.wc.ctrl);
+        s.head_err = self.wc.ctrl.head_error;
+        let e = s.head_err[0].hypot(s.head_err[1] - self.wc.ctrl.design.offset); // against the designed head
         self.stats.head_sq += e * e;
         self.stats.head_max = self.stats.head_max.max(e);
         self.stats.head_n += 1;

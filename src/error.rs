@@ -4,7 +4,7 @@
 //! Exit codes of the `posture-opt` binary: 0 success; 1 an I/O failure, or an error that is not one of the
 //! library's (raised by the command line itself); 2 invalid input (a parse or validation error; clap's argument
 //! errors also exit 2); 3 an infeasible problem; 4 a numerical failure, or a panic (an internal error, reported
-//! as a bug).
+//! as a bug); 5 a feature this build lacks (`simulate --engine mujoco` without the cargo feature `mujoco`).
 
 use std::fmt;
 
@@ -53,6 +53,9 @@ pub enum Error {
     /// A numerical failure the caller could not have prevented by validating input (singular matrix, …).
     #[error("numerical failure: {0}")]
     Numerical(String),
+    /// A feature this build does not have (e.g. `--engine mujoco` without the cargo feature `mujoco`): exit 5.
+    #[error("not available in this build: {0}")]
+    Unavailable(String),
 }
 
 impl Error {
@@ -87,6 +90,7 @@ impl Error {
             Error::Io { .. } => 1,
             Error::Infeasible { .. } => 3,
             Error::Numerical(_) => 4,
+            Error::Unavailable(_) => 5,
         }
     }
 }

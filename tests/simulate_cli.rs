@@ -173,3 +173,13 @@ fn simulate_reports_bad_input_and_blow_up() {
         "blew up at t =",
     );
 }
+
+/// `--engine`: an unknown engine is invalid input (exit 2) naming the flag; `mujoco` in a build without the cargo
+/// feature exits 5 saying how to get it; neither leaves output.
+#[test]
+fn simulate_engine_flag() {
+    fails(&["--engine", "bullet"], 2, "--engine");
+    if !cfg!(feature = "mujoco") {
+        fails(&["--engine", "mujoco"], 5, "--features mujoco");
+    }
+}

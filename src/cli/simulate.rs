@@ -25,6 +25,10 @@ pub struct SimulateArgs {
     /// instead of the problem's `simulation.gains` (default: the paper's three).
     #[arg(long, value_name = "KX,KY,KZ")]
     pub gain: Option<String>,
+    /// The engine: `posture-opt` (our simulator) or `mujoco` (MuJoCo 3.17 on the exported robot with the same
+    /// controller; needs a build with `--features mujoco`, else exit 5).
+    #[arg(long, default_value = "posture-opt")]
+    pub engine: String,
     /// Output folder (default `out/<problem name>/simulate/`).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
@@ -55,6 +59,9 @@ fn parse_gain(s: &str) -> posture_opt::Result<[f64; 3]> {
 
 /// Walks the chosen posture with each gain set and writes the CSVs, events and summary.json.
 pub fn run(args: &SimulateArgs) -> Result<()> {
+    let engine = posture_opt::simulate::physics::Engine::parse(&args.engine)?;
+    // Before anything is loaded or locked: a build without the feature says so at once (exit 5).
+    engine.check_available()?;
     let pb = Problem::load_with(&args.problem.problem, &args.problem.set)?;
     let gains = match &args.gain {
         Some(g) => vec![parse_gain(g)?],
@@ -93,7 +100,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     for (k, &g) in gains.iter().enumerate() {
         bar.set_message(format!("simulate {} {}", pb.spec.name, walk::gain_label(g)));
         let base = (k as f64 * duration * 1000.0) as u64;
-        let r = walk::run(&pb.walk_inputs(), &plan, g, &mut |t, _| {
+        let r = engine.run(&pb.walk_inputs(), &plan, g, &mut |t, _| {
             bar.set_position(base + (t * 1000.0) as u64)
         })?;
         runs.push(r);
@@ -105,10 +112,11 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     let mut text = String::new();
     let _ = writeln!(
         text,
-        "simulate {} ({}), posture {}{}",
+        "simulate {} ({}), posture {}, engine {}{}",
         pb.spec.name,
         pb.file,
         args.posture,
+        engine.name(),
         if pb.overrides.is_empty() {
             String::new()
         } else {

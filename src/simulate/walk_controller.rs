@@ -151,7 +151,11 @@ impl<'a> WalkController<'a> {
     ) -> Result<ControlStep> {
         let model = self.model;
         if tau.len() != model.nv {
-            return Err(Error::invalid("(controller)", "tau", format!("needs {} entries", model.nv)));
+            return Err(Error::invalid(
+                "(controller)",
+                "tau",
+                format!("needs {} entries", model.nv),
+            ));
         }
         let step = self.actuation(t, q, v, toe_support)?;
         let a = &self.act;

@@ -5,12 +5,12 @@
 use super::contact::{ContactModel, FootContact, FootState};
 use super::drm_cache::WalkDrm;
 use super::integrator::Plant;
-use super::physics::Physics;
-use super::walk_controller::WalkController;
 use super::lifting::StiffnessMeter;
+use super::physics::Physics;
 use super::record::{SampleMeta, SampleScalars, SampleState, WalkRecord};
 use super::summary::{Event, EventKind, FallReason, StepSummary};
 use super::walk::{LANDING_TOLERANCE, LIFTOFF_WINDOW, MAX_EVENTS};
+use super::walk_controller::WalkController;
 use super::walk_state::{fall_points, record_names, Debounce, Stats};
 use super::{SimulationSpec, WalkInputs};
 use crate::dynamics::contact::{Contact, ContactKind, Side};

@@ -59,7 +59,9 @@ pub struct MjcfOptions {
     pub armature: f64,
     /// The contact law matched by the contacts' `solref` ([`solref`]) and `friction`.
     pub contact: ContactLaw,
-    /// Per dof position and rate gains (kp, kd): `<general>` actuators with `biasprm = (0, −kp, −kd)`, so
+    /// The mass (kg) `solref` maps the law with; `None`: [`contact_mass`] (half the robot).
+    pub contact_mass: Option<f64>,
+    /// Per dof position and rate gains (kp, kd): `<general>` actuators with affine bias `biasprm = (0, −kp, −kd)`, so
     /// ctrl = τ_ff + kp q_ref + kd q̇_ref gives τ = τ_ff + kp (q_ref − q) + kd (q̇_ref − q̇) with the kd part
     /// implicit under `implicitfast`, clamped by `forcerange` = ± effort. `None`: torque `<motor>`s.
     pub servos: Option<(Vec<f64>, Vec<f64>)>,
@@ -79,6 +81,7 @@ impl Default for MjcfOptions {
             timestep: 0.001,
             armature: ARMATURE,
             contact: DEFAULT_CONTACT,
+            contact_mass: None,
             servos: None,
             joint_limits: true,
             torque_limits: true,
@@ -128,7 +131,7 @@ pub fn to_mjcf_with(model: &Model, stand: &[f64], opts: &MjcfOptions) -> String 
         r#"  <option timestep="{}" integrator="implicitfast" cone="elliptic" gravity="0 0 {}"/>"#,
         opts.timestep, -model.gravity
     );
-    let [tc, zeta] = solref(&opts.contact, contact_mass(model));
+    let [tc, zeta] = solref(&opts.contact, opts.contact_mass.unwrap_or_else(|| contact_mass(model)));
     let _ = writeln!(
         s,
         r#"  <visual><global offwidth="1280" offheight="720"/></visual>
@@ -183,7 +186,7 @@ fn write_actuators(s: &mut String, model: &Model, opts: &MjcfOptions) {
             ),
             Some((kp, kd)) => writeln!(
                 s,
-                r#"    <general name="{n}" joint="{n}" gear="1" ctrllimited="false" {} gainprm="1" biasprm="0 {} {}"/>"#,
+                r#"    <general name="{n}" joint="{n}" gear="1" ctrllimited="false" {} gainprm="1" biastype="affine" biasprm="0 {} {}"/>"#,
                 if opts.torque_limits {
                     format!(r#"forcerange="{} {e}""#, -e)
                 } else {
@@ -323,7 +326,7 @@ mod tests {
         assert_eq!(x.matches("<motor ").count(), 0);
         for i in (0..m.nv).filter(|&i| m.actuated[i]) {
             assert!(
-                x.contains(&format!(r#"biasprm="0 {} {}""#, -kp[i], -kd[i])),
+                x.contains(&format!(r#"biastype="affine" biasprm="0 {} {}""#, -kp[i], -kd[i])),
                 "{}",
                 m.joint_name[i]
             );

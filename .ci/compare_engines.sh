@@ -1,0 +1,58 @@
+#!/usr/bin/env bash
+# Issue 27: a second opinion on every walk. Walks nominal and optimal on even.json and ladder.json (rise 0.02 and
+# 0.04 m), with the problem's three gain sets, on our simulator and on MuJoCo 3.17 (the exported robot with the same
+# controller in the loop, `simulate --engine mujoco`), and writes out/compare-engines/comparison.csv: one row per
+# walk (problem, posture, gain_z, engine, steps_completed, steps_planned, fell, drmsi_surface_mean,
+# head_sag_surface_mean, …) and the per-case agreement (comparison_checks.csv).
+#
+# Installs what it needs: a venv under target/pyenv-mujoco with PyPI's mujoco==3.17.0 (pinned), whose
+# libmujoco.so.3.17.0 the `mujoco` cargo feature links dynamically (MUJOCO_DYNAMIC_LINK_DIR at build time,
+# LD_LIBRARY_PATH at run time).
+#
+#   bash .ci/compare_engines.sh            # CONTACT_MASSES="8 128" (kg): MuJoCo's solref mass, besides the default
+set -euo pipefail
+cd "$(dirname "$0")/.."
+export CARGO_BUILD_JOBS="${CARGO_BUILD_JOBS:-1}"
+VENV=target/pyenv-mujoco
+PY=$VENV/bin/python
+[ -x "$PY" ] || python3 -m venv "$VENV"
+if ! "$PY" -c 'import mujoco, sys; sys.exit(mujoco.__version__ != "3.17.0")' 2>/dev/null; then
+    "$PY" -m pip install --quiet --disable-pip-version-check mujoco==3.17.0
+fi
+MJ=$("$PY" -c 'import mujoco, os; print(os.path.dirname(os.path.abspath(mujoco.__file__)))')
+ln -sf libmujoco.so.3.17.0 "$MJ/libmujoco.so"
+MUJOCO_DYNAMIC_LINK_DIR="$MJ" cargo build --release --locked --quiet --features mujoco --bin posture-opt
+BIN=target/release/posture-opt
+OUT=out/compare-engines
+rm -rf "$OUT"
+mkdir -p "$OUT/runs"
+# case: NAME PROBLEM [--set …]
+cases=(
+    "even problems/even.json"
+    "ladder-0.02 problems/ladder.json --set terrain.rise=0.02"
+    "ladder-0.04 problems/ladder.json --set terrain.rise=0.04"
+)
+walk() { # NAME FILE EXTRA POSTURE ENGINE MASS (kg, `default` or empty)
+    local dir="$OUT/runs/$1~$4~$5~$6"
+    local envs=("LD_LIBRARY_PATH=$MJ")
+    if [ -n "$6" ] && [ "$6" != default ]; then envs+=("POSTURE_OPT_MUJOCO_CONTACT_MASS=$6"); fi
+    # shellcheck disable=SC2086
+    if ! env "${envs[@]}" "$BIN" simulate "$2" $3 --posture "$4" --engine "$5" --out "$dir" --quiet >"$dir.txt" 2>&1
+    then
+        echo "FAILED: $1 $4 $5 $6 (see $dir.txt)" >&2
+        cat "$dir.txt" >&2
+    fi
+}
+# The contact mass MuJoCo's solref maps k = 1e6 N/m and c = 2000 N·s/m with is a parameter the paper (and our
+# model) leave open: the default is half the robot; CONTACT_MASSES (kg) adds MuJoCo walks at other values.
+for c in "${cases[@]}"; do
+    read -r name file extra <<<"$c"
+    for posture in nominal optimal; do
+        walk "$name" "$file" "$extra" "$posture" posture-opt ""
+        walk "$name" "$file" "$extra" "$posture" mujoco default
+        for m in ${CONTACT_MASSES:-8 128}; do
+            walk "$name" "$file" "$extra" "$posture" mujoco "$m"
+        done
+    done
+done
+python3 .ci/compare_engines.py "$OUT"

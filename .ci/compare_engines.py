@@ -3,7 +3,7 @@
 
     python3 .ci/compare_engines.py OUT          # OUT/runs/<case>-<posture>-<engine>/summary.json
 
-Writes OUT/comparison.csv (one row per walk) and OUT/comparison_checks.csv (per case and gain: both engines
+Writes OUT/comparison.csv (one row per walk), OUT/comparison_tally.csv (per contact mass) and OUT/comparison_checks.csv (per case and gain: both engines
 8 of 8 without a fall, the relative differences of the surface-contact DRMSI and head-sag means; per case: the
 verdict "optimal has the higher DRMSI" and the sign of the k_z 1000 → 1100 change in each engine) and prints both.
 Standard library only.
@@ -84,6 +84,28 @@ def checks(table):
     return out
 
 
+def tally(table, out):
+    """Per MuJoCo contact mass, over the walk pairs: both 8/8 without a fall, DRMSI within 10 % (and the largest
+    relative difference), head sag within 10 % (and the range of absolute differences, mm); written to
+    OUT/comparison_tally.csv."""
+    ours = {(r["problem"], r["posture"], r["gain_z"]): r for r in table if r["engine"] == ENGINES[0]}
+    res = []
+    for mass in sorted({r["contact_mass"] for r in table if r["engine"] == ENGINES[1]}):
+        mj = {(r["problem"], r["posture"], r["gain_z"]): r for r in table
+              if r["engine"] == ENGINES[1] and r["contact_mass"] == mass}
+        keys = sorted(set(ours) & set(mj))
+        dr = [rel(ours[k]["drmsi_surface_mean"], mj[k]["drmsi_surface_mean"]) for k in keys]
+        sg = [rel(ours[k]["head_sag_surface_mean"], mj[k]["head_sag_surface_mean"]) for k in keys]
+        sa = [abs(num(ours[k]["head_sag_surface_mean"]) - num(mj[k]["head_sag_surface_mean"])) for k in keys]
+        ok = [all(r["steps_completed"] == r["steps_planned"] and not r["fell"] for r in (ours[k], mj[k])) for k in keys]
+        res.append({"contact_mass": mass, "pairs": len(keys), "both_8_of_8": sum(ok),
+                    "drmsi_within_10pct": sum(x <= 0.1 for x in dr), "drmsi_max_rel_diff": max(dr),
+                    "sag_within_10pct": sum(x <= 0.1 for x in sg), "sag_abs_diff_min_mm": 1e3 * min(sa),
+                    "sag_abs_diff_max_mm": 1e3 * max(sa)})
+    if res:
+        write(out / "comparison_tally.csv", res, list(res[0].keys()))
+
+
 def write(path, table, cols):
     with open(path, "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=cols)
@@ -100,6 +122,7 @@ def main():
     write(out / "comparison.csv", table, COLUMNS)
     c = checks(table)
     write(out / "comparison_checks.csv", c, list(c[0].keys()) if c else ["problem"])
+    tally(table, out)
 
 
 if __name__ == "__main__":

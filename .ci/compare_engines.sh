@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
-# Issue 27: a second opinion on every walk. Walks nominal and optimal on even.json and ladder.json (rise 0.02 and
-# 0.04 m), with the problem's three gain sets, on our simulator and on MuJoCo 3.17 (the exported robot with the same
-# controller in the loop, `simulate --engine mujoco`), and writes out/compare-engines/comparison.csv: one row per
-# walk (problem, posture, gain_z, engine, steps_completed, steps_planned, fell, drmsi_surface_mean,
-# head_sag_surface_mean, …) and the per-case agreement (comparison_checks.csv).
+# Issue 27: a second opinion on every walk. Walks nominal and optimal on even.json, ladder.json (rise 0.02 and
+# 0.04 m) and talos-even.json, with the problem's three gain sets, on our simulator and on MuJoCo 3.17 (the
+# exported robot with the same controller in the loop, `simulate --engine mujoco`; its open contact mass at the
+# default and at CONTACT_MASSES), and writes out/compare-engines/comparison.csv: one row per walk (problem,
+# posture, gain_z, engine, contact_mass, steps_completed, steps_planned, fell, drmsi_surface_mean,
+# head_sag_surface_mean, …), comparison_checks.csv (per case: both 8/8, the relative differences, the verdict and
+# the sign of the k_z change) and comparison_tally.csv (their counts per contact mass).
 #
 # Installs what it needs: a venv under target/pyenv-mujoco with PyPI's mujoco==3.17.0 (pinned), whose
 # libmujoco.so.3.17.0 the `mujoco` cargo feature links dynamically (MUJOCO_DYNAMIC_LINK_DIR at build time,
@@ -31,6 +33,9 @@ cases=(
     "even problems/even.json"
     "ladder-0.02 problems/ladder.json --set terrain.rise=0.02"
     "ladder-0.04 problems/ladder.json --set terrain.rise=0.04"
+    # TALOS: at its derived gait.step_length the gait plan's IK fails (residual 4e-3 at a joint limit, in either
+    # engine, before anything walks); 0.2 m is planned for both postures.
+    "talos-even problems/talos-even.json --set gait.step_length=0.2"
 )
 walk() { # NAME FILE EXTRA POSTURE ENGINE MASS (kg, `default` or empty)
     local dir="$OUT/runs/$1~$4~$5~$6"

@@ -5,7 +5,8 @@
 # default and at CONTACT_MASSES), and writes out/compare-engines/comparison.csv: one row per walk (problem,
 # posture, gain_z, engine, contact_mass, steps_completed, steps_planned, fell, drmsi_surface_mean,
 # head_sag_surface_mean, …), comparison_checks.csv (per case: both 8/8, the relative differences, the verdict and
-# the sign of the k_z change) and comparison_tally.csv (their counts per contact mass).
+# the sign of the k_z change), comparison_tally.csv (their counts per contact mass) and engines.png (DRMSI(t),
+# head height and contact states of even.json nominal, k_z 1050, in both engines).
 #
 # Installs what it needs: a venv under target/pyenv-mujoco with PyPI's mujoco==3.17.0 (pinned), whose
 # libmujoco.so.3.17.0 the `mujoco` cargo feature links dynamically (MUJOCO_DYNAMIC_LINK_DIR at build time,
@@ -20,6 +21,9 @@ PY=$VENV/bin/python
 [ -x "$PY" ] || python3 -m venv "$VENV"
 if ! "$PY" -c 'import mujoco, sys; sys.exit(mujoco.__version__ != "3.17.0")' 2>/dev/null; then
     "$PY" -m pip install --quiet --disable-pip-version-check mujoco==3.17.0
+fi
+if ! "$PY" -c 'import matplotlib' 2>/dev/null; then
+    "$PY" -m pip install --quiet --disable-pip-version-check matplotlib==3.10.0
 fi
 MJ=$("$PY" -c 'import mujoco, os; print(os.path.dirname(os.path.abspath(mujoco.__file__)))')
 ln -sf libmujoco.so.3.17.0 "$MJ/libmujoco.so"
@@ -61,3 +65,4 @@ for c in "${cases[@]}"; do
     done
 done
 python3 .ci/compare_engines.py "$OUT"
+"$PY" .ci/compare_engines_figure.py "$OUT"

@@ -1,6 +1,6 @@
 //! Library errors as Python exceptions.
 
-use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyRuntimeError, PyValueError};
+use pyo3::exceptions::{PyFileNotFoundError, PyNotImplementedError, PyOSError, PyRuntimeError, PyValueError};
 use pyo3::PyErr;
 
 pyo3::create_exception!(
@@ -12,7 +12,8 @@ pyo3::create_exception!(
 
 /// `Parse`/`Invalid` → `ValueError` (the CLI's message), `Io` → `FileNotFoundError`/`OSError`,
 /// `Infeasible` →
-/// `InfeasibleError`, `Numerical` → `RuntimeError`.
+/// `InfeasibleError`, `Numerical` → `RuntimeError`, `Unavailable` (a feature the build lacks) →
+/// `NotImplementedError`.
 pub fn to_py(e: posture_opt::Error) -> PyErr {
     let msg = e.to_string();
     match e {
@@ -23,6 +24,7 @@ pub fn to_py(e: posture_opt::Error) -> PyErr {
         posture_opt::Error::Io { .. } => PyOSError::new_err(msg),
         posture_opt::Error::Infeasible { .. } => InfeasibleError::new_err(msg),
         posture_opt::Error::Numerical(_) => PyRuntimeError::new_err(msg),
+        posture_opt::Error::Unavailable(_) => PyNotImplementedError::new_err(msg),
     }
 }
 

@@ -59,10 +59,16 @@ pub struct IkResult {
     pub head_residual: f64,
     /// Head-tip position of the solution, m.
     pub head: [f64; 2],
-    /// Some joint ended at a limit.
-    pub at_limit: bool,
-    /// The joint (q index) the last iteration pushed furthest past a limit, and whether it was the upper one.
+    /// The joint (q index) the last iteration pushed furthest past a limit, and whether it was the upper one;
+    /// `None` when no joint ended at a limit.
     pub limit_joint: Option<(usize, bool)>,
+}
+
+impl IkResult {
+    /// Some joint ended at a limit.
+    pub fn at_limit(&self) -> bool {
+        self.limit_joint.is_some()
+    }
 }
 
 /// IK workspace.
@@ -175,7 +181,6 @@ impl Ik {
         let rows = self.rows();
         let mut r = vec![0.0; rows];
         let mut iterations = 0;
-        let mut at_limit = false;
         let mut limit_joint = None;
         for it in 0..self.spec.max_iterations {
             self.residual(model, q, targets, &mut r);
@@ -194,7 +199,6 @@ impl Ik {
             };
             let rv = DVector::from_column_slice(&r);
             let dq = -(j.transpose() * ch.solve(&rv));
-            at_limit = false;
             limit_joint = None;
             let mut overshoot = 0.0;
             for (k, &i) in self.free.iter().enumerate() {
@@ -202,7 +206,6 @@ impl Ik {
                 if model.actuated[i] {
                     let past = (model.lower[i] - q[i]).max(q[i] - model.upper[i]);
                     if past > 0.0 {
-                        at_limit = true;
                         if past > overshoot {
                             overshoot = past;
                             limit_joint = Some((i, q[i] > model.upper[i]));
@@ -226,7 +229,6 @@ impl Ik {
             residual,
             head_residual: head[1] - targets.head_z,
             head,
-            at_limit,
             limit_joint,
         }
     }

@@ -50,7 +50,6 @@ fn limit_text(model: &Model, r: &super::ik::IkResult) -> String {
             if upper { "upper" } else { "lower" },
             if upper { model.upper[i] } else { model.lower[i] }
         ),
-        None if r.at_limit => " with a joint at its limit".into(),
         None => String::new(),
     }
 }
@@ -94,7 +93,7 @@ fn ik_pass(
         let r = ik.solve(model, &targets, &mut q);
         let res = r.residual.max(r.head_residual.abs());
         max_res = max_res.max(res);
-        at_limit |= r.at_limit;
+        at_limit |= r.at_limit();
         if res > spec.ik.max_residual {
             return Err(Error::invalid(
                 file,

@@ -86,19 +86,24 @@ fn base_height(model: &Model) -> Option<f64> {
     (z.is_finite() && z > 0.0).then_some(z)
 }
 
-/// Leg length and mass of the bundled humanoid (the reference the defaults were tuned on).
-fn reference() -> (f64, f64) {
-    static REF: OnceLock<(f64, f64)> = OnceLock::new();
+/// Leg length, mass and standing base height of the bundled humanoid (the reference the defaults were tuned on).
+fn reference() -> (f64, f64, f64) {
+    static REF: OnceLock<(f64, f64, f64)> = OnceLock::new();
     *REF.get_or_init(|| {
         let m = Model::default_humanoid();
-        (leg_length(&m).expect("the default humanoid has legs"), m.total_mass())
+        let legs = "the default humanoid has legs";
+        (
+            leg_length(&m).expect(legs),
+            m.total_mass(),
+            base_height(&m).expect(legs),
+        )
     })
 }
 
 /// Scale factors (s_L, s_M, s_T) of a model relative to the bundled humanoid; `None` for a model without legs.
 pub fn scales(model: &Model) -> Option<(f64, f64, f64)> {
     let l = leg_length(model)?;
-    let (l0, m0) = reference();
+    let (l0, m0, _) = reference();
     let sl = l / l0;
     Some((sl, model.total_mass() / m0, sl.sqrt()))
 }
@@ -167,9 +172,7 @@ pub fn apply(model: &Model, json: &Value, spec: &mut super::ProblemSpec) -> Vec<
     });
     let w0 = crate::optimize::OptimizeSpec::default().waist_height;
     let w = &mut spec.optimize.waist_height;
-    let sb = base_height(model)
-        .zip(base_height(&Model::default_humanoid()))
-        .map_or(sl, |(b, b0)| b / b0);
+    let sb = base_height(model).map_or(sl, |b| b / reference().2);
     set(&["optimize", "waist_height"], &mut || {
         (w.lower, w.upper) = (w0.lower * sb, w0.upper * sb);
         format!("[{:.4}, {:.4}] m", w.lower, w.upper)

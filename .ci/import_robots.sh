@@ -11,14 +11,7 @@
 # Needs network access to PyPI the first time (pin, example-robot-data, icub-models).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-VENV=${VENV:-target/pyenv-import}
-PY=$VENV/bin/python
-if [ ! -x "$PY" ]; then
-    python3 -m venv "$VENV"
-fi
-"$PY" -m pip install --quiet --disable-pip-version-check pin==4.1.0 example-robot-data==6.0.0 icub-models==3.2.0
-ERD=$(ls -d "$VENV"/lib/python3*/site-packages/cmeel.prefix/share/example-robot-data/robots | head -1)
-ICUB=$("$PY" -c "import icub_models; print(icub_models.get_model_file('iCubGazeboV2_5'))")
+source .ci/robots_env.sh
 cargo build --release --locked --quiet --bins --examples
 BIN=target/release/posture-opt
 OUT=target/import-robots

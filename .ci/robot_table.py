@@ -31,6 +31,10 @@ def row(out, name):
     s = json.loads(summary.read_text())
     walks = s["walks"]
     ran = [w for w in walks if "summary" in w]
+    if not ran:
+        init = (out / f"{name}.init.log").read_text()
+        why = init.split("; warning: ", 1)[1].split(", so ")[0] if "; warning: " in init else walks[0].get("error", "?")
+        return head + f"| {s['nominal']['drmsi']:.0f} → {s['optimal']['drmsi']:.0f} | not walked: {why[:200]} |||||", False
     ok = len(ran) == len(walks) == 6 and all(
         w["summary"]["steps_completed"] == w["summary"]["steps_planned"] and not w["summary"]["fell"] for w in ran
     )

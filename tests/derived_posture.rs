@@ -174,3 +174,73 @@ fn choose_takes_the_best_accepted_start_and_keeps_the_optimum_when_none_is() {
         );
     }
 }
+
+/// The bundled humanoid with simple_humanoid's leg limits (example-robot-data's URDF): no ankle dorsiflexes
+/// (ankles in [0, 0.9] rad), the right knee bends only forward, the left one mostly backward. With a foot flat
+/// and the ankle ≥ 0 the right shin cannot lean forward over its foot, so the right ankle is at or ahead of the
+/// hip and only the left foot can trail.
+fn ankles_that_cannot_dorsiflex() -> Model {
+    let mut m = Model::default_humanoid();
+    for (name, lo, hi) in [
+        ("r_ankle", 0.0, 0.9),
+        ("l_ankle", 0.0, 0.9),
+        ("l_hip", -0.35, 1.57),
+        ("l_knee", -2.1, 0.7),
+        ("r_hip", -0.52, 0.52),
+    ] {
+        let i = m.joint_index(name).unwrap();
+        (m.lower[i], m.upper[i]) = (lo, hi);
+    }
+    m
+}
+
+/// Regression (simple_humanoid failed with "no leg configuration … task residual 6.71e-1"): the left foot
+/// cannot stand ahead, so the derivation puts it behind and says so (`stance` negative), with both feet flat,
+/// the CoM over the support and every leg joint inside its limits; the mid-stance check then says why no
+/// flat-foot gait at this waist height walks it, while the bundled humanoid passes it.
+#[test]
+fn derivation_mirrors_the_stance_when_only_one_foot_can_lead_and_midstance_says_why_it_cannot_walk() {
+    let m = ankles_that_cannot_dorsiflex();
+    let t = DeriveTargets {
+        waist_ratio: 0.92,
+        stance: 0.13,
+        lift: 0.0,
+    };
+    let dv = derive(&m, &double_support(), &t).expect("derivable with the left foot behind");
+    assert_eq!(dv.stance, -0.13);
+    let mut d = Data::new(&m);
+    kinematics::forward_kinematics(&m, &mut d, &dv.q);
+    let feet = m.feet.unwrap();
+    let dx = d.origin[feet[1].foot][0] - d.origin[feet[0].foot][0];
+    assert!((dx + 0.13).abs() < 1e-6, "left ankle {dx} m from the right");
+    for p in feet.iter().flat_map(|f| [f.heel, f.toe_tip]) {
+        assert!(d.point_position(&m, p)[1].abs() < 1e-6, "a sole point off the ground");
+    }
+    for i in (0..m.nv).filter(|&i| m.actuated[i]) {
+        assert!(dv.q[i] >= m.lower[i] - 1e-12 && dv.q[i] <= m.upper[i] + 1e-12, "{}", m.joint_name[i]);
+    }
+    // The hips cannot go down to 0.92: a shin that cannot lean forward keeps the right leg almost straight.
+    assert!(dv.waist_ratio > 0.95, "hips at {}", dv.waist_ratio);
+    let why = posture_opt::posture::derive::midstance(&m, &double_support(), dv.waist_ratio).unwrap_err();
+    assert!(why.contains("cannot pass over the feet"), "{why}");
+    let ok = posture_opt::posture::derive::midstance(&Model::default_humanoid(), &double_support(), 0.92);
+    assert_eq!(ok, Ok(()));
+}
+
+/// When neither foot can trail (both ankles without dorsiflexion and both knees bending forward only), no
+/// stance puts the CoM over the support; the error names the joints at their limits.
+#[test]
+fn underivable_posture_names_the_joints_at_their_limits() {
+    let mut m = Model::default_humanoid();
+    for name in ["r_ankle", "l_ankle"] {
+        let i = m.joint_index(name).unwrap();
+        (m.lower[i], m.upper[i]) = (0.0, 0.9);
+    }
+    let t = DeriveTargets {
+        waist_ratio: 0.92,
+        stance: 0.13,
+        lift: 0.0,
+    };
+    let e = derive(&m, &double_support(), &t).unwrap_err();
+    assert!(e.contains("at their limits:") && e.contains("ankle lower 0.000 rad"), "{e}");
+}

@@ -9,7 +9,7 @@
 //! when the limits allow). Each start bends the knees (the leg joint nearest the middle of the hip–ankle span) by
 //! the angle a two-segment leg needs for the ratio, with both signs tried per leg.
 
-use super::place_on_ground;
+use super::{place_on_ground, BASE_PITCH};
 use crate::dynamics::contact::{Contact, ContactKind};
 use crate::dynamics::{com, jacobian, kinematics, Data};
 use crate::model::{Model, NONE};
@@ -17,6 +17,9 @@ use nalgebra::{DMatrix, DVector};
 
 /// How far inside its limits every derived leg angle stays, rad.
 pub const LIMIT_MARGIN: f64 = 0.02;
+/// Largest waist (base) pitch a derived posture may lean, rad: the soft target is level, and a leg whose limits
+/// allow flat feet only with a steeper trunk would not walk (an unbounded pitch also finds upside-down robots).
+pub const MAX_WAIST_PITCH: f64 = 0.5;
 /// Task residual a derived posture must reach, m or rad.
 const TOLERANCE: f64 = 1e-7;
 const ROWS: usize = 9;
@@ -72,8 +75,16 @@ fn knee(model: &Model, d: &Data, chain: &[usize]) -> Option<usize> {
         .min_by(|&a, &b| (z(a) - mid).abs().total_cmp(&(z(b) - mid).abs()))
 }
 
-/// Bounds of a derived angle: the joint limits shrunk by [`LIMIT_MARGIN`] (to their middle if narrower).
+/// Bounds of a derived coordinate: a joint's limits shrunk by [`LIMIT_MARGIN`] (to their middle if narrower),
+/// ±[`MAX_WAIST_PITCH`] for the base pitch, none for the base position.
 fn bounds(model: &Model, i: usize) -> (f64, f64) {
+    if !model.actuated[i] {
+        return if i == BASE_PITCH {
+            (-MAX_WAIST_PITCH, MAX_WAIST_PITCH)
+        } else {
+            (f64::NEG_INFINITY, f64::INFINITY)
+        };
+    }
     let (lo, hi) = (model.lower[i], model.upper[i]);
     let m = LIMIT_MARGIN.min(0.5 * (hi - lo).max(0.0));
     (lo + m, hi - m)
@@ -89,13 +100,18 @@ pub struct Derived {
     pub waist_ratio: f64,
     /// Waist (base) pitch reached, rad (0 when the limits allow it).
     pub waist_pitch: f64,
+    /// Ankle x of the second foot minus the support foot's, m: the target's stance, or its mirror when the
+    /// limits let the second foot only trail.
+    pub stance: f64,
 }
 
 /// The derived configuration, or why it cannot be derived. Needs a floating-base model with feet; `contacts`
 /// support first. Feet and CoM are hard tasks; hip height and waist pitch soft ones (met when the limits allow,
 /// else as close as the limits let them, in the null space of the hard ones). Knee bends of both signs are
-/// tried on each leg (an imported robot's knee may bend either way); the start that meets the hard tasks and
-/// comes closest to the soft ones wins.
+/// tried on each leg (an imported robot's knee may bend either way), then starts spread over the limits; the
+/// start that meets the hard tasks and comes closest to the soft ones wins. When no leg configuration puts the
+/// second foot `stance` ahead, it is tried `stance` behind (limits that let one foot only lead, as
+/// simple_humanoid's); [`Derived::stance`] says which.
 pub fn derive(model: &Model, contacts: &[Contact], t: &DeriveTargets) -> Result<Derived, String> {
     let Some(support) = contacts.first() else {
         return Err("a derived posture needs a support contact".into());
@@ -111,15 +127,58 @@ pub fn derive(model: &Model, contacts: &[Contact], t: &DeriveTargets) -> Result<
     let Some((chains, leg)) = legs(model, &mut d) else {
         return Err("the model's legs have no actuated joint".into());
     };
+    let mut found = search(model, &mut d, &chains, leg, contacts, t);
+    let mut stance = t.stance;
+    if found.0 > TOLERANCE && contacts.len() == 2 && t.stance != 0.0 {
+        let mirrored = search(model, &mut d, &chains, leg, contacts, &DeriveTargets { stance: -t.stance, ..*t });
+        if mirrored.0 <= TOLERANCE {
+            (found, stance) = (mirrored, -t.stance);
+        }
+    }
+    let (hard, mut q) = found;
+    if hard > TOLERANCE {
+        return Err(format!(
+            "no leg configuration inside the joint limits (margin {LIMIT_MARGIN} rad) puts both feet flat \
+             {:.3} m apart with the CoM over the support (task residual {hard:.2e}{}); change \
+             posture.stance_length or posture.waist_ratio, or give the joint angles",
+            t.stance.abs(),
+            at_limits(model, &chains, &q)
+        ));
+    }
+    place_on_ground(model, &mut q, Some(support));
+    kinematics::forward_kinematics(model, &mut d, &q);
+    Ok(Derived {
+        waist_ratio: hip_ratio(model, &d, &chains, leg),
+        waist_pitch: d.angle[model.parent[chains[0][0]]],
+        stance,
+        q,
+    })
+}
+
+/// Every start of one derivation (structured, then scattered until one meets the hard tasks): the largest hard
+/// residual of the best and its configuration.
+fn search(
+    model: &Model,
+    d: &mut Data,
+    chains: &[Vec<usize>; 2],
+    leg: f64,
+    contacts: &[Contact],
+    t: &DeriveTargets,
+) -> (f64, Vec<f64>) {
+    let support = &contacts[0];
     let bend = 2.0 * t.waist_ratio.clamp(-1.0, 1.0).acos();
     let mut best: Option<(f64, f64, Vec<f64>)> = None;
     // Knee bends of both signs per leg, and straight legs (for limits that allow no usual bend).
     let starts = [[1.0, 1.0], [-1.0, -1.0], [1.0, -1.0], [-1.0, 1.0], [0.0, 0.0]];
-    for signs in starts {
-        let mut q = start(model, &d, &chains, bend, signs);
+    let structured: Vec<Vec<f64>> = starts.iter().map(|&signs| start(model, d, chains, bend, signs)).collect();
+    let scattered = (1..=SCATTERED).map(|k| scattered_start(model, chains, k));
+    for (n, mut q) in structured.into_iter().chain(scattered).enumerate() {
+        if n >= starts.len() && best.as_ref().is_some_and(|b| b.0 <= TOLERANCE) {
+            break;
+        }
         place_on_ground(model, &mut q, Some(support));
-        let task = Task::new(model, &chains, support, contacts.len(), t, leg, &q);
-        let (hard, soft) = task.run(&mut d, &mut q);
+        let task = Task::new(model, chains, support, contacts.len(), t, leg, &q);
+        let (hard, soft) = task.run(d, &mut q);
         if hard.is_finite()
             && best
                 .as_ref()
@@ -128,28 +187,71 @@ pub fn derive(model: &Model, contacts: &[Contact], t: &DeriveTargets) -> Result<
             best = Some((hard, soft, q));
         }
     }
-    let (hard, _, mut q) = best.expect("five starts");
+    let (hard, _, q) = best.unwrap_or((f64::INFINITY, 0.0, crate::dynamics::neutral(model)));
+    (hard, q)
+}
+
+/// The leg joints of `q` at their derivation bounds, as "; at their limits: NAME lower|upper V rad, …" (the
+/// joint's own limit; empty when none is).
+fn at_limits(model: &Model, chains: &[Vec<usize>; 2], q: &[f64]) -> String {
+    let names: Vec<String> = chains
+        .iter()
+        .flatten()
+        .filter_map(|&i| {
+            let (lo, hi) = bounds(model, i);
+            let side = if q[i] <= lo + 1e-9 {
+                ("lower", model.lower[i])
+            } else if q[i] >= hi - 1e-9 {
+                ("upper", model.upper[i])
+            } else {
+                return None;
+            };
+            Some(format!("{} {} {:.3} rad", model.joint_name[i], side.0, side.1))
+        })
+        .collect();
+    if names.is_empty() {
+        String::new()
+    } else {
+        format!("; at their limits: {}", names.join(", "))
+    }
+}
+
+/// Whether a flat-foot gait at a constant waist height can carry the hips over the feet: the mid-stance (both
+/// ankles at the same x under the hips, feet flat, the CoM over them) derived with the hips at most at
+/// `waist_ratio` of the leg length (the posture's: the gait holds the waist height). `Err` names the joints at
+/// their limits or the height the hips would need.
+pub fn midstance(model: &Model, contacts: &[Contact], waist_ratio: f64) -> Result<(), String> {
+    let what = "the hips cannot pass over the feet at the posture's waist height (mid-stance: both ankles \
+                under the hips, feet flat)";
+    let mut d = Data::new(model);
+    let (Some((chains, leg)), Some(support)) = (legs(model, &mut d), contacts.first()) else {
+        return Err(format!("{what}: the model has no legs or the posture no support"));
+    };
+    let t = DeriveTargets { waist_ratio, stance: 0.0, lift: 0.0 };
+    let (hard, mut q) = search(model, &mut d, &chains, leg, &contacts[..contacts.len().min(2)], &t);
     if hard > TOLERANCE {
-        return Err(format!(
-            "no leg configuration inside the joint limits (margin {LIMIT_MARGIN} rad) puts both feet flat \
-             {:.3} m apart with the CoM over the support (task residual {hard:.2e}); change \
-             posture.stance_length or posture.waist_ratio, or give the joint angles",
-            t.stance
-        ));
+        let limits = at_limits(model, &chains, &q);
+        return Err(format!("{what} (task residual {hard:.2e}{limits})"));
     }
     place_on_ground(model, &mut q, Some(support));
     kinematics::forward_kinematics(model, &mut d, &q);
+    let reached = hip_ratio(model, &d, &chains, leg);
+    if reached > waist_ratio + 1e-3 {
+        return Err(format!(
+            "{what}: the hips would have to rise to {reached:.3} of the leg length (the posture's {waist_ratio:.3})"
+        ));
+    }
+    Ok(())
+}
+
+/// Hip-joint height above the lowest contact point over the leg length, at the kinematics in `d`.
+fn hip_ratio(model: &Model, d: &Data, chains: &[Vec<usize>; 2], leg: f64) -> f64 {
     let hip = chains[0][0];
     let sole = model
         .contact_point_indices()
         .map(|p| d.point_position(model, p)[1])
         .fold(f64::INFINITY, f64::min);
-    let hip_z = d.body_point(model.parent[hip], model.joint_origin[hip])[1];
-    Ok(Derived {
-        waist_ratio: (hip_z - sole) / leg,
-        waist_pitch: d.angle[model.parent[hip]],
-        q,
-    })
+    (d.body_point(model.parent[hip], model.joint_origin[hip])[1] - sole) / leg
 }
 
 /// The start of one derivation: every knee (the leg joint nearest the middle of the hip–ankle span) bent by
@@ -167,6 +269,31 @@ fn start(model: &Model, d: &Data, chains: &[Vec<usize>; 2], bend: f64, signs: [f
             let a = chain[chain.len() - 1];
             q[a] = clamp(a, -0.5 * q[k]);
         }
+    }
+    q
+}
+
+/// Starts spread over the leg joints' bounds, tried when no structured start meets the hard tasks (limits that
+/// allow only unusual legs, e.g. simple_humanoid's ankles that cannot dorsiflex).
+const SCATTERED: usize = 48;
+
+/// The `k`-th scattered start: every leg joint at the `k`-th point of a Halton sequence (one prime base per
+/// joint) over its [`bounds`], the other joints at rest. Deterministic, so a derivation is reproducible.
+fn scattered_start(model: &Model, chains: &[Vec<usize>; 2], k: usize) -> Vec<f64> {
+    const PRIMES: [usize; 16] = [2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37, 41, 43, 47, 53];
+    let halton = |mut i: usize, b: usize| {
+        let (mut f, mut x) = (1.0, 0.0);
+        while i > 0 {
+            f /= b as f64;
+            x += f * (i % b) as f64;
+            i /= b;
+        }
+        x
+    };
+    let mut q = crate::dynamics::neutral(model);
+    for (n, &i) in chains.iter().flatten().enumerate() {
+        let (lo, hi) = bounds(model, i);
+        q[i] = lo + (hi - lo) * halton(k, PRIMES[n % PRIMES.len()]);
     }
     q
 }
@@ -246,38 +373,62 @@ impl<'a> Task<'a> {
     }
 
     /// Prioritised Levenberg–Marquardt from `q`: the hard rows by a damped least-squares step, the soft rows in
-    /// their null space; a joint pushed past its bounds is clamped and held there (an active set). Returns the
-    /// largest hard residual and the soft residual |Δz_hip| + |waist pitch| (m + rad) at the end.
+    /// their null space; a joint pushed past its bounds is clamped and held there (an active set). A step that
+    /// raises the hard residual's norm is halved (up to [`BACKTRACKS`] times; the soft rows may then move only
+    /// while the hard ones stay met), so that a far start descends instead of wandering. Returns the largest hard
+    /// residual and the soft residual |Δz_hip| + |waist pitch| (m + rad) at the end.
     fn run(&self, d: &mut Data, q: &mut [f64]) -> (f64, f64) {
         let model = self.model;
-        let (mut j, mut jc) = (DMatrix::zeros(ROWS, model.nv), DMatrix::zeros(2, model.nv));
-        let mut r = DVector::zeros(ROWS);
-        let (mut hard, mut soft) = (f64::INFINITY, f64::INFINITY);
+        let mut at = Eval::new(model);
+        let mut trial = Eval::new(model);
+        let mut qt = q.to_vec();
+        self.eval(d, q, &mut at);
         for _ in 0..ITERATIONS {
-            kinematics::forward_kinematics(model, d, q);
-            self.residuals(d, &mut r, &mut j, &mut jc);
-            hard = r.rows(0, HARD).amax();
-            soft = r[7].abs() + r[8].abs();
-            if hard < TOLERANCE && soft < TOLERANCE {
+            if at.hard < TOLERANCE && at.soft < TOLERANCE {
                 break;
             }
-            let Some((free, mut dq)) = self.active_step(&j, &r, q, hard) else {
+            let Some((free, steps)) = self.active_step(&at.j, &at.r, q, at.hard) else {
                 break;
             };
-            // Short steps (at most MAX_STEP rad or m), so that a far start does not slam joints into their limits.
-            let big = dq.amax();
-            if big > MAX_STEP {
-                dq *= MAX_STEP / big;
-            }
-            for (k, &i) in free.iter().enumerate() {
-                q[i] += dq[k];
-                if model.actuated[i] {
-                    let (lo, hi) = bounds(model, i);
-                    q[i] = q[i].clamp(lo, hi);
+            let mut accepted = false;
+            // The prioritised step first; when every halving of it raises the hard residual, the hard step alone.
+            'steps: for mut dq in steps {
+                // Short steps (at most MAX_STEP rad or m), so that a far start does not slam joints into limits.
+                let big = dq.amax();
+                if big > MAX_STEP {
+                    dq *= MAX_STEP / big;
+                }
+                for _ in 0..BACKTRACKS {
+                    qt.copy_from_slice(q);
+                    for (k, &i) in free.iter().enumerate() {
+                        qt[i] += dq[k];
+                        let (lo, hi) = bounds(model, i);
+                        qt[i] = qt[i].clamp(lo, hi);
+                    }
+                    self.eval(d, &qt, &mut trial);
+                    if trial.norm <= at.norm || trial.hard < 0.5 * TOLERANCE {
+                        accepted = true;
+                        break 'steps;
+                    }
+                    dq *= 0.5;
                 }
             }
+            if !accepted {
+                break;
+            }
+            q.copy_from_slice(&qt);
+            std::mem::swap(&mut at, &mut trial);
         }
-        (hard, soft)
+        (at.hard, at.soft)
+    }
+
+    /// Evaluates the tasks at `q` into `e` (kinematics in `d`).
+    fn eval(&self, d: &mut Data, q: &[f64], e: &mut Eval) {
+        kinematics::forward_kinematics(self.model, d, q);
+        self.residuals(d, &mut e.r, &mut e.j, &mut e.jc);
+        e.hard = e.r.rows(0, HARD).amax();
+        e.norm = e.r.rows(0, HARD).norm();
+        e.soft = e.r[7].abs() + e.r[8].abs();
     }
 
     /// The step on the joints free to move: a joint at a bound that the step would push further out is held
@@ -288,27 +439,54 @@ impl<'a> Task<'a> {
         r: &DVector<f64>,
         q: &[f64],
         hard: f64,
-    ) -> Option<(Vec<usize>, DVector<f64>)> {
+    ) -> Option<(Vec<usize>, [DVector<f64>; 2])> {
         let mut free = self.free.clone();
         loop {
-            let dq = prioritised_step(j, r, &free, hard)?;
+            let steps = prioritised_step(j, r, &free, hard)?;
+            let dq = &steps[0];
             let held: Vec<usize> = free
                 .iter()
                 .enumerate()
                 .filter(|&(k, &i)| {
                     let (lo, hi) = bounds(self.model, i);
-                    self.model.actuated[i] && ((q[i] <= lo && dq[k] < 0.0) || (q[i] >= hi && dq[k] > 0.0))
+                    (q[i] <= lo && dq[k] < 0.0) || (q[i] >= hi && dq[k] > 0.0)
                 })
                 .map(|(_, &i)| i)
                 .collect();
             if held.is_empty() {
-                return Some((free, dq));
+                return Some((free, steps));
             }
             free.retain(|i| !held.contains(i));
         }
     }
 }
 
+/// The tasks at one configuration: residuals, their Jacobian (and the CoM Jacobian's workspace), the largest
+/// and the norm of the hard residuals, and the soft residual.
+struct Eval {
+    r: DVector<f64>,
+    j: DMatrix<f64>,
+    jc: DMatrix<f64>,
+    hard: f64,
+    norm: f64,
+    soft: f64,
+}
+
+impl Eval {
+    fn new(model: &Model) -> Self {
+        Eval {
+            r: DVector::zeros(ROWS),
+            j: DMatrix::zeros(ROWS, model.nv),
+            jc: DMatrix::zeros(2, model.nv),
+            hard: f64::INFINITY,
+            norm: f64::INFINITY,
+            soft: f64::INFINITY,
+        }
+    }
+}
+
+/// Halvings of a step that raises the hard residual before the derivation stops at a local minimum.
+const BACKTRACKS: usize = 12;
 /// Rows of a derivation that must be met (both feet, CoM).
 const HARD: usize = 7;
 /// Largest change of one coordinate in one iteration, rad or m.
@@ -318,8 +496,9 @@ const ITERATIONS: usize = 600;
 
 /// One prioritised step on the `free` columns: Δ₁ = −J_hᵀ(J_hJ_hᵀ + λI)⁻¹ r_h (λ grows with the residual), then
 /// the soft rows through B = J_s N (N the hard rows' damped null-space projector): Δ₂ = Bᵀ(BBᵀ + μI)⁻¹(−r_s −
-/// J_s Δ₁). `None` when a factorisation fails.
-fn prioritised_step(j: &DMatrix<f64>, r: &DVector<f64>, free: &[usize], hard: f64) -> Option<DVector<f64>> {
+/// J_s Δ₁). Returns [Δ₁ + Δ₂, Δ₁] (the second a descent direction of |r_h|² alone); `None` when a factorisation
+/// fails.
+fn prioritised_step(j: &DMatrix<f64>, r: &DVector<f64>, free: &[usize], hard: f64) -> Option<[DVector<f64>; 2]> {
     let n = free.len();
     let jh = DMatrix::from_fn(HARD, n, |a, b| j[(a, free[b])]);
     let js = DMatrix::from_fn(ROWS - HARD, n, |a, b| j[(HARD + a, free[b])]);
@@ -337,7 +516,8 @@ fn prioritised_step(j: &DMatrix<f64>, r: &DVector<f64>, free: &[usize], hard: f6
         c[(k, k)] += 1e-6;
     }
     let dq2 = b.transpose() * c.cholesky()?.solve(&(-rs - &js * &dq1));
-    Some(dq1 + dq2)
+    let full = &dq1 + dq2;
+    Some([full, dq1])
 }
 
 /// The leg length L used by [`DeriveTargets::waist_ratio`]: the hip joint's height above the soles with every

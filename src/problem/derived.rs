@@ -60,13 +60,25 @@ pub fn posture(model: &Model, spec: &mut super::ProblemSpec, file: &str) -> Resu
     }
     // The posture now names its joints; the derivation's own settings are spent.
     (p.waist_ratio, p.stance_length) = (None, None);
+    let second = p.contacts.get(1).map_or("second", |c| c.side.name());
+    let stance = if dv.stance == t.stance {
+        format!("the {second} ankle {:.4} m ahead", dv.stance)
+    } else {
+        format!("the {second} ankle {:.4} m behind (ahead is outside the joint limits)", -dv.stance)
+    };
+    let walk = match crate::posture::derive::midstance(model, &p.contacts, dv.waist_ratio) {
+        Ok(()) => String::new(),
+        Err(e) => format!(
+            "; warning: {e}, so a walk of this posture will be refused (a flat-foot gait at a constant waist \
+             height needs it)"
+        ),
+    };
     Ok(Some(format!(
         "posture.joints = derived (hips at {:.3} of the leg length (asked {:.3}), waist pitch {:.4} rad, feet \
-         flat {:.4} m apart, CoM over the support, other joints at rest): {} rad",
+         flat, {stance}, CoM over the support, other joints at rest): {} rad{walk}",
         dv.waist_ratio,
         t.waist_ratio,
         dv.waist_pitch,
-        t.stance,
         angles.join(", ")
     )))
 }

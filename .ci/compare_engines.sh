@@ -44,9 +44,10 @@ cases=(
 walk() { # NAME FILE EXTRA POSTURE ENGINE MASS (kg, `default` or empty)
     local dir="$OUT/runs/$1~$4~$5~$6"
     local envs=("LD_LIBRARY_PATH=$MJ")
-    if [ -n "$6" ] && [ "$6" != default ]; then envs+=("POSTURE_OPT_MUJOCO_CONTACT_MASS=$6"); fi
+    local mass=()
+    if [ -n "$6" ] && [ "$6" != default ]; then mass=(--set "simulation.contact.mujoco_mass=$6"); fi
     # shellcheck disable=SC2086
-    if ! env "${envs[@]}" "$BIN" simulate "$2" $3 --posture "$4" --engine "$5" --out "$dir" --quiet >"$dir.txt" 2>&1
+    if ! env "${envs[@]}" "$BIN" simulate "$2" $3 "${mass[@]}" --posture "$4" --engine "$5" --out "$dir" --quiet >"$dir.txt" 2>&1
     then
         echo "FAILED: $1 $4 $5 $6 (see $dir.txt)" >&2
         cat "$dir.txt" >&2

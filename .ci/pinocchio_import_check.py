@@ -4,8 +4,10 @@
     python3 .ci/pinocchio_import_check.py [--rel-tol TOL] ROBOT.urdf MODEL.json [MODEL.json ...]
 
 TOL (default 1e-9) is for imports that keep joints whose axis is tilted from ±y (`import.max_tilt`): the reduction
-is then exact only up to terms of the tilt's order (Unitree G1's 2e-4 rad elbows, example-robot-data's iCub's
-7e-6 rad legs), and the exported URDF, which is the model itself, is still checked at 1e-9.
+of the original URDF is then exact only up to terms of the tilt's order (Unitree G1's 2e-4 rad elbows,
+example-robot-data's iCub's 7e-6 rad legs). Such an import is also checked at 1e-9 against Pinocchio's reduction of
+the URDF with the same axes projected to ±y (step 2b), which separates the tilt from the reduction; the exported
+URDF, which is the model itself, is checked at 1e-9 too.
 
 MODEL.json is the output of `posture-opt import urdf ROBOT.urdf -o MODEL.json`; its `import` section names the
 kept joints with their signs and the locked joints with their values.
@@ -16,6 +18,8 @@ kept joints with their signs and the locked joints with their values.
    PX · PZ · RY at the URDF's root link (the same three motions as our base_x, base_z, base_pitch), then
    `buildReducedModel` locking every joint of the `import.locked` list at its value (mimic joints are ordinary
    joints for Pinocchio here: they are locked at multiplier·master + offset as we do).
+2b. With a tilt: the same on a copy of the URDF whose kept axes are turned to exactly ±y of the world at the
+   reference posture, and whose point-mass bodies (I_yy = 0) carry our POINT_MASS_INERTIA (1e-9 kg·m²).
 3. Our joint k = sign_k × Pinocchio's joint of the same name, so M_ours = D M_pin D, h_ours = D h_pin with
    D = diag(1, 1, 1, signs); the CoM's x and z compare directly. The errors are infinity-norm relative errors
    of the whole quantity (max |ours − pin| / max |pin|); the check fails above 1e-9.
@@ -27,6 +31,7 @@ kept joints with their signs and the locked joints with their values.
 
 import json
 import re
+import xml.etree.ElementTree as ET
 import subprocess
 import sys
 import tempfile
@@ -36,6 +41,8 @@ import numpy as np
 import pinocchio as pin
 
 REL_TOL = 1e-9
+# I_yy our import gives a point-mass body, kg·m² (src/model/import/bodies.rs, POINT_MASS_INERTIA).
+POINT_MASS_INERTIA = 1e-9
 ROOT = Path(__file__).resolve().parent.parent
 
 
@@ -80,11 +87,41 @@ def oriented_urdf(urdf, imp, tmp):
     return out
 
 
-def reduced_model(urdf, imp):
-    with tempfile.TemporaryDirectory() as tmp:
-        full = pin.buildModelFromUrdf(str(oriented_urdf(urdf, imp, tmp)), planar_root())
+def projected_urdf(urdf, imp, kept, point_mass_bodies, tmp):
+    """The (oriented) URDF with every kept joint's axis turned to exactly ±y of the world at the reference posture
+    (kept joints at 0, locked ones at their values): what the import's tilt tolerance does to an axis the URDF
+    writes tilted, and POINT_MASS_INERTIA on the bodies in `point_mass_bodies` (lists of their URDF links).
+    Pinocchio's reduction of this file is then the model we compute, to rounding; the original's differs from it
+    by the tilt."""
+    base = oriented_urdf(urdf, imp, tmp)
+    full = pin.buildModelFromUrdf(str(base), planar_root())
+    data = full.createData()
+    pin.forwardKinematics(full, data, reference_q(full, imp))
+    tree = ET.parse(base)
+    for j in tree.getroot().iter("joint"):
+        if j.get("name") not in kept or j.find("axis") is None:
+            continue
+        axis = np.array([float(v) for v in j.find("axis").get("xyz").split()])
+        R = data.oMi[full.getJointId(j.get("name"))].rotation
+        world = R @ (axis / np.linalg.norm(axis))
+        j.find("axis").set("xyz", " ".join(repr(float(v)) for v in R.T @ [0.0, np.sign(world[1]), 0.0]))
+    # A point-mass body (merged I_yy = 0 in the URDF) gets POINT_MASS_INERTIA in our model: the same here, on its
+    # heaviest link, isotropic so that the world I_yy gains exactly that whatever the link's orientation.
+    for body in point_mass_bodies:
+        links = {l.get("name"): l for l in tree.getroot().iter("link") if l.get("name") in body}
+        heavy = max(links.values(), key=lambda l: float(l.find("inertial/mass").get("value"))
+                    if l.find("inertial/mass") is not None else -1.0)
+        inertia = heavy.find("inertial/inertia")
+        for k in ("ixx", "iyy", "izz"):
+            inertia.set(k, repr(float(inertia.get(k)) + POINT_MASS_INERTIA))
+    out = Path(tmp) / "projected.urdf"
+    tree.write(out)
+    return out
+
+
+def reference_q(full, imp):
+    """Pinocchio's neutral q with every locked joint at its value (a continuous one as (cos, sin))."""
     q_ref = pin.neutral(full)
-    lock_ids = []
     for lj in imp["locked"]:
         jid = full.getJointId(lj["name"])
         if jid >= full.njoints:
@@ -97,7 +134,19 @@ def reduced_model(urdf, imp):
             q_ref[j.idx_q + 1] = np.sin(lj["value"])
         else:
             sys.exit(f"locked joint {lj['name']!r} has nq = {j.nq}")
-        lock_ids.append(jid)
+    return q_ref
+
+
+def reduced_model(urdf, imp, kept=None, point_mass_bodies=()):
+    """Pinocchio's locked-joint reduction of `urdf`; with `kept` (joint names), of its projected copy."""
+    with tempfile.TemporaryDirectory() as tmp:
+        if kept is None:
+            source = oriented_urdf(urdf, imp, tmp)
+        else:
+            source = projected_urdf(urdf, imp, kept, point_mass_bodies, tmp)
+        full = pin.buildModelFromUrdf(str(source), planar_root())
+    q_ref = reference_q(full, imp)
+    lock_ids = [full.getJointId(lj["name"]) for lj in imp["locked"]]
     return pin.buildReducedModel(full, lock_ids, q_ref)
 
 
@@ -219,6 +268,13 @@ def check(urdf, model_json, tol=REL_TOL):
     if tol != REL_TOL:
         print(f"  (tolerance {tol:g}: kept axes tilted by up to {imp['max_tilt']:.2e} rad were projected)")
     ok = report(worst, scale, tol)
+    if imp.get("max_tilt", 0.0) > 0.0:
+        # The reduction itself, apart from the tilt: Pinocchio on the URDF with the same axes projected.
+        points = [b["links"] for b in imp["bodies"]
+                  if any(m["name"] == b["body"] and m["inertia"] == POINT_MASS_INERTIA for m in spec["bodies"])]
+        worst, scale = compare(reduced_model(urdf, imp, set(sign), points), dump, sign, planar_root=True)
+        print(f"  the URDF with its {len(sign)} kept axes projected to ±y as the import does (tilt removed):")
+        ok = report(worst, scale) and ok
     return check_exported(urdf, model_json, dump, sign) and ok
 
 

@@ -167,6 +167,28 @@ class Simulation:
     def write(self, out: PathLike) -> List[Path]:
         """The CLI's files: timeseries_<posture>_<label>.csv, events_<posture>_<label>.csv, columns.json, summary.json."""
 
+class Controller:
+    """The walk's controller (`Problem.controller`): the plan, PD servos, feed-forward and visual lifting of
+    `Problem.simulate`, for a loop the caller runs."""
+
+    posture: str
+    gain: Tuple[float, float, float]
+
+    def torques(self, t: float, q: Vector, v: Vector,
+                toe_support: Optional[Tuple[bool, bool]] = None) -> npt.NDArray[np.float64]:
+        """Applied torques (nv, N·m or N, q order; 0 on the base) at time t s for the state (q, v)."""
+
+    def reference(self, t: float) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+        """The plan's (q_ref, q̇_ref) at time t s."""
+
+    @property
+    def last(self) -> Optional[Dict[str, Any]]:
+        """{"sample", "support", "head_ref"} of the last `torques` call."""
+
+    @property
+    def plan(self) -> Dict[str, Any]:
+        """{"t", "q", "v", "head", "support", "duration", "sample_time"} of the gait plan."""
+
 class Problem:
     """A loaded, validated problem file."""
 
@@ -196,8 +218,14 @@ class Problem:
         nominal contacts)."""
     def solve(self, method: Optional[str] = None) -> Solution:
         """method: "sqp", "nelder_mead" or None (the file's)."""
-    def simulate(self, posture: Posture = "optimal", gain: Tuple[float, float, float] = (20.0, 290.0, 1050.0)) -> Simulation:
-        """posture: "optimal", "nominal", "file", a posture dict or file; K_p = diag(gain), N/m."""
+    def simulate(self, posture: Posture = "optimal", gain: Tuple[float, float, float] = (20.0, 290.0, 1050.0),
+                 engine: str = "posture-opt") -> Simulation:
+        """posture: "optimal", "nominal", "file", a posture dict or file; K_p = diag(gain), N/m; engine:
+        "posture-opt" or "mujoco" (a package built with the `mujoco` feature)."""
+
+    def controller(self, posture: Posture = "optimal",
+                   gain: Tuple[float, float, float] = (20.0, 290.0, 1050.0)) -> Controller:
+        """The walk's controller for `posture` and K_p = diag(gain) N/m (plans the gait)."""
 
 def report(path: PathLike, out: Optional[PathLike] = None, overrides: Optional[Dict[str, Any]] = None,
            method: Optional[str] = None) -> Dict[str, Any]:

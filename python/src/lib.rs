@@ -8,6 +8,7 @@
 
 mod analysis;
 mod background;
+mod controller;
 mod convert;
 mod errors;
 mod model;
@@ -28,6 +29,7 @@ fn posture_opt_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<analysis::Analysis>()?;
     m.add_class::<solution::Solution>()?;
     m.add_class::<simulation::Simulation>()?;
+    m.add_class::<controller::Controller>()?;
     m.add_function(wrap_pyfunction!(pipeline::report, m)?)?;
     m.add_function(wrap_pyfunction!(pipeline::study, m)?)?;
     Ok(())

@@ -197,21 +197,41 @@ impl PyProblem {
         crate::solution::solve(py, &self.pb, method)
     }
 
-    /// Simulates one walk (`posture-opt simulate --posture … --gain KX,KY,KZ`) of `posture` (None/"optimal",
-    /// "nominal", "file", a posture dict or file) with the visual-lifting gain K_p = diag(gain) in N/m. Releases
-    /// the GIL; Ctrl-C raises KeyboardInterrupt.
-    #[pyo3(signature = (posture = None, gain = (20.0, 290.0, 1050.0)))]
+    /// Simulates one walk (`posture-opt simulate --posture … --gain KX,KY,KZ --engine …`) of `posture`
+    /// (None/"optimal", "nominal", "file", a posture dict or file) with the visual-lifting gain K_p = diag(gain)
+    /// in N/m, on `engine`: "posture-opt" (our simulator) or "mujoco" (MuJoCo 3.17 on the exported robot with
+    /// the same controller; a package built with the `mujoco` feature, else NotImplementedError). Releases the
+    /// GIL; Ctrl-C raises KeyboardInterrupt.
+    #[pyo3(signature = (posture = None, gain = (20.0, 290.0, 1050.0), engine = "posture-opt"))]
     fn simulate(
         &self,
         py: Python<'_>,
         posture: Option<&Bound<'_, PyAny>>,
         gain: (f64, f64, f64),
+        engine: &str,
     ) -> PyResult<crate::simulation::Simulation> {
         let arg = match posture {
             None => PostureArg::Optimal,
             Some(p) => self.posture_arg(Some(p), false)?,
         };
-        crate::simulation::simulate(py, self, arg, [gain.0, gain.1, gain.2])
+        crate::simulation::simulate(py, self, arg, [gain.0, gain.1, gain.2], engine)
+    }
+
+    /// The walk's controller (issue 27) for `posture` (as `simulate`) and the visual-lifting gain K_p =
+    /// diag(gain) N/m: `torques(t, q, v)` for a loop the caller runs (e.g. MuJoCo's Python bindings on
+    /// `posture-opt export mjcf`), with the plan it follows. Plans the gait (releases the GIL).
+    #[pyo3(signature = (posture = None, gain = (20.0, 290.0, 1050.0)))]
+    fn controller(
+        &self,
+        py: Python<'_>,
+        posture: Option<&Bound<'_, PyAny>>,
+        gain: (f64, f64, f64),
+    ) -> PyResult<crate::controller::Controller> {
+        let arg = match posture {
+            None => PostureArg::Optimal,
+            Some(p) => self.posture_arg(Some(p), false)?,
+        };
+        crate::controller::controller(py, self, arg, [gain.0, gain.1, gain.2])
     }
 
     fn __repr__(&self) -> String {

@@ -4,8 +4,9 @@ use crate::convert::{array1, json_to_py};
 use crate::errors::IntoPy;
 use crate::problem::{PostureArg, PyProblem};
 use posture_opt::gait::plan::GaitPlan;
-use posture_opt::posture::posture_from_q;
+use posture_opt::posture::{posture_from_q, PostureSpec};
 use posture_opt::problem::Problem;
+use posture_opt::simulate::physics::Engine;
 use posture_opt::simulate::{output, walk};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -96,9 +97,10 @@ impl Simulation {
     }
 }
 
-pub fn simulate(py: Python<'_>, p: &PyProblem, arg: PostureArg, gain: [f64; 3]) -> PyResult<Simulation> {
+/// The posture a walk starts from, and its label ("nominal", "file", "optimal", "custom").
+pub fn walk_posture(py: Python<'_>, p: &PyProblem, arg: PostureArg) -> PyResult<(&'static str, PostureSpec)> {
     let pb = &p.pb;
-    let (label, posture) = match arg {
+    Ok(match arg {
         PostureArg::Nominal => ("nominal", p.nominal()?),
         PostureArg::FileSection => ("file", pb.spec.posture.clone()),
         PostureArg::Optimal => {
@@ -115,12 +117,20 @@ pub fn simulate(py: Python<'_>, p: &PyProblem, arg: PostureArg, gain: [f64; 3]) 
                 "a walk starts from a posture dict or file, \"nominal\" or \"optimal\", not a q array",
             ))
         }
-    };
+    })
+}
+
+pub fn simulate(py: Python<'_>, p: &PyProblem, arg: PostureArg, gain: [f64; 3], engine: &str) -> PyResult<Simulation> {
+    let pb = &p.pb;
+    let engine = Engine::parse(engine)
+        .map_err(|_| crate::errors::invalid("engine", format!("\"posture-opt\" or \"mujoco\", not {engine:?}")))?;
+    engine.check_available().py_err()?;
+    let (label, posture) = walk_posture(py, p, arg)?;
     let pb2 = Arc::clone(pb);
     let (plan, run) = crate::background::run(py, move |cancel| {
         let plan = walk::prepare(&pb2.walk_inputs(), &posture).py_err()?;
         cancel.check()?;
-        let run = walk::run(&pb2.walk_inputs(), &plan, gain, &mut |_, _| {}).py_err()?;
+        let run = engine.run(&pb2.walk_inputs(), &plan, gain, &mut |_, _| {}).py_err()?;
         Ok((plan, run))
     })?;
     Ok(Simulation {

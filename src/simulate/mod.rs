@@ -148,6 +148,11 @@ pub struct ContactSpec {
     pub tangential_damping: f64,
     /// A contact point slips when its tangential speed exceeds this, m/s. Default 0.01. Must be > 0.
     pub slip_speed: f64,
+    /// MuJoCo engine only (`--engine mujoco`): the mass, kg, with which MuJoCo's `solref` (an acceleration law in
+    /// the contact's constraint space) is matched to `stiffness` and `damping`, a parameter our contact model
+    /// does not have. Default (null): half the robot's mass. Must be > 0. `.ci/compare_engines.sh` reports the
+    /// engines' comparison over 8 kg, the default and 128 kg.
+    pub mujoco_mass: Option<f64>,
 }
 
 impl Default for ContactSpec {
@@ -159,6 +164,7 @@ impl Default for ContactSpec {
             tangential_stiffness: 1e6,
             tangential_damping: 2000.0,
             slip_speed: 0.01,
+            mujoco_mass: None,
         }
     }
 }

@@ -5,7 +5,8 @@
 //! The robot is [`crate::model::mjcf::to_mjcf_with`] of the walk's model: qpos = qvel = our q, q̇; the
 //! problem's `simulation.dt` as the time step (`implicitfast`); the joints unlimited (as in our simulator) with
 //! the model's viscous damping and no armature (the model has none); contact spheres at the foot points with
-//! `solref` matched to `simulation.contact` (k, c per point carrying half the robot, [`crate::model::mjcf::solref`]),
+//! `solref` matched to `simulation.contact` (k, c per point carrying `simulation.contact.mujoco_mass`, default half
+//! the robot, [`crate::model::mjcf::solref`]),
 //! μ = `simulation.contact.friction` on an elliptic cone; the terrain's raised treads as boxes; one `<general>`
 //! servo per actuated joint with the controller's PD gains (ctrl = τ_ff + kp q_ref + kd q̇_ref, the kd part
 //! implicit as in our plant, forcerange = ± effort when the problem limits torques).
@@ -27,12 +28,6 @@ use crate::gait::plan::GaitPlan;
 use crate::model::mjcf::{self, ContactLaw, MjcfOptions};
 use crate::terrain::TerrainSpec;
 
-/// Environment variable overriding the mass (kg) the contacts' `solref` maps k and c with
-/// ([`crate::model::mjcf::solref`]; default [`crate::model::mjcf::contact_mass`], half the robot): MuJoCo's contact
-/// law is an acceleration law in the contact's constraint space, so matching N/m and N·s/m needs a mass the
-/// simulator's model does not have (`.ci/compare_engines.sh` reports the comparison over a range of it).
-pub const CONTACT_MASS_VAR: &str = "POSTURE_OPT_MUJOCO_CONTACT_MASS";
-
 /// Environment variable naming a file the walk's MJCF is written to (for inspection in MuJoCo's own tools).
 pub const DUMP_VAR: &str = "POSTURE_OPT_MUJOCO_MJCF";
 
@@ -43,20 +38,7 @@ pub fn walk_mjcf(inputs: &WalkInputs, stand: &[f64]) -> Result<(String, [Vec<f64
     let gains = super::controller::JointGains::new(model, &sim.control, inputs.file)?;
     let servo = [gains.kp.clone(), gains.kd.clone()];
     let (floor, terrain) = terrain_boxes(inputs.terrain);
-    let mut contact_mass = mjcf::contact_mass(model);
-    if let Ok(v) = std::env::var(CONTACT_MASS_VAR) {
-        contact_mass = v
-            .parse::<f64>()
-            .ok()
-            .filter(|m| m.is_finite() && *m > 0.0)
-            .ok_or_else(|| {
-                crate::error::Error::invalid(
-                    "(environment)",
-                    CONTACT_MASS_VAR,
-                    format!("must be a mass > 0 kg (got {v:?})"),
-                )
-            })?;
-    }
+    let contact_mass = sim.contact.mujoco_mass.unwrap_or_else(|| mjcf::contact_mass(model));
     let opts = MjcfOptions {
         contact_mass: Some(contact_mass),
         timestep: sim.dt,

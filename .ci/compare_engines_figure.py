@@ -33,7 +33,7 @@ def main():
     runs = {"posture-opt": f"{case}~{posture}~posture-opt~", "mujoco": f"{case}~{posture}~mujoco~default"}
     fig, ax = plt.subplots(4, 1, figsize=(10, 9), sharex=True)
     for (engine, d), style in zip(runs.items(), ["-", "--"]):
-        t, drmsi, head, right, left = load(out / "runs" / d / f"timeseries_{label}.csv")
+        t, drmsi, head, right, left = load(out / "runs" / d / f"timeseries_{posture}_{label}.csv")
         ax[0].plot(t, drmsi, style, label=engine, lw=0.9)
         ax[1].plot(t, head, style, label=engine, lw=0.9)
         ax[2].step(t, right, style, label=engine, lw=0.9, where="post")
@@ -46,7 +46,9 @@ def main():
         a.set_ylabel(f"{side} foot")
     ax[3].set_xlabel("t (s)")
     ax[0].legend()
-    ax[0].set_title(f"{case} {posture} {label}: our simulator vs MuJoCo 3.17 (default contact mass)")
+    gain = ", ".join(label.split("_")[1:])
+    ax[0].set_title(f"{case}: {posture} posture, K_p = diag[{gain}] N/m; our simulator vs MuJoCo 3.17 "
+                    "(default contact mass)")
     fig.tight_layout()
     fig.savefig(out / "engines.png", dpi=110)
     print(out / "engines.png")

@@ -94,6 +94,12 @@ fn the_same_input_gives_the_same_exit_code_and_field_from_every_command() {
         ),
         (
             even,
+            vec!["simulation.contact.mujoco_mass=-1"],
+            2,
+            "simulation.contact.mujoco_mass",
+        ),
+        (
+            even,
             vec!["optimize.solver.fd_step=1e308"],
             2,
             "optimize.solver.fd_step",

@@ -79,7 +79,13 @@ impl SimulationSpec {
             "> 0 m/s",
         )?;
         if let Some(m) = c.mujoco_mass {
-            check(file, "contact.mujoco_mass", fin(m) && m > 0.0, m, "> 0 kg, or null (half the robot)")?;
+            check(
+                file,
+                "contact.mujoco_mass",
+                fin(m) && m > 0.0,
+                m,
+                "> 0 kg, or null (half the robot)",
+            )?;
         }
         let k = &self.control;
         for (name, pd) in [

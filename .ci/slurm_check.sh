@@ -54,6 +54,7 @@ finish() {
     exit "$rc"
 }
 trap finish EXIT
+trap 'reason="line $LINENO failed: $BASH_COMMAND"' ERR
 
 # The README quotes the example files verbatim: each block follows a `<!-- file: PATH -->` line.
 readme_block() {
@@ -67,11 +68,11 @@ log "README.md quotes examples/slurm/study_array.sbatch and submit.sh verbatim"
 if ! command -v sbatch >/dev/null; then
     log "installing slurmctld slurmd slurm-client munge"
     mkdir -p "$state/log"
-    { apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y slurmctld slurmd slurm-client munge; } \
+    { apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends slurmctld slurmd slurm-client munge; } \
         >"$state/log/apt.log" 2>&1 || { tail -n 30 "$state/log/apt.log"; fail "apt-get install failed"; }
 fi
-version=$(sinfo --version)
-log "$version; $(dpkg-query -W -f='munge ${Version}' munge 2>/dev/null || munge --version)"
+version="slurm-wlm $(dpkg-query -W -f='${Version}' slurmctld 2>/dev/null || echo '(not from apt)')"
+log "$version, munge $(dpkg-query -W -f='${Version}' munge 2>/dev/null || echo '(not from apt)')"
 
 # A /dev/null that is not the character device (seen in containers) makes munged fail.
 [ -c /dev/null ] || { rm -f /dev/null; mknod -m 666 /dev/null c 1 3; }
@@ -142,22 +143,42 @@ work=$(mktemp -d /tmp/posture-opt-slurm.XXXXXX)
 mkdir "$work/problems"
 cp problems/gain-study.json "$work/problems/"
 cd "$work"
-log "submitting examples/slurm/submit.sh --wait from $work"
-t=$SECONDS
-merge=$(timeout 600 "$repo/examples/slurm/submit.sh" --wait 2>submit.err) || {
-    cat submit.err
-    array=$(sed -n 's/^submitted array job //p' submit.err)
-    fail "the array or the merge failed or timed out"
+# One line per job (array task or merge): id, name, state, exit code, run time, as the controller holds them.
+job_line() {
+    awk '{
+        for (i = 1; i <= NF; i++) { k = $i; sub(/=.*/, "", k); v[k] = substr($i, length(k) + 2) }
+        id = ("ArrayTaskId" in v) ? v["ArrayJobId"] "_" v["ArrayTaskId"] : v["JobId"]
+        printf "    %-6s %-17s %-10s exit %-5s run %s\n", id, v["JobName"], v["JobState"], v["ExitCode"], v["RunTime"]
+        delete v
+    }'
 }
+job_states() {
+    scontrol show job -o "$array" | job_line | sort
+    [ -z "$merge" ] || scontrol show job -o "$merge" | job_line
+}
+log "submitting examples/slurm/submit.sh from $work"
+t=$SECONDS
+rc=0
+merge=$("$repo/examples/slurm/submit.sh" 2>submit.err) || rc=$?
 array=$(sed -n 's/^submitted array job //p' submit.err)
-log "array job $array and merge job $merge done in $((SECONDS - t)) s"
-grep -h "JobId=${array}_\|JobId=$merge " "$state/log/jobcomp.txt" 2>/dev/null |
-    sed -E 's/.*(JobId=[^ ]+).*(JobState=[^ ]+).*(StartTime=[^ ]+).*(EndTime=[^ ]+).*/    \1 \2 \3 \4/' || true
-cat slurm-*.out
+[ "$rc" -eq 0 ] || { cat submit.err; fail "submit.sh failed"; }
+# Poll the queue every second (sbatch --wait polls after 2, 8, then every 32 s, and exits 0 when Slurm cancels
+# the merge because a task failed), then check every job's final state.
+while [ -n "$(squeue -h -j "$array,$merge" -o %i 2>/dev/null)" ]; do
+    [ $((SECONDS - t)) -lt 600 ] || { job_states; fail "the jobs did not finish in 600 s"; }
+    sleep 1
+done
+log "array job $array and merge job $merge left the queue after $((SECONDS - t)) s"
+states=$(job_states)
+echo "$states"
+tasks=$(grep -c "^    ${array}_" <<<"$states" || true)
+[ "$(grep -c ' COMPLETED  *exit 0:0 ' <<<"$states" || true)" -eq $((tasks + 1)) ] ||
+    fail "a job of the array or the merge did not complete (states above)"
+for f in slurm-*.out; do echo "    $f: $(tail -n 1 "$f")"; done
 
 t=$SECONDS
-posture-opt study problems/gain-study.json --threads "$(nproc)" --quiet --out single
-log "single run in $((SECONDS - t)) s"
+posture-opt study problems/gain-study.json --threads "$(nproc)" --quiet --out single >single.log
+log "single run in $((SECONDS - t)) s: $(tail -n 1 single.log)"
 
 merged=out/gain-study/study
 [ "$(cd single && find . -type f | sort)" = "$(cd $merged && find . -type f | sort)" ] ||
@@ -168,4 +189,4 @@ for f in $(cd single && find . -type f | sort); do
     n=$((n + 1))
 done
 log "compared: $(cd single && find . -type f -printf '%P\n' | sort | tr '\n' ' ')"
-reason="$version: $(ls -d shards/* | wc -l) array tasks + merge byte-identical to the single run in all $n files"
+reason="$version: $tasks array tasks + merge byte-identical to the single run in all $n files"

@@ -35,6 +35,7 @@ stop_started() {
 finish() {
     local rc=$?
     trap - EXIT
+    trap "" PIPE # a closed stdout must not stop the cleanup
     if [ "$rc" -ne 0 ]; then
         [ -n "$array$merge" ] && scancel $array $merge 2>/dev/null || true
         if [ -n "$work" ]; then
@@ -93,11 +94,12 @@ if pgrep -x slurmctld >/dev/null || pgrep -x slurmd >/dev/null; then
     pgrep -x slurmctld >/dev/null || fail "slurmd runs without slurmctld"
     pgrep -x slurmd >/dev/null || fail "slurmctld runs without slurmd"
 else
-    # One node, no cgroups (linuxproc + task/none load no cgroup plugin), no accounting.
+    # One node at 127.0.0.1 (its name need not resolve), no cgroups (linuxproc + task/none load no cgroup
+    # plugin), no accounting.
     mkdir -p /etc/slurm
     cat >/etc/slurm/slurm.conf <<EOF
 ClusterName=ci
-SlurmctldHost=$node
+SlurmctldHost=$node(127.0.0.1)
 SlurmUser=root
 SlurmdUser=root
 AuthType=auth/munge
@@ -120,11 +122,13 @@ ReturnToService=2
 SchedulerType=sched/backfill
 SlurmctldTimeout=30
 SlurmdTimeout=30
-NodeName=$node CPUs=$(nproc) State=UNKNOWN
+NodeName=$node NodeAddr=127.0.0.1 CPUs=$(nproc) State=UNKNOWN
 PartitionName=debug Nodes=$node Default=YES MaxTime=INFINITE State=UP
 EOF
-    slurmctld && started+=(slurmctld)
-    slurmd && started+=(slurmd)
+    slurmctld || fail "slurmctld did not start (see $state/log/slurmctld.log)"
+    started+=(slurmctld)
+    slurmd || fail "slurmd did not start (see $state/log/slurmd.log)"
+    started+=(slurmd)
     log "started slurmctld and slurmd (node $node, $(nproc) CPUs)"
 fi
 for i in $(seq 60); do

@@ -140,7 +140,9 @@ done
 log "node $node: $s"
 
 cargo build --release --locked --bin posture-opt
-export PATH="$repo/target/release:$PATH"
+target=$(cargo metadata --no-deps --format-version 1 | sed -n 's/.*"target_directory":"\([^"]*\)".*/\1/p')
+[ -x "$target/release/posture-opt" ] || fail "no $target/release/posture-opt after the build"
+export PATH="$target/release:$PATH"
 
 # A scratch folder holding problems/, as the README's commands expect; the jobs inherit PATH and the folder.
 work=$(mktemp -d /tmp/posture-opt-slurm.XXXXXX)
@@ -160,7 +162,7 @@ job_states() {
     scontrol show job -o "$array" | job_line | sort
     [ -z "$merge" ] || scontrol show job -o "$merge" | job_line
 }
-log "submitting examples/slurm/submit.sh from $work"
+log "submitting examples/slurm/submit.sh from $work ($(command -v posture-opt))"
 t=$SECONDS
 rc=0
 merge=$("$repo/examples/slurm/submit.sh" 2>submit.err) || rc=$?

@@ -27,7 +27,9 @@ if ! "$PY" -c 'import matplotlib' 2>/dev/null; then
 fi
 MJ=$("$PY" -c 'import mujoco, os; print(os.path.dirname(os.path.abspath(mujoco.__file__)))')
 ln -sf libmujoco.so.3.17.0 "$MJ/libmujoco.so"
+start=$SECONDS
 MUJOCO_DYNAMIC_LINK_DIR="$MJ" cargo build --release --locked --quiet --features mujoco --bin posture-opt
+built=$SECONDS
 BIN=target/release/posture-opt
 OUT=out/compare-engines
 rm -rf "$OUT"
@@ -70,5 +72,6 @@ for c in "${cases[@]}"; do
     done
 done
 wait
+echo "compare engines: the mujoco build took $((built - start)) s, the walks $((SECONDS - built)) s"
 python3 .ci/compare_engines.py "$OUT"
 "$PY" .ci/compare_engines_figure.py "$OUT"

@@ -10,7 +10,8 @@
 #
 # Installs what it needs: a venv under target/pyenv-mujoco with PyPI's mujoco==3.17.0 (pinned), whose
 # libmujoco.so.3.17.0 the `mujoco` cargo feature links dynamically (MUJOCO_DYNAMIC_LINK_DIR at build time,
-# LD_LIBRARY_PATH at run time).
+# LD_LIBRARY_PATH at run time). It leaves target/release/posture-opt built with the feature (it then needs
+# LD_LIBRARY_PATH to start); `cargo build --release` restores the default build, so .ci/run runs it last.
 #
 #   bash .ci/compare_engines.sh            # CONTACT_MASSES="8 128" (kg): MuJoCo's solref mass, besides the default
 set -euo pipefail

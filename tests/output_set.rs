@@ -222,3 +222,40 @@ fn a_manifest_naming_files_outside_its_folder_deletes_nothing_outside() {
     assert_eq!(std::fs::read_to_string(d.join("victim.txt")).unwrap(), "keep");
     assert_eq!(names(&out), [MANIFEST, "b.csv"]);
 }
+
+#[test]
+fn a_user_folder_deeper_than_path_max_is_refused_naming_its_files_without_walking_it() {
+    let d = tmp("deep");
+    let proj = d.join("proj");
+    std::fs::create_dir_all(&proj).unwrap();
+    std::fs::write(proj.join("thesis.tex"), "draft").unwrap();
+    // 301 nested folders of 24 characters (7,500 bytes of path, beyond PATH_MAX): two chains of 150, each
+    // within PATH_MAX, the second moved into the first. Walking it by absolute paths failed with "File name too
+    // long" instead of the refusal.
+    let chain: PathBuf = std::iter::repeat_n("dddddddddddddddddddddddd", 150).collect();
+    std::fs::create_dir_all(proj.join(&chain)).unwrap();
+    std::fs::create_dir_all(d.join("y").join(&chain)).unwrap();
+    std::fs::rename(d.join("y"), proj.join(&chain).join("y")).unwrap();
+    let before = names(&proj);
+    let e = set(&proj, &[("summary.json", "new")]).unwrap_err();
+    let msg = e.to_string();
+    assert_refused(
+        e,
+        "did not write (dddddddddddddddddddddddd/, thesis.tex; no manifest of posture-opt)",
+    );
+    assert!(msg.len() < 600 && !msg.contains('\n'), "{msg}");
+    assert_eq!(names(&proj), before);
+    assert!(proj.join("dddddddddddddddddddddddd/dddddddddddddddddddddddd").is_dir());
+}
+
+#[test]
+fn a_file_name_with_a_newline_is_named_on_one_line() {
+    let d = tmp("newline");
+    let proj = d.join("proj");
+    std::fs::create_dir_all(&proj).unwrap();
+    std::fs::write(proj.join("notes\nfinal.txt"), "mine").unwrap();
+    let e = set(&proj, &[("summary.json", "new")]).unwrap_err();
+    assert!(!e.to_string().contains('\n'), "{e}");
+    assert_refused(e, "did not write (notes\\nfinal.txt;");
+    assert_eq!(std::fs::read_to_string(proj.join("notes\nfinal.txt")).unwrap(), "mine");
+}

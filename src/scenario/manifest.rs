@@ -88,34 +88,70 @@ pub enum Ownership {
 }
 
 /// Up to three names of a list, then "and N more".
+/// Control characters (a newline in a file name) are escaped, so that the message stays one line.
 fn some(names: &[String]) -> String {
-    let mut s = names.iter().take(3).cloned().collect::<Vec<_>>().join(", ");
+    let shown = |n: &String| -> String {
+        n.chars()
+            .map(|c| {
+                if c.is_control() {
+                    c.escape_default().to_string()
+                } else {
+                    c.to_string()
+                }
+            })
+            .collect()
+    };
+    let mut s = names.iter().take(3).map(shown).collect::<Vec<_>>().join(", ");
     if names.len() > 3 {
         s.push_str(&format!(" and {} more", names.len() - 3));
     }
     s
 }
 
-/// Whether `dir` (a real folder) is empty, a set posture-opt wrote (its manifest accounts for every entry, each
-/// file's size and hash unchanged), one being written, or anything else.
-pub fn ownership(dir: &Path) -> Result<Ownership> {
-    let entries = scan(dir)?;
-    if entries.is_empty() {
-        return Ok(Ownership::Empty);
+/// Largest `.manifest` read, bytes: a larger file of that name is not one of posture-opt's.
+const MAX_MANIFEST_BYTES: u64 = 16 << 20;
+
+/// The entries of `dir` itself (not recursively) by name, and the text of its `.manifest` when that is a regular
+/// file of at most [`MAX_MANIFEST_BYTES`] (else empty: not a manifest of posture-opt).
+fn top_level(dir: &Path) -> Result<(Vec<(String, Entry)>, String)> {
+    let mut entries = Vec::new();
+    for entry in std::fs::read_dir(dir).map_err(|e| io(dir, e))? {
+        let entry = entry.map_err(|e| io(dir, e))?;
+        let t = entry.file_type().map_err(|e| io(&entry.path(), e))?;
+        let kind = match (t.is_dir(), t.is_file()) {
+            (true, _) => Entry::Dir,
+            (_, true) => Entry::File(entry.metadata().map_err(|e| io(&entry.path(), e))?.len()),
+            _ => Entry::Other,
+        };
+        entries.push((entry.file_name().to_string_lossy().to_string(), kind));
     }
-    let text = match entries.get(MANIFEST) {
-        Some((p, Entry::File(_))) => std::fs::read_to_string(p).unwrap_or_default(),
+    entries.sort_by(|a, b| a.0.cmp(&b.0));
+    let text = match entries.iter().find(|(n, _)| n == MANIFEST) {
+        Some((_, Entry::File(len))) if *len <= MAX_MANIFEST_BYTES => {
+            std::fs::read_to_string(dir.join(MANIFEST)).unwrap_or_default()
+        }
         _ => String::new(),
     };
+    Ok((entries, text))
+}
+
+/// Whether `dir` (a real folder) is empty, a set posture-opt wrote (its manifest accounts for every entry, each
+/// file's size and hash unchanged), one being written, or anything else. Only the folder itself is read when it
+/// has no manifest of posture-opt, and only the sub-folders its manifest lists files in otherwise: a folder of the
+/// user's (a home folder, a deep tree) is refused at once, whatever lies below it.
+pub fn ownership(dir: &Path) -> Result<Ownership> {
+    let (top, text) = top_level(dir)?;
+    if top.is_empty() {
+        return Ok(Ownership::Empty);
+    }
     let mut lines = text.lines();
     match lines.next() {
         Some(HEADER_PARTIAL) => return Ok(Ownership::Partial),
         Some(HEADER) => {}
         _ => {
-            let names: Vec<String> = entries
+            let names: Vec<String> = top
                 .iter()
-                .filter(|(n, _)| !n.contains('/'))
-                .map(|(n, (_, k))| if *k == Entry::Dir { format!("{n}/") } else { n.clone() })
+                .map(|(n, k)| if *k == Entry::Dir { format!("{n}/") } else { n.clone() })
                 .collect();
             return Ok(Ownership::Foreign(format!(
                 "holds files posture-opt did not write ({}; no manifest of posture-opt)",
@@ -131,24 +167,32 @@ pub fn ownership(dir: &Path) -> Result<Ownership> {
         }
     }
     let is_parent = |rel: &str| listed.keys().any(|n| n.starts_with(&format!("{rel}/")));
-    let mut foreign = Vec::new();
-    let mut changed = Vec::new();
-    for (rel, (p, kind)) in &entries {
-        match kind {
-            Entry::File(_) if rel == MANIFEST => {}
-            Entry::File(len) => match listed.get(rel.as_str()) {
-                None => foreign.push(rel.clone()),
-                Some((l, h)) => {
-                    if l != len || format!("{:016x}", fnv1a(p)?) != *h {
-                        changed.push(rel.clone());
+    let (mut foreign, mut changed) = (Vec::new(), Vec::new());
+    let mut stack = vec![(String::new(), top)];
+    while let Some((prefix, entries)) = stack.pop() {
+        for (name, kind) in entries {
+            let rel = format!("{prefix}{name}");
+            match kind {
+                Entry::File(_) if rel == MANIFEST => {}
+                Entry::File(len) => match listed.get(rel.as_str()) {
+                    None => foreign.push(rel),
+                    Some((l, h)) => {
+                        if *l != len || format!("{:016x}", fnv1a(&dir.join(&rel))?) != *h {
+                            changed.push(rel);
+                        }
                     }
+                },
+                // Only a folder holding listed files is read; any other is foreign, unread.
+                Entry::Dir if is_parent(&rel) => {
+                    stack.push((format!("{rel}/"), top_level(&dir.join(&rel))?.0));
                 }
-            },
-            Entry::Dir if is_parent(rel) => {}
-            Entry::Dir => foreign.push(format!("{rel}/")),
-            Entry::Other => foreign.push(rel.clone()),
+                Entry::Dir => foreign.push(format!("{rel}/")),
+                Entry::Other => foreign.push(rel),
+            }
         }
     }
+    foreign.sort();
+    changed.sort();
     Ok(if !foreign.is_empty() {
         Ownership::Foreign(format!("holds files posture-opt did not write ({})", some(&foreign)))
     } else if !changed.is_empty() {

@@ -213,6 +213,20 @@ fn export_to_a_regular_file_and_a_symlink_to_one_replaces_the_file_and_keeps_the
 }
 
 #[test]
+fn export_over_a_private_file_keeps_its_mode() {
+    use std::os::unix::fs::PermissionsExt;
+    let d = tmp("private");
+    let f = d.join("robot.urdf");
+    std::fs::write(&f, "old").unwrap();
+    std::fs::set_permissions(&f, std::fs::Permissions::from_mode(0o600)).unwrap();
+    let o = run(&["export", "urdf", "-o", f.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(std::fs::read_to_string(&f).unwrap().contains("<robot"));
+    let mode = std::fs::metadata(&f).unwrap().permissions().mode() & 0o777;
+    assert_eq!(mode, 0o600, "the replaced file's mode was {mode:o}");
+}
+
+#[test]
 fn study_and_study_merge_write_whole_sets_and_refuse_user_folders() {
     let d = tmp("study");
     let pb = problem("even.json");

@@ -259,3 +259,16 @@ fn a_file_name_with_a_newline_is_named_on_one_line() {
     assert_refused(e, "did not write (notes\\nfinal.txt;");
     assert_eq!(std::fs::read_to_string(proj.join("notes\nfinal.txt")).unwrap(), "mine");
 }
+
+#[test]
+fn a_private_output_folder_stays_private_when_its_set_is_replaced() {
+    use std::os::unix::fs::PermissionsExt;
+    let d = tmp("mode");
+    let out = d.join("out");
+    set(&out, &[("a.csv", "1")]).unwrap();
+    std::fs::set_permissions(&out, std::fs::Permissions::from_mode(0o700)).unwrap();
+    set(&out, &[("a.csv", "2")]).unwrap();
+    let mode = std::fs::metadata(&out).unwrap().permissions().mode() & 0o777;
+    assert_eq!(mode, 0o700, "the replaced folder's mode was {mode:o}");
+    assert_eq!(std::fs::read_to_string(out.join("a.csv")).unwrap(), "2");
+}

@@ -2,8 +2,8 @@
 //! I/O error every output reports.
 //!
 //! A single file is written to a temporary file beside it (`.<name>.posture-opt-tmp.<pid>`) under the output's lock
-//! ([`super::lock`]) and renamed over it, so a reader never sees half of it; leftovers of killed runs (that name,
-//! regular files) are deleted by the next write. An existing output that is not a regular file (a device such as
+//! ([`super::lock`]) and renamed over it (with the replaced file's permissions), so a reader never sees half of it;
+//! leftovers of killed runs (that name, regular files) are deleted by the next write. An existing output that is not a regular file (a device such as
 //! `/dev/null`, a FIFO, or a symbolic link to one) is written through: opened and written, never replaced. A
 //! symbolic link to a regular file keeps pointing at it: the file it names is replaced.
 
@@ -114,12 +114,22 @@ pub fn write_file(path: &Path, contents: &[u8]) -> Result<PathBuf> {
             }
             let tmp = parent.join(own_leftover(&name, "tmp"));
             let target = parent.join(&name);
-            let r =
-                write_new(&tmp, contents).and_then(|_| std::fs::rename(&tmp, &target).map_err(|e| io_error(path, e)));
+            let r = write_new(&tmp, contents)
+                .and_then(|_| keep_mode(&target, &tmp))
+                .and_then(|_| std::fs::rename(&tmp, &target).map_err(|e| io_error(path, e)));
             if r.is_err() {
                 let _ = std::fs::remove_file(&tmp);
             }
             r.map(|_| path.to_path_buf())
         }
+    }
+}
+
+/// Gives `new` the permissions of `old`, when `old` exists (a replaced file or folder keeps its mode: a private
+/// file stays private).
+pub fn keep_mode(old: &Path, new: &Path) -> Result<()> {
+    match std::fs::metadata(old) {
+        Ok(m) => std::fs::set_permissions(new, m.permissions()).map_err(|e| io_error(new, e)),
+        Err(_) => Ok(()),
     }
 }

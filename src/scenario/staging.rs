@@ -5,16 +5,16 @@
 //!   a second run into the same folder is refused (exit 1). The kernel releases it when the process dies.
 //! - **Staging.** The whole set is written into a staging folder beside the target, `.<name>.posture-opt-stage.<pid>`,
 //!   whose `.manifest` says "being written" from its creation; at the end the manifest lists every file (size and
-//!   FNV-1a hash) and the staging folder is swapped with the target by one atomic exchange (Linux
-//!   `renameat2(RENAME_EXCHANGE)` through rustix; elsewhere two renames, the old set parked as
-//!   `.<name>.posture-opt-old.<pid>` and put back by the next run if interrupted between them).
+//!   FNV-1a hash), the staging folder takes the replaced folder's permissions and is swapped with the target by one
+//!   atomic exchange (Linux `renameat2(RENAME_EXCHANGE)` through rustix; elsewhere two renames, the old set parked
+//!   as `.<name>.posture-opt-old.<pid>` and put back by the next run if interrupted between them).
 //! - **Ownership.** It replaces only an empty folder or one whose manifest accounts for every entry, unchanged
 //!   ([`super::manifest::ownership`]). A folder holding anything else is refused with exit 1, before any work and
 //!   again just before the swap, and left untouched. The replaced set is deleted file by file from its manifest.
 //! - **Leftovers.** It deletes only leftovers of its own: beside the target, named as above and holding one of
 //!   its manifests. Anything else, whatever its name, is left alone.
 
-use super::files::{io_error as io, is_own_leftover, own_leftover, place, refused, write_new};
+use super::files::{io_error as io, is_own_leftover, keep_mode, own_leftover, place, refused, write_new};
 use super::lock::FileLock;
 pub use super::manifest::{manifest, MANIFEST};
 use super::manifest::{ownership, remove_listed, Ownership, HEADER_PARTIAL};
@@ -122,6 +122,7 @@ impl OutputSet {
             .and_then(|written| {
                 let body = manifest(&stage)?;
                 write_new(&stage.join(MANIFEST), body.as_bytes())?;
+                keep_mode(&self.target(), &stage)?;
                 self.check_replaceable()?;
                 self.swap(&stage)?;
                 Ok(written)

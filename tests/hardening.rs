@@ -251,6 +251,33 @@ fn gain_labels_1e19_and_1e20_differ() {
 }
 
 #[test]
+fn simulate_with_a_gain_of_1e_300_writes_short_file_names_instead_of_failing_on_a_300_digit_one() {
+    use posture_opt::simulate::walk::gain_label;
+    assert_eq!(gain_label([20.0, 290.0, 1e-300]), "kp_20_290_1e-300");
+    assert_eq!(gain_label([0.0001, 0.0, 1e-5]), "kp_0.0001_0_1e-5");
+    assert_ne!(gain_label([0.0, 0.0, 1e-300]), gain_label([0.0, 0.0, 2e-300]));
+    let out = tmp("tiny-gain").join("sim");
+    let o = bin()
+        .args([
+            "simulate",
+            &root().join("problems/even.json").display().to_string(),
+            "--quiet",
+        ])
+        .args([
+            "--set",
+            "simulation.gains=[[20,290,1e-300]]",
+            "--set",
+            "simulation.duration=0.05",
+        ])
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(out.join("timeseries_nominal_kp_20_290_1e-300.csv").is_file());
+}
+
+#[test]
 fn two_equal_gain_sets_are_rejected() {
     let o = run(&[
         "simulate",

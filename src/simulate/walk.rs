@@ -226,9 +226,17 @@ fn finish(mut w: Walker, gain: [f64; 3], wall: f64) -> WalkResult {
     }
 }
 
-/// `kp_20_290_1000` for K_p = diag[20, 290, 1000].
+/// `kp_20_290_1000` for K_p = diag[20, 290, 1000]; a gain below 1e-4 (not 0) in exponent form, `kp_20_290_1e-300`.
 pub fn gain_label(g: [f64; 3]) -> String {
-    // Rust's shortest round-trip form: `20` for 20.0, every distinct gain a distinct label (no integer cast).
-    let f = |v: f64| format!("{}", v + 0.0);
+    // Rust's shortest round-trip forms: `20` for 20.0, every distinct gain a distinct label (no integer cast). The
+    // plain form of a tiny gain has hundreds of digits (1e-300 made a file name too long for the file system);
+    // the exponent form has an `e`, which no plain form has, so the two never give the same label.
+    let f = |v: f64| {
+        if v != 0.0 && v.abs() < 1e-4 {
+            format!("{v:e}")
+        } else {
+            format!("{}", v + 0.0)
+        }
+    };
     format!("kp_{}_{}_{}", f(g[0]), f(g[1]), f(g[2]))
 }

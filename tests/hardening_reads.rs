@@ -167,6 +167,38 @@ fn step_length_1e308_is_refused_naming_the_field() {
     );
 }
 
+#[test]
+fn pd_gain_1e308_is_refused_naming_the_field_instead_of_a_simulation_blow_up() {
+    // `simulation.control.leg=[1e308,5]` exited 4 ("simulation blew up ... joint base_x has q = NaN").
+    refused_everywhere(
+        "simulation.control.leg=[1e308,5]",
+        "simulation.control.leg[0]",
+        "[-1e7, 1e7] N·m/rad (got 1e308)",
+    );
+    refused_everywhere(
+        "simulation.control.joints={\"l_knee\":[5,1e30]}",
+        "simulation.control.joints.l_knee[1]",
+        "N·m·s/rad (got 1e30)",
+    );
+    refused_everywhere(
+        "simulation.control.design_gain=1e308",
+        "simulation.control.design_gain",
+        "N/m (got 1e308)",
+    );
+}
+
+#[test]
+fn preview_weights_1e308_1e30_and_1e_300_are_refused_naming_the_field_instead_of_a_riccati_failure() {
+    // Each exited 4: "the preview-control Riccati equation did not converge", no file or field.
+    for (set, field) in [
+        ("gait.preview.q_error=1e308", "gait.preview.q_error"),
+        ("gait.preview.q_error=1e-300", "gait.preview.q_error"),
+        ("gait.preview.r_input=1e30", "gait.preview.r_input"),
+    ] {
+        refused_everywhere(set, field, "must be in [1e-12, 1e12]");
+    }
+}
+
 /// A two-link URDF with `joint` as its joint's inner elements and `inertia` as the child link's inertia.
 fn urdf(dir: &Path, joint: &str, inertia: &str) -> String {
     let text = format!(

@@ -31,6 +31,11 @@ use crate::dynamics::contact::Side;
 use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
 
+/// Smallest preview weight (`gait.preview.q_error`, `r_input`): 1e-300 left the Riccati iteration unconverged.
+pub const MIN_PREVIEW_WEIGHT: f64 = 1e-12;
+/// Largest preview weight: 1e30 left the Riccati iteration unconverged, 1e308 overflowed it (exit 4, no field).
+pub const MAX_PREVIEW_WEIGHT: f64 = 1e12;
+
 /// The `gait` section. Every field is optional; defaults are documented per field.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
@@ -94,9 +99,9 @@ pub struct PreviewSpec {
     pub sample_time: f64,
     /// Preview horizon, s. Default 1.6. Must be in [0.1, 5].
     pub horizon: f64,
-    /// Weight Q_e of the ZMP tracking error (m⁻²). Default 1. Must be > 0.
+    /// Weight Q_e of the ZMP tracking error (m⁻²). Default 1. Must be in [1e-12, 1e12].
     pub q_error: f64,
-    /// Weight R of the CoM jerk input. Default 1e-6. Must be > 0.
+    /// Weight R of the CoM jerk input. Default 1e-6. Must be in [1e-12, 1e12].
     pub r_input: f64,
     /// Passes of Kajita's second-stage correction (the multibody ZMP error of the planned motion fed back
     /// through the preview controller into the CoM trajectory). Default 3. Must be in [0, 20].
@@ -232,16 +237,16 @@ impl GaitSpec {
         check(
             file,
             "preview.q_error",
-            fin(p.q_error) && p.q_error > 0.0,
+            fin(p.q_error) && (MIN_PREVIEW_WEIGHT..=MAX_PREVIEW_WEIGHT).contains(&p.q_error),
             p.q_error,
-            "> 0",
+            "in [1e-12, 1e12]",
         )?;
         check(
             file,
             "preview.r_input",
-            fin(p.r_input) && p.r_input > 0.0,
+            fin(p.r_input) && (MIN_PREVIEW_WEIGHT..=MAX_PREVIEW_WEIGHT).contains(&p.r_input),
             p.r_input,
-            "> 0",
+            "in [1e-12, 1e12]",
         )?;
         check(
             file,

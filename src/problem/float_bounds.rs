@@ -3,6 +3,7 @@
 //! `optimize.head.height = 1e308` made `solve` busy-loop, `analyze` exit 4 and `simulate` blame another field).
 //! The other checks of each field (finite, ≥ 0, ordered) are the sections' own `validate`.
 
+use super::bounds::MAX_GAIN;
 use super::ProblemSpec;
 use crate::error::{Error, Result};
 
@@ -25,6 +26,10 @@ pub const MAX_INDEX_SCALE: f64 = 1e6;
 pub const MAX_CONTACT_STIFFNESS: f64 = 1e9;
 /// Largest contact damping (normal and tangential), N·s/m.
 pub const MAX_CONTACT_DAMPING: f64 = 1e7;
+/// Largest joint PD stiffness k_p, N·m/rad: over 1000 times the defaults (1e30 made `simulate` blow up, exit 4).
+pub const MAX_PD_STIFFNESS: f64 = 1e7;
+/// Largest joint PD damping k_d, N·m·s/rad.
+pub const MAX_PD_DAMPING: f64 = 1e5;
 
 pub use crate::error::num as short;
 
@@ -168,6 +173,22 @@ fn listed_fields(spec: &ProblemSpec, fields: &mut Vec<Field>) {
     }
     for (n, v) in &p.joints_deg {
         fields.push((format!("posture.joints_deg.{n}"), *v, MAX_ANGLE.to_degrees(), "deg"));
+    }
+    let k = &spec.simulation.control;
+    let groups = [
+        ("leg", k.leg),
+        ("toe", k.toe),
+        ("trunk", k.trunk),
+        ("neck", k.neck),
+        ("arm", k.arm),
+    ];
+    let named = k.joints.iter().map(|(n, pd)| (format!("joints.{n}"), *pd));
+    for (g, [kp, kd]) in groups.iter().map(|(g, pd)| (g.to_string(), *pd)).chain(named) {
+        fields.push((format!("simulation.control.{g}[0]"), kp, MAX_PD_STIFFNESS, "N·m/rad"));
+        fields.push((format!("simulation.control.{g}[1]"), kd, MAX_PD_DAMPING, "N·m·s/rad"));
+    }
+    if let Some(g) = k.design_gain {
+        fields.push(("simulation.control.design_gain".into(), g, MAX_GAIN, "N/m"));
     }
     if let Some(b) = &p.base {
         fields.push(("posture.base.x".into(), b.x, MAX_POSITION, "m"));

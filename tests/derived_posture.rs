@@ -217,11 +217,7 @@ fn derivation_mirrors_the_stance_when_only_one_foot_can_lead_and_midstance_says_
         assert!(d.point_position(&m, p)[1].abs() < 1e-6, "a sole point off the ground");
     }
     for i in (0..m.nv).filter(|&i| m.actuated[i]) {
-        assert!(
-            dv.q[i] >= m.lower[i] - 1e-12 && dv.q[i] <= m.upper[i] + 1e-12,
-            "{}",
-            m.joint_name[i]
-        );
+        assert!(dv.q[i] >= m.lower[i] - 1e-12 && dv.q[i] <= m.upper[i] + 1e-12, "{}", m.joint_name[i]);
     }
     // The hips cannot go down to 0.92: a shin that cannot lean forward keeps the right leg almost straight.
     assert!(dv.waist_ratio > 0.95, "hips at {}", dv.waist_ratio);
@@ -246,8 +242,5 @@ fn underivable_posture_names_the_joints_at_their_limits() {
         lift: 0.0,
     };
     let e = derive(&m, &double_support(), &t).unwrap_err();
-    assert!(
-        e.contains("at their limits:") && e.contains("ankle lower 0.000 rad"),
-        "{e}"
-    );
+    assert!(e.contains("at their limits:") && e.contains("ankle lower 0.000 rad"), "{e}");
 }

@@ -130,17 +130,7 @@ pub fn derive(model: &Model, contacts: &[Contact], t: &DeriveTargets) -> Result<
     let mut found = search(model, &mut d, &chains, leg, contacts, t);
     let mut stance = t.stance;
     if found.0 > TOLERANCE && contacts.len() == 2 && t.stance != 0.0 {
-        let mirrored = search(
-            model,
-            &mut d,
-            &chains,
-            leg,
-            contacts,
-            &DeriveTargets {
-                stance: -t.stance,
-                ..*t
-            },
-        );
+        let mirrored = search(model, &mut d, &chains, leg, contacts, &DeriveTargets { stance: -t.stance, ..*t });
         if mirrored.0 <= TOLERANCE {
             (found, stance) = (mirrored, -t.stance);
         }
@@ -180,10 +170,7 @@ fn search(
     let mut best: Option<(f64, f64, Vec<f64>)> = None;
     // Knee bends of both signs per leg, and straight legs (for limits that allow no usual bend).
     let starts = [[1.0, 1.0], [-1.0, -1.0], [1.0, -1.0], [-1.0, 1.0], [0.0, 0.0]];
-    let structured: Vec<Vec<f64>> = starts
-        .iter()
-        .map(|&signs| start(model, d, chains, bend, signs))
-        .collect();
+    let structured: Vec<Vec<f64>> = starts.iter().map(|&signs| start(model, d, chains, bend, signs)).collect();
     let scattered = (1..=SCATTERED).map(|k| scattered_start(model, chains, k));
     for (n, mut q) in structured.into_iter().chain(scattered).enumerate() {
         if n >= starts.len() && best.as_ref().is_some_and(|b| b.0 <= TOLERANCE) {
@@ -240,11 +227,7 @@ pub fn midstance(model: &Model, contacts: &[Contact], waist_ratio: f64) -> Resul
     let (Some((chains, leg)), Some(support)) = (legs(model, &mut d), contacts.first()) else {
         return Err(format!("{what}: the model has no legs or the posture no support"));
     };
-    let t = DeriveTargets {
-        waist_ratio,
-        stance: 0.0,
-        lift: 0.0,
-    };
+    let t = DeriveTargets { waist_ratio, stance: 0.0, lift: 0.0 };
     let (hard, mut q) = search(model, &mut d, &chains, leg, &contacts[..contacts.len().min(2)], &t);
     if hard > TOLERANCE {
         let limits = at_limits(model, &chains, &q);

@@ -64,10 +64,7 @@ pub fn posture(model: &Model, spec: &mut super::ProblemSpec, file: &str) -> Resu
     let stance = if dv.stance == t.stance {
         format!("the {second} ankle {:.4} m ahead", dv.stance)
     } else {
-        format!(
-            "the {second} ankle {:.4} m behind (ahead is outside the joint limits)",
-            -dv.stance
-        )
+        format!("the {second} ankle {:.4} m behind (ahead is outside the joint limits)", -dv.stance)
     };
     let walk = match crate::posture::derive::midstance(model, &p.contacts, dv.waist_ratio) {
         Ok(()) => String::new(),

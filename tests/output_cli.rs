@@ -227,6 +227,23 @@ fn export_over_a_private_file_keeps_its_mode() {
 }
 
 #[test]
+fn init_to_standard_output_or_dev_null_does_not_say_it_wrote_a_problem_to_solve() {
+    let model = root().join("problems/models/humanoid18.json").display().to_string();
+    let o = run(&["init", &model, "-o", "-"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("\"model\""));
+    assert!(!stderr(&o).contains("wrote"), "{}", stderr(&o));
+    let o = run(&["init", &model, "-o", "/dev/null"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("wrote /dev/null"), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("solve /dev/null"), "{}", stderr(&o));
+    assert!(std::fs::metadata("/dev/null").unwrap().file_type().is_char_device());
+    let f = tmp("init").join("p.json");
+    let o = run(&["init", &model, "-o", f.to_str().unwrap()]);
+    assert!(stderr(&o).contains("(run: posture-opt solve"), "{}", stderr(&o));
+}
+
+#[test]
 fn study_and_study_merge_write_whole_sets_and_refuse_user_folders() {
     let d = tmp("study");
     let pb = problem("even.json");

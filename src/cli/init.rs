@@ -29,12 +29,17 @@ pub fn run(a: &InitArgs) -> Result<()> {
         .unwrap_or(Path::new("."));
     let model_ref = relative(&a.model, dir);
     let s = starter(&a.model, &model_ref, dir, terrain)?;
-    super::write_output(a.output.as_deref(), &s.json)?;
+    let wrote = super::write_output(a.output.as_deref(), &s.json)?;
     for line in &s.derived {
         eprintln!("derived: {line}");
     }
-    if let Some(p) = &a.output {
-        eprintln!("wrote {} (run: posture-opt solve {})", p.display(), p.display());
+    match &a.output {
+        // `-o -` printed it; a device or FIFO was written through: nothing there to solve.
+        Some(p) if wrote && std::fs::metadata(p).is_ok_and(|m| m.is_file()) => {
+            eprintln!("wrote {} (run: posture-opt solve {})", p.display(), p.display())
+        }
+        Some(p) if wrote => eprintln!("wrote {}", p.display()),
+        _ => {}
     }
     Ok(())
 }

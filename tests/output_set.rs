@@ -272,3 +272,13 @@ fn a_private_output_folder_stays_private_when_its_set_is_replaced() {
     assert_eq!(mode, 0o700, "the replaced folder's mode was {mode:o}");
     assert_eq!(std::fs::read_to_string(out.join("a.csv")).unwrap(), "2");
 }
+
+#[test]
+fn an_output_under_a_regular_file_is_refused_saying_it_is_not_a_folder() {
+    let d = tmp("under-file");
+    std::fs::write(d.join("f"), "mine").unwrap();
+    let e = set(&d.join("f/x/res"), &[("a.csv", "1")]).unwrap_err();
+    assert_refused(e, "f: is not a folder, so ");
+    assert_eq!(std::fs::read_to_string(d.join("f")).unwrap(), "mine");
+    assert_eq!(names(&d), ["f"]);
+}

@@ -49,6 +49,12 @@ pub fn place(out: &Path) -> Result<(PathBuf, String)> {
     while !existing.exists() {
         existing = existing.parent().unwrap_or(Path::new("/"));
     }
+    if !existing.is_dir() {
+        return Err(refused(
+            existing,
+            format!("is not a folder, so {} cannot be written inside it", out.display()),
+        ));
+    }
     let missing = parent.strip_prefix(existing).unwrap_or(Path::new(""));
     if missing.components().any(|c| !matches!(c, Component::Normal(_))) {
         return Err(Error::invalid(

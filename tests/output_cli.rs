@@ -213,6 +213,37 @@ fn export_to_a_regular_file_and_a_symlink_to_one_replaces_the_file_and_keeps_the
 }
 
 #[test]
+fn export_over_a_private_file_keeps_its_mode() {
+    use std::os::unix::fs::PermissionsExt;
+    let d = tmp("private");
+    let f = d.join("robot.urdf");
+    std::fs::write(&f, "old").unwrap();
+    std::fs::set_permissions(&f, std::fs::Permissions::from_mode(0o600)).unwrap();
+    let o = run(&["export", "urdf", "-o", f.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(std::fs::read_to_string(&f).unwrap().contains("<robot"));
+    let mode = std::fs::metadata(&f).unwrap().permissions().mode() & 0o777;
+    assert_eq!(mode, 0o600, "the replaced file's mode was {mode:o}");
+}
+
+#[test]
+fn init_to_standard_output_or_dev_null_does_not_say_it_wrote_a_problem_to_solve() {
+    let model = root().join("problems/models/humanoid18.json").display().to_string();
+    let o = run(&["init", &model, "-o", "-"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("\"model\""));
+    assert!(!stderr(&o).contains("wrote"), "{}", stderr(&o));
+    let o = run(&["init", &model, "-o", "/dev/null"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("wrote /dev/null"), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("solve /dev/null"), "{}", stderr(&o));
+    assert!(std::fs::metadata("/dev/null").unwrap().file_type().is_char_device());
+    let f = tmp("init").join("p.json");
+    let o = run(&["init", &model, "-o", f.to_str().unwrap()]);
+    assert!(stderr(&o).contains("(run: posture-opt solve"), "{}", stderr(&o));
+}
+
+#[test]
 fn study_and_study_merge_write_whole_sets_and_refuse_user_folders() {
     let d = tmp("study");
     let pb = problem("even.json");

@@ -92,6 +92,13 @@ fn the_same_input_gives_the_same_exit_code_and_field_from_every_command() {
             2,
             "simulation.contact.stiffness",
         ),
+        // Exit 3 "infeasible by 5.5e-17" before: a tolerance below the constraints' round-off.
+        (
+            even,
+            vec!["optimize.solver.feasibility_tolerance=1e-300"],
+            2,
+            "optimize.solver.feasibility_tolerance",
+        ),
         (
             even,
             vec!["simulation.contact.mujoco_mass=-1"],

@@ -6,6 +6,9 @@ use crate::model::Model;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
+/// Smallest `solver.feasibility_tolerance`, m or rad.
+pub const MIN_FEASIBILITY_TOLERANCE: f64 = 1e-14;
+
 /// `[lower, upper]` bounds.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
@@ -141,7 +144,8 @@ pub struct SolverSpec {
     pub max_iterations: usize,
     /// Stop when the step is below this (∞-norm, rad or m). Default 1e-7.
     pub step_tolerance: f64,
-    /// Constraint violation accepted as feasible, m or rad. Default 1e-9.
+    /// Constraint violation accepted as feasible, m or rad. Default 1e-9. Must be ≥ [`MIN_FEASIBILITY_TOLERANCE`]:
+    /// below it the round-off of the constraints themselves (≈ 1e-16 m) would decide feasibility.
     pub feasibility_tolerance: f64,
     /// Initial trust-region radius (∞-norm), rad or m. Default 0.1.
     pub trust_radius: f64,
@@ -319,6 +323,15 @@ impl OptimizeSpec {
             if !(v.is_finite() && v > 0.0) {
                 return Err(bad(f, format!("must be finite and > 0 (got {})", crate::error::num(v))));
             }
+        }
+        if s.feasibility_tolerance < MIN_FEASIBILITY_TOLERANCE {
+            return Err(bad(
+                "solver.feasibility_tolerance",
+                format!(
+                    "must be ≥ {MIN_FEASIBILITY_TOLERANCE:e} m or rad, above the constraints' round-off (got {})",
+                    crate::error::num(s.feasibility_tolerance)
+                ),
+            ));
         }
         if s.starts == 0 {
             return Err(bad("solver.starts", "must be ≥ 1 (the nominal)".into()));

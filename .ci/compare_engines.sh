@@ -8,28 +8,25 @@
 # the sign of the k_z change), comparison_tally.csv (their counts per contact mass) and engines.png (DRMSI(t),
 # head height and contact states of even.json nominal, k_z 1050, in both engines).
 #
-# Installs what it needs: a venv under target/pyenv-mujoco with PyPI's mujoco==3.17.0 (pinned), whose
-# libmujoco.so.3.17.0 the `mujoco` cargo feature links dynamically (MUJOCO_DYNAMIC_LINK_DIR at build time,
-# LD_LIBRARY_PATH at run time). It leaves target/release/posture-opt built with the feature (it then needs
-# LD_LIBRARY_PATH to start); `cargo build --release` restores the default build, so .ci/run runs it last.
+# Installs what it needs (.ci/mujoco_env.sh): a venv under target/pyenv-mujoco with PyPI's mujoco==3.17.0
+# (pinned), whose libmujoco.so.3.17.0 the `mujoco` cargo feature links dynamically (MUJOCO_DYNAMIC_LINK_DIR at
+# build time, LD_LIBRARY_PATH at run time). The binary is the release test build's (`cargo test --release
+# --features mujoco --no-run`, the build .ci/run's release tests make, so there it costs nothing); it leaves
+# target/release/posture-opt built with the feature (it then needs LD_LIBRARY_PATH to start; `cargo build
+# --release` restores the default build).
 #
 #   bash .ci/compare_engines.sh            # CONTACT_MASSES="8 128" (kg): MuJoCo's solref mass, besides the default
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export CARGO_BUILD_JOBS="${CARGO_BUILD_JOBS:-1}"
-VENV=target/pyenv-mujoco
-PY=$VENV/bin/python
-[ -x "$PY" ] || python3 -m venv "$VENV"
-if ! "$PY" -c 'import mujoco, sys; sys.exit(mujoco.__version__ != "3.17.0")' 2>/dev/null; then
-    "$PY" -m pip install --quiet --disable-pip-version-check mujoco==3.17.0
-fi
+source .ci/mujoco_env.sh
+PY=$MUJOCO_PY
 if ! "$PY" -c 'import matplotlib' 2>/dev/null; then
     "$PY" -m pip install --quiet --disable-pip-version-check matplotlib==3.10.0
 fi
-MJ=$("$PY" -c 'import mujoco, os; print(os.path.dirname(os.path.abspath(mujoco.__file__)))')
-ln -sf libmujoco.so.3.17.0 "$MJ/libmujoco.so"
+MJ=$MUJOCO_DYNAMIC_LINK_DIR
 start=$SECONDS
-MUJOCO_DYNAMIC_LINK_DIR="$MJ" cargo build --release --locked --quiet --features mujoco --bin posture-opt
+cargo test --release --locked --quiet --features mujoco --test mujoco_engine --no-run
 built=$SECONDS
 BIN=target/release/posture-opt
 OUT=out/compare-engines

@@ -4,4 +4,7 @@
 # leaves nothing beside it (tests/kill_outputs.rs). Takes a few minutes.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cargo test --release --locked --test kill_outputs -- --ignored --nocapture
+# POSTURE_OPT_RELEASE_TEST_FEATURES (set by .ci/run): the features of the release test build to share.
+features=()
+if [ -n "${POSTURE_OPT_RELEASE_TEST_FEATURES:-}" ]; then features=(--features "$POSTURE_OPT_RELEASE_TEST_FEATURES"); fi
+cargo test --release --locked "${features[@]}" --test kill_outputs -- --ignored --nocapture

@@ -106,8 +106,22 @@ fn to_json(v: &Bound<'_, PyAny>, path: &str, depth: usize) -> PyResult<Value> {
     )))
 }
 
-/// A vector of `n` finite floats (numpy array, list or tuple); `what` names it and its units in errors.
+/// Largest magnitude of an element of a state vector (m, rad, m/s, rad/s): beyond it the kinematics overflow to
+/// NaN (q = 1e308 gave an all-NaN mass matrix) long before any robot could be there.
+pub const MAX_STATE: f64 = 1e6;
+
+/// A vector of `n` real floats of magnitude ≤ [`MAX_STATE`] (numpy array, list or tuple); `what` names it and its
+/// units in errors. A complex array is refused (numpy would cast it to real, dropping the imaginary part).
 pub fn vector(v: &Bound<'_, PyAny>, n: usize, what: &str) -> PyResult<Vec<f64>> {
+    if let Ok(kind) = v.getattr("dtype").and_then(|d| d.getattr("kind")) {
+        let kind: String = kind.extract().unwrap_or_default();
+        if !matches!(kind.as_str(), "f" | "i" | "u") {
+            return Err(invalid(
+                what,
+                format!("expected real numbers (got an array of dtype kind {kind:?})"),
+            ));
+        }
+    }
     let x: Vec<f64> = if let Ok(a) = v.extract::<PyReadonlyArray1<'_, f64>>() {
         match a.as_slice() {
             Ok(s) => s.to_vec(),
@@ -131,6 +145,15 @@ pub fn vector(v: &Bound<'_, PyAny>, n: usize, what: &str) -> PyResult<Vec<f64>> 
         return Err(invalid(
             what,
             format!("element {i} is {}, a finite number is required", x[i]),
+        ));
+    }
+    if let Some(i) = x.iter().position(|x| x.abs() > MAX_STATE) {
+        return Err(invalid(
+            what,
+            format!(
+                "element {i} is {:e}; at most {MAX_STATE:e} in magnitude is allowed",
+                x[i]
+            ),
         ));
     }
     Ok(x)

@@ -84,10 +84,27 @@ def test_bad_arguments_value_error():
         pb.simulate(np.zeros(21))
 
 
-def test_numerical_failure_runtime_error():
-    # Finite but absurd coordinates (1e300 m and rad) overflow the kinematics, so M(q) is not positive definite.
-    with pytest.raises(RuntimeError, match="^numerical failure: the joint-space inertia matrix is not positive"):
-        po.Problem.load("problems/ladder.json").analyze(np.full(21, 1e300))
+def test_numerical_failure_runtime_error(run_cli):
+    # A preview controller whose Riccati iteration does not converge (a 10 ms sample with an input weight of 1e-10).
+    sets = {"gait.preview.sample_time": 0.01, "gait.preview.r_input": 1e-10}
+    code, msg = cli_message(run_cli, "simulate", "problems/even.json", "--quiet", "--out", "/nonexistent-never-written",
+                            *[a for k, v in sets.items() for a in ("--set", f"{k}={v}")])
+    assert code == 4 and "Riccati" in msg
+    with pytest.raises(RuntimeError) as e:
+        po.Problem.load("problems/even.json", overrides=sets).simulate("nominal")
+    assert str(e.value) == msg
+
+
+def test_state_vectors_of_1e308_or_complex_dtype_raise_value_error_instead_of_nan_or_a_silent_cast():
+    # Issue 24: mass_matrix at q = 1e308 returned all NaN; a complex q was cast to real with only a numpy warning.
+    m = po.Model.load("default")
+    with pytest.raises(ValueError, match=r"^q: element 0 is 1e308; at most 1e6 in magnitude is allowed"):
+        m.mass_matrix(np.full(21, 1e308))
+    with pytest.raises(ValueError, match=r"^q: expected real numbers \(got an array of dtype kind \"c\"\)"):
+        m.mass_matrix(np.zeros(21, dtype=complex))
+    with pytest.raises(ValueError, match="posture: element 3 is 1e300"):
+        po.Problem.load("problems/ladder.json").analyze(np.r_[np.zeros(3), 1e300, np.zeros(17)])
+    assert np.isfinite(m.mass_matrix(np.full(21, 1e5))).all()
 
 
 def test_from_dict_of_a_20000_deep_list_or_a_dict_containing_itself_raises_value_error():

@@ -139,9 +139,10 @@ fn run(cli: Cli) -> ExitCode {
         Command::Model {
             action: ModelAction::Show { model, json },
         } => cli::model_show::run(&model, json),
-        Command::Analyze { problem, posture, json } => {
-            cli::analyze::run(&problem, cli::analyze::PostureChoice::parse(&posture), json)
-        }
+        Command::Analyze { problem, posture, json } => match cli::analyze::PostureChoice::parse(&posture) {
+            Ok(p) => cli::analyze::run(&problem, p, json),
+            Err(e) => Err(e.into()),
+        },
         Command::Solve(args) => cli::solve::solve(&args),
         Command::Sweep(args) => cli::solve::sweep(&args),
         Command::Simulate(args) => cli::simulate::run(&args),

@@ -165,3 +165,27 @@ fn bad_simulation_settings_are_rejected_by_every_command() {
         "",
     );
 }
+
+/// Issue 23: `--posture optimial` was taken as a file name and failed with exit 1 ("No such file"); a misspelt word
+/// is invalid input (exit 2) naming `--posture` and its values, from analyze and simulate alike, while a missing
+/// posture file stays an I/O error (exit 1).
+#[test]
+fn misspelt_posture_word_is_an_input_error_listing_the_values() {
+    let even = concat!(env!("CARGO_MANIFEST_DIR"), "/problems/even.json");
+    let out = std::env::temp_dir().join(format!("posture-opt-misspelt-{}", std::process::id()));
+    for args in [vec!["analyze", even], vec!["simulate", even, "--quiet", "--out"]] {
+        let mut c = bin();
+        c.args(&args);
+        if args[0] == "simulate" {
+            c.arg(&out);
+        }
+        let o = c.args(["--posture", "optimial"]).output().unwrap();
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {e}");
+        assert!(e.contains("--posture: expected nominal, file, optimal"), "{e}");
+        assert!(e.contains("\"optimial\""), "{e}");
+        let o = bin().args(&args[..2]).args(["--posture", "nope.json"]).output().unwrap();
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
+    }
+    assert!(!out.exists());
+}

@@ -15,7 +15,7 @@ use std::path::Path;
 fn mujoco_walk_has_our_record_and_carries_the_weight() {
     let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/even.json");
     let pb = Problem::load_with(&file, &["simulation.duration=1.5".to_string()]).unwrap();
-    let (posture, _) = PostureChoice::parse("nominal").resolve(&pb).unwrap();
+    let (posture, _) = PostureChoice::parse("nominal").unwrap().resolve(&pb).unwrap();
     let plan = walk::prepare(&pb.walk_inputs(), &posture).unwrap();
     let gain = [20.0, 290.0, 1050.0];
     let ours = Engine::PostureOpt

@@ -67,7 +67,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         Some(g) => vec![parse_gain(g)?],
         None => pb.spec.simulation.gains.clone(),
     };
-    let choice = PostureChoice::parse(&args.posture);
+    let choice = PostureChoice::parse(&args.posture)?;
     let (posture, _) = match choice {
         PostureChoice::Optimal => choice.resolve(&pb).context("--posture optimal")?,
         _ => choice.resolve(&pb)?,

@@ -27,14 +27,27 @@ pub enum PostureChoice {
 }
 
 impl PostureChoice {
-    /// `nominal`, `file`, `optimal` or a path.
-    pub fn parse(s: &str) -> PostureChoice {
-        match s {
+    /// `nominal`, `file`, `optimal` or the path of a posture file. A value that is none of the three words and does
+    /// not look like a path (no `/`, no `.`) is invalid input naming `--posture` and its values: `--posture
+    /// optimial` used to be taken as a file name and fail with exit 1, "not found".
+    pub fn parse(s: &str) -> Result<PostureChoice> {
+        Ok(match s {
             "nominal" => PostureChoice::Nominal,
             "file" => PostureChoice::FileSection,
             "optimal" => PostureChoice::Optimal,
-            p => PostureChoice::Path(p.into()),
-        }
+            p if p.contains(['/', '.']) => PostureChoice::Path(p.into()),
+            p => {
+                return Err(Error::invalid(
+                    "(command line)",
+                    "--posture",
+                    format!(
+                        "expected nominal, file, optimal or the path of a posture file such as \
+                         out/ladder/solve/optimal_posture.json (got {p:?}: not one of those words, and with no `/` or `.` \
+                         it is not taken for a path)"
+                    ),
+                ))
+            }
+        })
     }
 
     /// The chosen posture and a phrase describing it. `Nominal` projects the file's posture (an infeasible

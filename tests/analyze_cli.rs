@@ -184,8 +184,17 @@ fn misspelt_posture_word_is_an_input_error_listing_the_values() {
         assert_eq!(o.status.code(), Some(2), "{args:?}: {e}");
         assert!(e.contains("--posture: expected nominal, file, optimal"), "{e}");
         assert!(e.contains("\"optimial\""), "{e}");
-        let o = bin().args(&args[..2]).args(["--posture", "nope.json"]).output().unwrap();
-        assert_eq!(o.status.code(), Some(1), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
+        let o = bin()
+            .args(&args[..2])
+            .args(["--posture", "nope.json"])
+            .output()
+            .unwrap();
+        assert_eq!(
+            o.status.code(),
+            Some(1),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
     }
     assert!(!out.exists());
 }

@@ -113,18 +113,44 @@ fn mutations() -> impl Strategy<Value = Vec<(prop::sample::Index, u8, Value)>> {
     prop::collection::vec((any::<prop::sample::Index>(), any::<u8>(), nasty()), 1..4)
 }
 
-/// Loads a problem and, if it loads, runs analyze's computation on its nominal.
-fn load_and_analyze(text: &str, dir: &Path) {
-    let Ok(pb) = Problem::from_json("fuzz.json", text, Some(dir)) else {
-        return;
+/// A loader's error is input (exit 2) or, for a model path a mutation broke, I/O (exit 1), on one line, and names
+/// where: an input error starts with its file (`file`, or the model file it names) and a field, `FILE: FIELD: …`.
+fn assert_clean_load_error(e: &posture_opt::Error, file: &str) -> Result<(), TestCaseError> {
+    let msg = e.to_string();
+    prop_assert!(!msg.contains('\n'), "not one line: {msg}");
+    match e.exit_code() {
+        1 => prop_assert!(matches!(e, posture_opt::Error::Io { .. }), "{msg}"),
+        2 => {
+            let parts: Vec<&str> = msg.splitn(3, ": ").collect();
+            prop_assert!(parts.len() == 3 && !parts[1].is_empty(), "no FILE: FIELD: in {msg}");
+            prop_assert!(parts[0] == file || parts[0].ends_with(".json"), "names no file: {msg}");
+        }
+        c => prop_assert!(false, "exit {c} from a loader: {msg}"),
+    }
+    Ok(())
+}
+
+/// Loads a problem and, if it loads, runs analyze's computation on its nominal: the nominal fails as input (2),
+/// infeasible (3) or numerical (4), and a DRMSI is finite and ≥ 0 (a sum of volumes) or a numerical error.
+fn load_and_analyze(text: &str, dir: &Path) -> Result<(), TestCaseError> {
+    let pb = match Problem::from_json("fuzz.json", text, Some(dir)) {
+        Ok(pb) => pb,
+        Err(e) => return assert_clean_load_error(&e, "fuzz.json"),
     };
-    let Ok((spec, _)) = posture_opt::optimize::nominal(&pb.optimize_inputs()) else {
-        return;
+    let spec = match posture_opt::optimize::nominal(&pb.optimize_inputs()) {
+        Ok((spec, _)) => spec,
+        Err(e) => {
+            prop_assert!(matches!(e.exit_code(), 2..=4), "{e}");
+            return Ok(());
+        }
     };
     let q = spec.to_q(&pb.model);
     if let Ok(mut ws) = DrmWorkspace::new(&pb.model, &pb.spec.index, &spec.contacts, &pb.file) {
-        let _ = ws.evaluate(&pb.model, &q);
+        if let Ok(v) = ws.evaluate(&pb.model, &q) {
+            prop_assert!(v.is_finite() && v >= 0.0, "DRMSI {v}");
+        }
     }
+    Ok(())
 }
 
 const PROBLEMS: [&str; 4] = [
@@ -140,20 +166,27 @@ proptest! {
     #[test]
     fn mutated_problems_load_or_fail_cleanly(which in 0..PROBLEMS.len(), m in mutations()) {
         let doc = mutate(read(PROBLEMS[which]), &m);
-        load_and_analyze(&serde_json::to_string_pretty(&doc).unwrap(), &root().join("problems"));
+        load_and_analyze(&serde_json::to_string_pretty(&doc).unwrap(), &root().join("problems"))?;
     }
 
     #[test]
     fn mutated_models_load_or_fail_cleanly(m in mutations()) {
         let doc = mutate(read("problems/models/humanoid18.json"), &m);
-        let _ = Model::from_json("fuzz_model.json", &doc.to_string());
+        if let Err(e) = Model::from_json("fuzz_model.json", &doc.to_string()) {
+            assert_clean_load_error(&e, "fuzz_model.json")?;
+        }
     }
 
     #[test]
     fn random_text_fails_cleanly(bytes in prop::collection::vec(any::<u8>(), 0..200)) {
         let text = String::from_utf8_lossy(&bytes);
-        let _ = Problem::from_json("fuzz.json", &text, None);
-        let _ = Model::from_json("fuzz_model.json", &text);
+        // Random text is never a problem or a model: both refuse it as input, naming the file.
+        let e = Problem::from_json("fuzz.json", &text, None).err();
+        prop_assert!(e.as_ref().is_some_and(|e| e.exit_code() == 2), "{e:?}");
+        assert_clean_load_error(&e.unwrap(), "fuzz.json")?;
+        let e = Model::from_json("fuzz_model.json", &text).err();
+        prop_assert!(e.as_ref().is_some_and(|e| e.exit_code() == 2), "{e:?}");
+        assert_clean_load_error(&e.unwrap(), "fuzz_model.json")?;
     }
 
     #[test]
@@ -161,7 +194,11 @@ proptest! {
         let text = std::fs::read_to_string(root().join("problems/ladder.json")).unwrap();
         let n = cut.index(text.len() + 1);
         if let Some(t) = text.get(..n) {
-            let _ = Problem::from_json("fuzz.json", t, None);
+            // A cut before the closing brace is malformed JSON; the whole file loads.
+            match Problem::from_json("fuzz.json", t, None) {
+                Ok(_) => prop_assert!(t.trim_end().ends_with('}'), "a truncated file loaded"),
+                Err(e) => assert_clean_load_error(&e, "fuzz.json")?,
+            }
         }
     }
 }

@@ -327,6 +327,37 @@ fn analyze_runs_on_the_imported_model() {
     let q = p.spec.posture.to_q(&p.model);
     let v = ws.evaluate(&p.model, &q).unwrap();
     assert!(v.is_finite() && v > 0.0, "DRMSI {v}");
+    // A bound from the model alone (it used to assert only v > 0): Λ_j = B_j (I − Q Qᵀ) with Q orthonormal and
+    // B_j = J_j M_c⁻¹ Sᵀ, where M_c⁻¹ ≼ M⁻¹ (the contact correction removes a PSD term), so
+    // σ_max(Λ_j) ≤ ‖J_j‖₂ / λ_min(M); w_j ≤ (s σ_max)^r and V_j ≤ π w_j.
+    assert!(
+        !p.spec.index.normalize_torques,
+        "the bound below is for unnormalised torques"
+    );
+    let mut d = posture_opt::dynamics::Data::new(&p.model);
+    let m = posture_opt::dynamics::crba::crba(&p.model, &mut d, &q).clone();
+    let lambda_min = m.symmetric_eigenvalues().min();
+    assert!(lambda_min > 0.0);
+    let (s, nl) = (ws.settings.scale, ws.chain.links.len());
+    let (mut bound, mut sum) = (0.0, 0.0);
+    for (k, (link, res)) in ws.chain.links.iter().zip(&ws.links).enumerate() {
+        let mut j = nalgebra::DMatrix::zeros(3, p.model.nv);
+        posture_opt::dynamics::jacobian::point_jacobian(&p.model, &d, link.body, link.local, false, 0, &mut j);
+        let sigma_bound = j.rows(0, 2).norm() / lambda_min; // Frobenius ≥ spectral: still a bound
+        assert!(
+            res.sigma[0] <= sigma_bound * (1.0 + 1e-9),
+            "{}: σ {} > {sigma_bound}",
+            link.frame,
+            res.sigma[0]
+        );
+        if k + 1 < nl || ws.settings.include_task_link {
+            bound += link.weight * std::f64::consts::PI * (s * sigma_bound).powi(res.rank as i32);
+            sum += res.weighted;
+        }
+    }
+    assert!((sum - v).abs() <= 1e-9 * v, "Σ a_j V_j = {sum} ≠ DRMSI {v}");
+    assert!(v <= bound, "DRMSI {v} above the model's bound {bound}");
+    eprintln!("TALOS DRMSI {v:.1} ≤ bound {bound:.3e}");
 }
 
 #[test]

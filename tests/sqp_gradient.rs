@@ -1,5 +1,5 @@
 //! The SQP with the exact DRMSI gradient reaches the optimum of the finite-difference path, with far fewer
-//! DRMSI evaluations (a gradient counts as one).
+//! DRMSI evaluations (a gradient counts as one), and Nelder–Mead, which uses no gradient, agrees on the optimum.
 
 use posture_opt::optimize::spec::GradientKind;
 use posture_opt::optimize::{optimize, Method};
@@ -19,7 +19,12 @@ fn ladder_optimum_is_the_same_with_exact_and_finite_difference_gradients() {
         a.evaluations, f.evaluations
     );
     assert!(((da - df) / df).abs() <= 1e-6, "{da} vs {df}");
-    assert!((da - 340_637.53).abs() < 0.01, "{da}");
+    // The value's provenance: Nelder–Mead, derivative-free and with its own penalty for the inequalities, from
+    // the same starts (it used to be a golden 340 637.53 with no source).
+    let nm = optimize(&pb.optimize_inputs(), Some(Method::NelderMead), None).unwrap();
+    let dn = nm.optimal.drmsi;
+    println!("Nelder–Mead optimum {dn:.6} ({} evaluations)", nm.evaluations);
+    assert!(((da - dn) / dn).abs() <= 1e-6, "SQP {da} vs Nelder–Mead {dn}");
     assert!(
         a.evaluations * 10 < f.evaluations,
         "{} vs {}",

@@ -59,6 +59,14 @@ pub enum Error {
 }
 
 impl Error {
+    /// An [`Error::Io`] on `path` (exit code 1; the message names the file).
+    pub fn io(path: &std::path::Path, err: std::io::Error) -> Self {
+        Error::Io {
+            file: path.display().to_string(),
+            err,
+        }
+    }
+
     /// An [`Error::Invalid`] on `field` of `file`.
     pub fn invalid(file: impl fmt::Display, field: impl fmt::Display, message: impl fmt::Display) -> Self {
         Error::Invalid {

@@ -1,6 +1,7 @@
 //! Keeps the crate's layering true (docs/architecture.md): every `crate::<module>` reference in the library's code
-//! goes from a top-level module to one in a lower layer (or beside it), the module graph has no cycle, and no file
-//! in `src/` is over 400 lines. Reads the sources with std::fs only.
+//! goes from a top-level module to one in a lower layer (or beside it), the module graph has no cycle, no two files
+//! of one folder import each other around a circle, and no file in `src/` is over 400 lines. Reads the sources with
+//! std::fs only.
 //!
 //! What counts: `crate::<top-level module>` in code, per file of the library (`src/main.rs` and `src/cli/` are the
 //! binary, outside it). Comments (doc links included) and `#[cfg(test)]` code (from that line to the end of the file)
@@ -206,4 +207,155 @@ fn no_source_file_is_over_400_lines() {
         })
         .collect();
     assert!(long.is_empty(), "files over {MAX_LINES} lines: {long:?}");
+}
+
+/// The library's code of a file: comments removed, up to its `#[cfg(test)]` line.
+fn code_text(p: &Path) -> String {
+    let text = std::fs::read_to_string(p).unwrap();
+    let mut out = String::new();
+    for line in text.lines() {
+        if line.trim_start().starts_with("#[cfg(test)]") {
+            break;
+        }
+        out.push_str(code_of(line));
+        out.push('\n');
+    }
+    out
+}
+
+fn ident_at(s: &str) -> String {
+    s.trim_start()
+        .chars()
+        .take_while(|c| c.is_alphanumeric() || *c == '_')
+        .collect()
+}
+
+/// The first identifier of each item of a `use` group, `a::X, b::{Y, Z}}` → [a, b] (`s` starts after the `{`).
+fn group_heads(s: &str) -> Vec<String> {
+    let (mut depth, mut heads, mut at_item) = (0usize, Vec::new(), true);
+    for (i, c) in s.char_indices() {
+        if at_item && !c.is_whitespace() {
+            heads.push(ident_at(&s[i..]));
+            at_item = false;
+        }
+        match c {
+            '{' => depth += 1,
+            '}' if depth == 0 => break,
+            '}' => depth -= 1,
+            ',' if depth == 0 => at_item = true,
+            _ => {}
+        }
+    }
+    heads
+}
+
+/// The names that follow `prefix::` in `code` (`super::walk::run` → walk; `super::{a::X, b}` → a, b).
+fn names_after(code: &str, prefix: &str) -> Vec<String> {
+    let pat = format!("{prefix}::");
+    let mut out = Vec::new();
+    for (i, _) in code.match_indices(&pat) {
+        let before = code[..i].chars().last();
+        if before.is_some_and(|c| c.is_alphanumeric() || c == '_' || c == ':') {
+            continue;
+        }
+        let rest = &code[i + pat.len()..];
+        match rest.strip_prefix('{') {
+            Some(group) => out.extend(group_heads(group)),
+            None => out.push(ident_at(rest)),
+        }
+    }
+    out
+}
+
+/// The file-to-file edges inside one folder `dir` (`src/simulate`): a file naming a sibling through `super::` or
+/// the folder's `crate::` path, or an item its mod.rs re-exports from that sibling. mod.rs itself is not a node.
+fn folder_edges(dir: &Path) -> BTreeMap<String, BTreeSet<String>> {
+    let entries: Vec<PathBuf> = std::fs::read_dir(dir).unwrap().flatten().map(|e| e.path()).collect();
+    let stem = |p: &Path| p.file_stem().unwrap().to_string_lossy().to_string();
+    let files: Vec<&PathBuf> = entries
+        .iter()
+        .filter(|p| p.extension().is_some_and(|e| e == "rs") && !p.ends_with("mod.rs"))
+        .collect();
+    let names: BTreeSet<String> = entries
+        .iter()
+        .filter(|p| p.is_dir() || files.contains(p))
+        .map(|p| stem(p))
+        .collect();
+    let mut reexported = BTreeMap::new();
+    if let Ok(text) = std::fs::read_to_string(dir.join("mod.rs")) {
+        for line in text.lines().map(code_of) {
+            let Some(path) = line.trim().strip_prefix("pub use ") else {
+                continue;
+            };
+            let path = path.strip_prefix("self::").unwrap_or(path);
+            let head = ident_at(path);
+            if names.contains(&head) {
+                for item in path[head.len()..].split(|c: char| !(c.is_alphanumeric() || c == '_')) {
+                    reexported.entry(item.to_string()).or_insert_with(|| head.clone());
+                }
+            }
+        }
+    }
+    let crate_path = format!("crate::{}", dir.strip_prefix(src()).unwrap().display()).replace('/', "::");
+    let mut graph: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
+    for f in files {
+        let (from, code) = (stem(f), code_text(f));
+        let mut named = names_after(&code, "super");
+        named.extend(names_after(&code, &crate_path));
+        for n in named {
+            let to = if names.contains(&n) {
+                Some(&n)
+            } else {
+                reexported.get(&n)
+            };
+            if let Some(to) = to.filter(|t| **t != from) {
+                graph.entry(from.clone()).or_default().insert(to.clone());
+            }
+        }
+    }
+    graph
+}
+
+/// No two files of one folder import each other, directly or around a circle (`walk.rs → walk_loop.rs →
+/// walk.rs` hid from the module test, which sees only top-level modules): within a folder, too, the files form
+/// layers.
+#[test]
+fn no_circle_between_the_files_of_a_folder() {
+    let mut dirs = Vec::new();
+    let mut stack = vec![src()];
+    while let Some(d) = stack.pop() {
+        for p in std::fs::read_dir(&d).unwrap().flatten().map(|e| e.path()) {
+            if p.is_dir() {
+                stack.push(p.clone());
+                dirs.push(p);
+            }
+        }
+    }
+    let mut circles = Vec::new();
+    for d in &dirs {
+        let g = folder_edges(d);
+        let reaches = |from: &str, to: &str| {
+            let (mut seen, mut stack) = (BTreeSet::new(), vec![from.to_string()]);
+            while let Some(x) = stack.pop() {
+                if x == to {
+                    return true;
+                }
+                if seen.insert(x.clone()) {
+                    stack.extend(g.get(&x).into_iter().flatten().cloned());
+                }
+            }
+            false
+        };
+        for (a, tos) in &g {
+            for b in tos.iter().filter(|b| reaches(b, a)) {
+                let rel = d.strip_prefix(src()).unwrap().display();
+                circles.push(format!("src/{rel}: {a}.rs -> {b}.rs -> … -> {a}.rs"));
+            }
+        }
+    }
+    assert!(
+        circles.is_empty(),
+        "circles between the files of a folder:\n{}",
+        circles.join("\n")
+    );
 }

@@ -6,7 +6,7 @@
 
 use posture_opt::problem::Problem;
 use posture_opt::scenario::analyze::PostureChoice;
-use posture_opt::simulate::physics::Engine;
+use posture_opt::simulate::engine::Engine;
 use posture_opt::simulate::walk;
 use std::path::Path;
 

@@ -486,12 +486,12 @@ fn the_rise_bars_draw_the_noise_when_given() {
     let dir = tmp("noise");
     let mut inputs = support::inputs(&f.pb, &f.opt);
     let plain = dir.join("plain.png");
-    time_series::render_rises(&plain, &inputs.rises).unwrap();
+    report::rises::render_rises(&plain, &inputs.rises).unwrap();
     for w in &mut inputs.rises {
         w.drmsi_noise = Some(0.05 * w.mean_drmsi().unwrap());
     }
     let noisy = dir.join("noisy.png");
-    let layout = time_series::render_rises(&noisy, &inputs.rises).unwrap();
+    let layout = report::rises::render_rises(&noisy, &inputs.rises).unwrap();
     assert_eq!(layout.panels.len(), inputs.rises.len(), "one time panel per rise");
     // Error bars: more black pixels right of the time panels, and the label says ± noise.
     let black = |p: &Path| {

@@ -6,7 +6,7 @@ use crate::problem::{PostureArg, PyProblem};
 use posture_opt::gait::plan::GaitPlan;
 use posture_opt::posture::{posture_from_q, PostureSpec};
 use posture_opt::problem::Problem;
-use posture_opt::simulate::physics::Engine;
+use posture_opt::simulate::engine::Engine;
 use posture_opt::simulate::{output, walk};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;

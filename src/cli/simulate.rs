@@ -59,7 +59,7 @@ fn parse_gain(s: &str) -> posture_opt::Result<[f64; 3]> {
 
 /// Walks the chosen posture with each gain set and writes the CSVs, events and summary.json.
 pub fn run(args: &SimulateArgs) -> Result<()> {
-    let engine = posture_opt::simulate::physics::Engine::parse(&args.engine)?;
+    let engine = posture_opt::simulate::engine::Engine::parse(&args.engine)?;
     // Before anything is loaded or locked: a build without the feature says so at once (exit 5).
     engine.check_available()?;
     let pb = Problem::load_with(&args.problem.problem, &args.problem.set)?;
@@ -135,7 +135,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
 /// margin, slip and torque-limited steps, after the mode's one-sentence statement.
 fn runs_table(runs: &[posture_opt::simulate::walk::WalkResult]) -> String {
     let sums: Vec<&posture_opt::simulate::walk::WalkSummary> = runs.iter().map(|r| &r.summary).collect();
-    let mut text = posture_opt::simulate::lifting::statement(&sums).map_or(String::new(), |(s, _)| s + "\n");
+    let mut text = posture_opt::simulate::summary::statement(&sums).map_or(String::new(), |(s, _)| s + "\n");
     text +=
         "k_PD,z = the joint PD's vertical stiffness at the head (mean over the walk); below design = mean designed \
              − actual head z at surface contact; lift = the lifting force there, % of the weight\n";

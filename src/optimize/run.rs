@@ -38,6 +38,25 @@ pub struct Optimization {
     pub finals: Vec<SolverReport>,
 }
 
+impl Optimization {
+    /// `Ok` when the optimum is usable; [`Error::Infeasible`] (exit 3) when no feasible posture was found,
+    /// [`Error::Numerical`] (exit 4) when the optimiser failed numerically. `file` names the problem file.
+    pub fn check_feasible(&self, file: &str) -> Result<()> {
+        match &self.report.status {
+            SolverStatus::Infeasible { constraint, violation } => Err(Error::Infeasible {
+                file: file.to_string(),
+                constraint: constraint.clone(),
+                violation: *violation,
+            }),
+            SolverStatus::NumericalFailure(m) => Err(Error::Numerical(format!(
+                "{file}: the posture optimiser ({}) failed: {m}; nothing written",
+                self.report.solver
+            ))),
+            SolverStatus::Converged | SolverStatus::MaxIterations => Ok(()),
+        }
+    }
+}
+
 /// Checks what can be decided before solving: a ZMP margin wider than half the support polygon.
 fn precheck(p: &PostureProblem, inp: &OptimizeInputs) -> Option<SolverStatus> {
     if let (Some(poly), Some([lo, hi])) = (p.polygon, p.zmp_interval) {

@@ -14,7 +14,7 @@ pub mod gif;
 mod gif_encode;
 mod html;
 pub mod postures;
-mod rises;
+pub mod rises;
 pub mod series_panel;
 mod snapshots;
 pub mod stick;
@@ -185,7 +185,7 @@ pub fn outputs() -> Vec<Box<dyn Output>> {
     vec![
         Box::new(postures::Postures),
         Box::new(time_series::DrmsiTime),
-        Box::new(time_series::DrmsiRises),
+        Box::new(rises::DrmsiRises),
         Box::new(walk_detail::WalkDetail),
         Box::new(snapshots::Snapshots),
         Box::new(contact_snapshots::ContactSnapshots),

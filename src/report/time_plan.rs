@@ -199,7 +199,7 @@ fn legend(walks: &[WalkSeries], panels: &[PanelPlan]) -> Vec<LegendEntry> {
 
 /// The degraded walks' warning lines.
 fn warnings(walks: &[WalkSeries], ks: impl Iterator<Item = usize>) -> Vec<String> {
-    ks.filter_map(|k| truth::degraded_mark(&walks[k]).map(|m| format!("{}: {m}", walks[k].label)))
+    ks.filter_map(|k| truth::degraded_mark(walks[k].health.as_ref()).map(|m| format!("{}: {m}", walks[k].label)))
         .collect()
 }
 
@@ -287,7 +287,7 @@ pub fn rises_plan(rises: &[WalkSeries]) -> Plan {
         .iter()
         .map(|&k| {
             let w = &rises[k];
-            let title = match truth::degraded_mark(w) {
+            let title = match truth::degraded_mark(w.health.as_ref()) {
                 Some(m) => format!("{} — {m}", w.label),
                 None => w.label.clone(),
             };
@@ -313,7 +313,7 @@ pub fn rises_plan(rises: &[WalkSeries]) -> Plan {
                 value: w.mean_drmsi().unwrap_or(f64::NAN),
                 surface: window_mean(w, (f64::NEG_INFINITY, f64::INFINITY), true).unwrap_or(f64::NAN),
                 noise: w.drmsi_noise.unwrap_or(0.0).abs(),
-                degraded: truth::degraded_mark(w),
+                degraded: truth::degraded_mark(w.health.as_ref()),
             }
         })
         .collect();

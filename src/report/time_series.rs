@@ -10,7 +10,6 @@ use crate::error::Result;
 use plotters::prelude::*;
 use std::path::Path;
 
-pub use super::rises::{render_rises, DrmsiRises};
 pub use super::time_plan::{MAX_PANELS, WINDOW};
 
 /// `drmsi_time.png`: DRMSI over time of every walk, then one panel per gain set (the paper's Fig. 10).

@@ -4,8 +4,6 @@
 //! why, and the names and numbers a reader sees (`K_p = diag[20, 290, 1050] N/m`, never `kp_20_290_1050` or
 //! `-0.000`).
 
-use super::WalkSeries;
-
 /// Relative difference below which two plotted series are said to coincide (0.01 %).
 pub const COINCIDE: f64 = 1e-4;
 
@@ -375,9 +373,9 @@ impl Health {
     }
 }
 
-/// The degraded mark of a walk: `DEGRADED (6/8 steps, 79 slips)`, or `None` for a walk as planned or one whose
-/// health is unknown.
-pub fn degraded_mark(w: &WalkSeries) -> Option<String> {
-    let p = w.health.as_ref()?.problems();
+/// The degraded mark of a walk of health `h` (a [`super::WalkSeries`]'s): `DEGRADED (6/8 steps, 79 slips)`, or
+/// `None` for a walk as planned or one whose health is unknown.
+pub fn degraded_mark(h: Option<&Health>) -> Option<String> {
+    let p = h?.problems();
     (!p.is_empty()).then(|| format!("DEGRADED ({})", p.join(", ")))
 }

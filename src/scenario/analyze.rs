@@ -66,7 +66,7 @@ impl PostureChoice {
             ),
             PostureChoice::Optimal => {
                 let (o, _) = pb.optimize_walkable(None)?;
-                super::solve::check_feasible(pb, &o)?;
+                o.check_feasible(&pb.file)?;
                 (
                     crate::posture::posture_from_q(&pb.model, &o.optimal.q, &pb.spec.posture.contacts),
                     "optimal (the optimiser's optimum the gait planner accepts)".to_string(),

@@ -12,12 +12,9 @@ use crate::error::{Error, Result};
 use std::io::Write;
 use std::path::{Component, Path, PathBuf};
 
-/// The library's I/O error for `path` (exit code 1; the message names the file).
+/// The library's I/O error for `path` (exit code 1; the message names the file): [`Error::io`].
 pub fn io_error(path: &Path, err: std::io::Error) -> Error {
-    Error::Io {
-        file: path.display().to_string(),
-        err,
-    }
+    Error::io(path, err)
 }
 
 /// An I/O error on `path` with a message of ours (exit code 1).

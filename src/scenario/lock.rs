@@ -4,7 +4,6 @@
 //! deleted on release while still locked; a run that opened it meanwhile sees that the path no longer names its
 //! file and opens the new one. Elsewhere than on Linux the lock file is created but not locked.
 
-use super::files::io_error as io;
 use crate::error::{Error, Result};
 use std::path::{Path, PathBuf};
 
@@ -38,7 +37,7 @@ impl FileLock {
         for _ in 0..64 {
             if let Ok(m) = std::fs::symlink_metadata(&path) {
                 if !m.is_file() {
-                    return Err(io(
+                    return Err(Error::io(
                         &path,
                         std::io::Error::other("exists and is not a lock file of posture-opt; move it away"),
                     ));
@@ -50,8 +49,8 @@ impl FileLock {
                 .create(true)
                 .truncate(false)
                 .open(&path)
-                .map_err(|e| io(&path, e))?;
-            if !try_lock(&file).map_err(|e| io(&path, e))? {
+                .map_err(|e| Error::io(&path, e))?;
+            if !try_lock(&file).map_err(|e| Error::io(&path, e))? {
                 return Err(Error::Io {
                     file: shown.display().to_string(),
                     err: std::io::Error::new(
@@ -68,7 +67,7 @@ impl FileLock {
                 return Ok(FileLock { path, _file: file });
             }
         }
-        Err(io(&path, std::io::Error::other("could not take the lock")))
+        Err(Error::io(&path, std::io::Error::other("could not take the lock")))
     }
 }
 

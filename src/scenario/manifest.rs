@@ -2,8 +2,7 @@
 //! hash) and the proof of ownership built on it: a folder may be replaced only when it is empty or its manifest
 //! accounts for everything in it, unchanged.
 
-use super::files::io_error as io;
-use crate::error::Result;
+use crate::error::{Error, Result};
 use std::collections::BTreeMap;
 use std::io::Read;
 use std::path::{Path, PathBuf};
@@ -28,16 +27,16 @@ fn scan(dir: &Path) -> Result<BTreeMap<String, (PathBuf, Entry)>> {
     let mut out = BTreeMap::new();
     let mut stack = vec![dir.to_path_buf()];
     while let Some(d) = stack.pop() {
-        for entry in std::fs::read_dir(&d).map_err(|e| io(&d, e))? {
-            let entry = entry.map_err(|e| io(&d, e))?;
+        for entry in std::fs::read_dir(&d).map_err(|e| Error::io(&d, e))? {
+            let entry = entry.map_err(|e| Error::io(&d, e))?;
             let p = entry.path();
             let rel = p.strip_prefix(dir).unwrap_or(&p).to_string_lossy().to_string();
-            let t = entry.file_type().map_err(|e| io(&p, e))?;
+            let t = entry.file_type().map_err(|e| Error::io(&p, e))?;
             let kind = if t.is_dir() {
                 stack.push(p.clone());
                 Entry::Dir
             } else if t.is_file() {
-                Entry::File(entry.metadata().map_err(|e| io(&p, e))?.len())
+                Entry::File(entry.metadata().map_err(|e| Error::io(&p, e))?.len())
             } else {
                 Entry::Other
             };
@@ -48,11 +47,11 @@ fn scan(dir: &Path) -> Result<BTreeMap<String, (PathBuf, Entry)>> {
 }
 
 fn fnv1a(path: &Path) -> Result<u64> {
-    let mut f = std::fs::File::open(path).map_err(|e| io(path, e))?;
+    let mut f = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
     let mut buf = vec![0u8; 1 << 16];
     let mut h: u64 = 0xcbf29ce484222325;
     loop {
-        let n = f.read(&mut buf).map_err(|e| io(path, e))?;
+        let n = f.read(&mut buf).map_err(|e| Error::io(path, e))?;
         if n == 0 {
             return Ok(h);
         }
@@ -115,12 +114,12 @@ const MAX_MANIFEST_BYTES: u64 = 16 << 20;
 /// file of at most [`MAX_MANIFEST_BYTES`] (else empty: not a manifest of posture-opt).
 fn top_level(dir: &Path) -> Result<(Vec<(String, Entry)>, String)> {
     let mut entries = Vec::new();
-    for entry in std::fs::read_dir(dir).map_err(|e| io(dir, e))? {
-        let entry = entry.map_err(|e| io(dir, e))?;
-        let t = entry.file_type().map_err(|e| io(&entry.path(), e))?;
+    for entry in std::fs::read_dir(dir).map_err(|e| Error::io(dir, e))? {
+        let entry = entry.map_err(|e| Error::io(dir, e))?;
+        let t = entry.file_type().map_err(|e| Error::io(&entry.path(), e))?;
         let kind = match (t.is_dir(), t.is_file()) {
             (true, _) => Entry::Dir,
-            (_, true) => Entry::File(entry.metadata().map_err(|e| io(&entry.path(), e))?.len()),
+            (_, true) => Entry::File(entry.metadata().map_err(|e| Error::io(&entry.path(), e))?.len()),
             _ => Entry::Other,
         };
         entries.push((entry.file_name().to_string_lossy().to_string(), kind));
@@ -208,7 +207,7 @@ pub fn ownership(dir: &Path) -> Result<Ownership> {
 /// Deletes a complete set posture-opt wrote: only the files its manifest lists, the manifest, then the folders
 /// left empty. Anything else stays (with its folder).
 pub fn remove_listed(dir: &Path) -> Result<()> {
-    let text = std::fs::read_to_string(dir.join(MANIFEST)).map_err(|e| io(dir, e))?;
+    let text = std::fs::read_to_string(dir.join(MANIFEST)).map_err(|e| Error::io(dir, e))?;
     let mut dirs = vec![dir.to_path_buf()];
     for l in text.lines().skip(1) {
         let name = Path::new(l.split('\t').next().unwrap_or(""));
@@ -217,7 +216,7 @@ pub fn remove_listed(dir: &Path) -> Result<()> {
         if inside && !name.as_os_str().is_empty() {
             let p = dir.join(name);
             if std::fs::symlink_metadata(&p).is_ok_and(|m| m.is_file()) {
-                std::fs::remove_file(&p).map_err(|e| io(&p, e))?;
+                std::fs::remove_file(&p).map_err(|e| Error::io(&p, e))?;
             }
             let mut up = p.parent();
             while let Some(d) = up.filter(|d| *d != dir) {
@@ -226,7 +225,7 @@ pub fn remove_listed(dir: &Path) -> Result<()> {
             }
         }
     }
-    std::fs::remove_file(dir.join(MANIFEST)).map_err(|e| io(dir, e))?;
+    std::fs::remove_file(dir.join(MANIFEST)).map_err(|e| Error::io(dir, e))?;
     dirs.sort_by_key(|d| std::cmp::Reverse(d.components().count()));
     dirs.dedup();
     for d in dirs {

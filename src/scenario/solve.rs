@@ -4,7 +4,7 @@
 
 use super::walks::{self, Walk};
 use crate::error::{Error, Result};
-use crate::optimize::{Choice, Method, Optimization, SolverStatus};
+use crate::optimize::{Choice, Method, Optimization};
 use crate::problem::Problem;
 use crate::report::{truth, SweepCurve, Table};
 use serde_json::json;
@@ -105,21 +105,10 @@ fn choice_json(c: &Choice) -> serde_json::Value {
     json!({"accepted": c.accepted, "refused": refused, "waist_bound_m": c.waist_bound})
 }
 
-/// [`Error::Infeasible`] (exit 3) when the optimisation found no feasible posture, [`Error::Numerical`] (exit 4,
-/// as `simulate --posture optimal`) when it failed numerically.
+/// [`Optimization::check_feasible`] on the problem's file: exit 3 when no feasible posture was found, 4 (as
+/// `simulate --posture optimal`) when the optimiser failed numerically.
 pub fn check_feasible(pb: &Problem, o: &Optimization) -> Result<()> {
-    match &o.report.status {
-        SolverStatus::Infeasible { constraint, violation } => Err(Error::Infeasible {
-            file: pb.file.clone(),
-            constraint: constraint.clone(),
-            violation: *violation,
-        }),
-        SolverStatus::NumericalFailure(m) => Err(Error::Numerical(format!(
-            "{}: the posture optimiser ({}) failed: {m}; nothing written",
-            pb.file, o.report.solver
-        ))),
-        SolverStatus::Converged | SolverStatus::MaxIterations => Ok(()),
-    }
+    o.check_feasible(&pb.file)
 }
 
 impl Solved {

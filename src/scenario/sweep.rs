@@ -147,7 +147,7 @@ pub fn run(pb: &Problem, req: &SweepRequest, stage: &mut dyn FnMut(&str)) -> Res
     // The free optimum first: every point is warm-started from it, as solve's sweep figure is.
     stage(&format!("optimising {}", pb.spec.name));
     let free = optimize(&pb.optimize_inputs(), req.method, None)?;
-    super::solve::check_feasible(pb, &free)?;
+    free.check_feasible(&pb.file)?;
     let at = free.optimal.q[idx];
     let half = if idx == WAIST_HEIGHT {
         HALF_RANGE_WAIST

@@ -208,7 +208,7 @@ pub fn comparison_cells(walks: &[Walk]) -> Table {
     }
 }
 
-/// [`crate::simulate::lifting::statement`] over the walks that ran: the mode, the servo, the design and the
+/// [`crate::simulate::summary::statement`] over the walks that ran: the mode, the servo, the design and the
 /// lifting share in one sentence, and whether the gain sets can differ.
 pub fn lifting_statement(walks: &[Walk]) -> Option<(String, bool)> {
     let sums: Vec<&walk::WalkSummary> = walks
@@ -216,7 +216,7 @@ pub fn lifting_statement(walks: &[Walk]) -> Option<(String, bool)> {
         .filter_map(|w| w.result.as_ref().ok())
         .map(|r| &r.summary)
         .collect();
-    crate::simulate::lifting::statement(&sums)
+    crate::simulate::summary::statement(&sums)
 }
 
 /// Says plainly whether the optimal gait's DRMSI (mean over the walk) is higher than the nominal one's, beyond

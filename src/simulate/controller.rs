@@ -256,3 +256,57 @@ impl Controller {
         }
     }
 }
+
+/// In `visual_lifting` mode, checks that the model has the two three-joint legs the squat needs
+/// ([`super::squat`]); nothing in `tracking` mode.
+pub fn check_lifting_legs(ctrl: &Controller, file: &str) -> Result<()> {
+    if ctrl.lifting_mode && !ctrl.squat.valid {
+        return Err(Error::invalid(
+            file,
+            "simulation.control.mode",
+            "visual_lifting needs two legs of three actuated joints (hip, knee, ankle) between the base and each foot",
+        ));
+    }
+    Ok(())
+}
+
+/// Running mean of k_PD,z over a walk's output samples (allocation-free per sample).
+pub struct StiffnessMeter {
+    jx: Vec<f64>,
+    jz: Vec<f64>,
+    sum: f64,
+    n: usize,
+}
+
+impl StiffnessMeter {
+    /// A meter for a model of `nv` dofs.
+    pub fn new(nv: usize) -> Self {
+        StiffnessMeter {
+            jx: vec![0.0; nv],
+            jz: vec![0.0; nv],
+            sum: 0.0,
+            n: 0,
+        }
+    }
+    /// Adds k_PD,z at the kinematics in `data` with foot `side` in support: the diagonal group gains' in
+    /// `tracking` mode, the squat-softened chain's (the last control step's) in `visual_lifting`.
+    pub fn sample(&mut self, model: &Model, data: &Data, side: Side, ctrl: &Controller) {
+        let k = if ctrl.lifting_mode {
+            ctrl.squat.k_pd
+        } else {
+            super::lifting::head_vertical_stiffness(model, data, side, &ctrl.gains.kp, &mut self.jx, &mut self.jz)
+        };
+        if k.is_finite() {
+            self.sum += k;
+            self.n += 1;
+        }
+    }
+    /// Mean, N/m (NaN before any sample).
+    pub fn mean(&self) -> f64 {
+        if self.n == 0 {
+            f64::NAN
+        } else {
+            self.sum / self.n as f64
+        }
+    }
+}

@@ -10,11 +10,9 @@
 //! trunk upright) until the soft PD and k_z δz carry the weight the feed-forward no longer carries:
 //! δz ≈ F_eq / (k_PD,z + k_z).
 
-use super::controller::Controller;
 use super::record::WalkRecord;
 use crate::dynamics::contact::Side;
 use crate::dynamics::{kinematics, Data, Force};
-use crate::error::{Error, Result};
 use crate::model::{Model, NONE};
 
 /// The lifting design of a walk (`visual_lifting`): the servo's vertical stiffness at the head and the share of
@@ -145,60 +143,6 @@ pub fn head_vertical_stiffness(
     }
 }
 
-/// In `visual_lifting` mode, checks that the model has the two three-joint legs the squat needs
-/// ([`super::squat`]); nothing in `tracking` mode.
-pub fn prepare(ctrl: &Controller, file: &str) -> Result<()> {
-    if ctrl.lifting_mode && !ctrl.squat.valid {
-        return Err(Error::invalid(
-            file,
-            "simulation.control.mode",
-            "visual_lifting needs two legs of three actuated joints (hip, knee, ankle) between the base and each foot",
-        ));
-    }
-    Ok(())
-}
-
-/// Running mean of k_PD,z over a walk's output samples (allocation-free per sample).
-pub struct StiffnessMeter {
-    jx: Vec<f64>,
-    jz: Vec<f64>,
-    sum: f64,
-    n: usize,
-}
-
-impl StiffnessMeter {
-    /// A meter for a model of `nv` dofs.
-    pub fn new(nv: usize) -> Self {
-        StiffnessMeter {
-            jx: vec![0.0; nv],
-            jz: vec![0.0; nv],
-            sum: 0.0,
-            n: 0,
-        }
-    }
-    /// Adds k_PD,z at the kinematics in `data` with foot `side` in support: the diagonal group gains' in
-    /// `tracking` mode, the squat-softened chain's (the last control step's) in `visual_lifting`.
-    pub fn sample(&mut self, model: &Model, data: &Data, side: Side, ctrl: &Controller) {
-        let k = if ctrl.lifting_mode {
-            ctrl.squat.k_pd
-        } else {
-            head_vertical_stiffness(model, data, side, &ctrl.gains.kp, &mut self.jx, &mut self.jz)
-        };
-        if k.is_finite() {
-            self.sum += k;
-            self.n += 1;
-        }
-    }
-    /// Mean, N/m (NaN before any sample).
-    pub fn mean(&self) -> f64 {
-        if self.n == 0 {
-            f64::NAN
-        } else {
-            self.sum / self.n as f64
-        }
-    }
-}
-
 /// Means over the surface-contact samples (single support, support foot flat, other foot in the air) of a walk.
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
 pub struct SurfaceMeans {
@@ -252,54 +196,4 @@ pub fn surface_means(model: &Model, r: &WalkRecord, gain: [f64; 3]) -> SurfaceMe
         drmsi: dr / nd.max(1) as f64,
         count: n,
     }
-}
-
-/// Below this share of the weight the lifting force cannot make the gain sets differ (issue 21).
-pub const INERT_LIFTING_SHARE: f64 = 0.01;
-
-/// The controller mode of the walks, the servo's vertical stiffness at the head, the design gain and the
-/// lifting force at surface contact as a share of the weight (range over the walks), in one sentence; and
-/// whether the gain sets can differ (the share ≥ [`INERT_LIFTING_SHARE`] in some walk). None without walks.
-pub fn statement(sums: &[&super::summary::WalkSummary]) -> Option<(String, bool)> {
-    let first = sums.first()?;
-    let shares: Vec<f64> = sums
-        .iter()
-        .map(|s| s.surface_contact.lifting_force / s.lifting.weight)
-        .collect();
-    let (lo, hi) = shares
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
-    let (forces_lo, forces_hi) = sums
-        .iter()
-        .map(|s| s.surface_contact.lifting_force)
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
-    let d = first.lifting;
-    let mode = first.control_mode.name();
-    let acts = hi >= INERT_LIFTING_SHARE;
-    let mut text = format!(
-        "Controller mode {mode}: lifting force at surface contact {forces_lo:.1}–{forces_hi:.1} N = {:.1}–{:.1} % of the \
-         weight ({:.0} N)",
-        100.0 * lo,
-        100.0 * hi,
-        d.weight
-    );
-    if first.control_mode == super::ControlMode::VisualLifting {
-        text += &format!(
-            "; leg servo stiffness at the head k_s = {:.0} N/m, design gain k_z* = {:.0} N/m (the designed posture is \
-             the loaded equilibrium there; ψ_d sits {:.1} mm above the designed head)",
-            d.servo_stiffness,
-            d.design_gain,
-            1e3 * d.offset
-        );
-    }
-    if acts {
-        text.push('.');
-    } else {
-        text += &format!(
-            ". Below {:.0} % of the weight the gain sets cannot differ here: their rows are one walk within \
-             round-off, not a factor (the visual_lifting mode is where Eq. 27 acts).",
-            100.0 * INERT_LIFTING_SHARE
-        );
-    }
-    Some((text, acts))
 }

@@ -19,6 +19,7 @@ pub mod columns;
 pub mod contact;
 pub mod controller;
 mod drm_cache;
+pub mod engine;
 pub use drm_cache::walk_cache;
 pub mod integrator;
 pub mod lifting;

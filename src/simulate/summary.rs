@@ -215,3 +215,53 @@ pub struct WalkSummary {
     /// Simulated seconds per wall-clock second.
     pub real_time_factor: f64,
 }
+
+/// Below this share of the weight the lifting force cannot make the gain sets differ (issue 21).
+pub const INERT_LIFTING_SHARE: f64 = 0.01;
+
+/// The controller mode of the walks, the servo's vertical stiffness at the head, the design gain and the
+/// lifting force at surface contact as a share of the weight (range over the walks), in one sentence; and
+/// whether the gain sets can differ (the share ≥ [`INERT_LIFTING_SHARE`] in some walk). None without walks.
+pub fn statement(sums: &[&WalkSummary]) -> Option<(String, bool)> {
+    let first = sums.first()?;
+    let shares: Vec<f64> = sums
+        .iter()
+        .map(|s| s.surface_contact.lifting_force / s.lifting.weight)
+        .collect();
+    let (lo, hi) = shares
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+    let (forces_lo, forces_hi) = sums
+        .iter()
+        .map(|s| s.surface_contact.lifting_force)
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+    let d = first.lifting;
+    let mode = first.control_mode.name();
+    let acts = hi >= INERT_LIFTING_SHARE;
+    let mut text = format!(
+        "Controller mode {mode}: lifting force at surface contact {forces_lo:.1}–{forces_hi:.1} N = {:.1}–{:.1} % of the \
+         weight ({:.0} N)",
+        100.0 * lo,
+        100.0 * hi,
+        d.weight
+    );
+    if first.control_mode == super::ControlMode::VisualLifting {
+        text += &format!(
+            "; leg servo stiffness at the head k_s = {:.0} N/m, design gain k_z* = {:.0} N/m (the designed posture is \
+             the loaded equilibrium there; ψ_d sits {:.1} mm above the designed head)",
+            d.servo_stiffness,
+            d.design_gain,
+            1e3 * d.offset
+        );
+    }
+    if acts {
+        text.push('.');
+    } else {
+        text += &format!(
+            ". Below {:.0} % of the weight the gain sets cannot differ here: their rows are one walk within \
+             round-off, not a factor (the visual_lifting mode is where Eq. 27 acts).",
+            100.0 * INERT_LIFTING_SHARE
+        );
+    }
+    Some((text, acts))
+}

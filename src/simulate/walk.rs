@@ -17,23 +17,15 @@
 pub use super::record::{SampleMeta, WalkRecord};
 pub use super::summary::{DrmsiSummary, Event, EventKind, FallReason, Invariants, Stat, StepSummary, WalkSummary};
 use super::walk_loop::Walker;
+pub use super::walk_state::{EVENT_DEBOUNCE, LANDING_TOLERANCE, LIFTOFF_WINDOW, MAX_EVENTS};
 use super::WalkInputs;
 use crate::dynamics::contact::Contact;
 use crate::error::{Error, Result};
 use crate::gait::plan::GaitPlan;
 use crate::posture::PostureSpec;
 
-/// A foot-state change is reported once it has lasted this long (contact chatter at touchdown is filtered), s.
-pub const EVENT_DEBOUNCE: f64 = 0.002;
-/// A foot's lift-off and touchdown are attributed to a step of that foot when they start within this long before
-/// its planned lift-off (or later, up to the step's end), s: the swing foot may unload slightly early.
-pub const LIFTOFF_WINDOW: f64 = 0.2;
-/// A step is completed when the swing foot's ankle lands within this distance of its planned x, m.
-pub const LANDING_TOLERANCE: f64 = 0.05;
 /// The ZMP margin after a touchdown is left out of `zmp_margin_min_settled` for this long, s.
 pub const TOUCHDOWN_TRANSIENT: f64 = 0.02;
-/// Capacity of a run's event buffer (reserved before the loop; further events are dropped).
-pub const MAX_EVENTS: usize = 4096;
 /// The progress callback is called every this many integration steps.
 pub const PROGRESS_EVERY: usize = 1000;
 /// What the gain means, echoed in each run's summary.

@@ -69,7 +69,7 @@ impl<'a> WalkController<'a> {
             ));
         }
         let ctrl = Controller::new(model, &sim.control, gain, sim.design_gain_z(), file)?;
-        super::lifting::prepare(&ctrl, file)?;
+        super::controller::check_lifting_legs(&ctrl, file)?;
         let n = model.nv;
         Ok(WalkController {
             model,

@@ -3,15 +3,15 @@
 //! a step allocates nothing.
 
 use super::contact::{ContactModel, FootContact, FootState};
+use super::controller::StiffnessMeter;
 use super::drm_cache::WalkDrm;
 use super::integrator::Plant;
-use super::lifting::StiffnessMeter;
 use super::physics::Physics;
 use super::record::{SampleMeta, SampleScalars, SampleState, WalkRecord};
 use super::summary::{Event, EventKind, FallReason, StepSummary};
-use super::walk::{LANDING_TOLERANCE, LIFTOFF_WINDOW, MAX_EVENTS};
 use super::walk_controller::WalkController;
 use super::walk_state::{fall_points, record_names, Debounce, Stats};
+use super::walk_state::{LANDING_TOLERANCE, LIFTOFF_WINDOW, MAX_EVENTS};
 use super::{SimulationSpec, WalkInputs};
 use crate::dynamics::contact::{Contact, ContactKind, Side};
 use crate::dynamics::{com, zmp, Data};

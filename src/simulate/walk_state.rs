@@ -3,9 +3,21 @@
 
 use super::contact::{ContactModel, FootState};
 use super::summary::Invariants;
-use super::walk::EVENT_DEBOUNCE;
 use crate::dynamics::contact::Side;
 use crate::model::Model;
+
+/// A foot-state change is reported once it has lasted this long (contact chatter at touchdown is filtered), s.
+pub const EVENT_DEBOUNCE: f64 = 0.002;
+
+/// A foot's lift-off and touchdown are attributed to a step of that foot when they start within this long before
+/// its planned lift-off (or later, up to the step's end), s: the swing foot may unload slightly early.
+pub const LIFTOFF_WINDOW: f64 = 0.2;
+
+/// A step is completed when the swing foot's ankle lands within this distance of its planned x, m.
+pub const LANDING_TOLERANCE: f64 = 0.05;
+
+/// Capacity of a run's event buffer (reserved before the loop; further events are dropped).
+pub const MAX_EVENTS: usize = 4096;
 
 /// Running statistics over every integration step (or output sample where said).
 pub(crate) struct Stats {

@@ -3,9 +3,8 @@
 use crate::convert::array1;
 use crate::errors::{invalid, IntoPy};
 use numpy::PyArray1;
-use posture_opt::optimize::{Method, Optimization, PointReport, SolverStatus};
+use posture_opt::optimize::{Method, Optimization, PointReport};
 use posture_opt::problem::Problem;
-use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::sync::Arc;
@@ -112,32 +111,17 @@ impl Solution {
     }
 }
 
+/// `method=` of `solve`/`report`: [`Method`]'s `FromStr` (the CLI's `--method`), the error naming `method`.
 pub fn parse_method(method: Option<&str>) -> PyResult<Option<Method>> {
-    match method {
-        None => Ok(None),
-        Some("sqp") => Ok(Some(Method::Sqp)),
-        Some("nelder_mead" | "nelder-mead") => Ok(Some(Method::NelderMead)),
-        Some(m) => Err(invalid(
-            "method",
-            format!("unknown method {m:?}; expected \"sqp\" or \"nelder_mead\""),
-        )),
-    }
+    method
+        .map(|m| m.parse().map_err(|e: String| invalid("method", e)))
+        .transpose()
 }
 
-/// Raises for the statuses the CLI does not report as a result: infeasible (InfeasibleError, the CLI's
-/// message) and numerical failure (RuntimeError).
+/// Raises for the statuses the CLI does not report as a result, with the CLI's message
+/// ([`Optimization::check_feasible`]): infeasible (InfeasibleError) and numerical failure (RuntimeError).
 pub fn check_status(pb: &Problem, o: &Optimization) -> PyResult<()> {
-    match &o.report.status {
-        SolverStatus::Infeasible { constraint, violation } => {
-            Err(crate::errors::to_py(posture_opt::Error::Infeasible {
-                file: pb.file.clone(),
-                constraint: constraint.clone(),
-                violation: *violation,
-            }))
-        }
-        SolverStatus::NumericalFailure(m) => Err(PyRuntimeError::new_err(format!("numerical failure: {m}"))),
-        _ => Ok(()),
-    }
+    o.check_feasible(&pb.file).py_err()
 }
 
 /// Runs the optimisation on a worker thread (GIL released, Ctrl-C honoured).

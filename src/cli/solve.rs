@@ -19,7 +19,7 @@ pub struct SolveArgs {
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Override the file's solver: `sqp` or `nelder_mead`.
-    #[arg(long, value_parser = parse_method)]
+    #[arg(long, value_parser = <Method as std::str::FromStr>::from_str)]
     pub method: Option<Method>,
     /// No progress indicator.
     #[arg(long)]
@@ -51,19 +51,11 @@ pub struct SweepArgs {
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Override the file's solver: `sqp` or `nelder_mead`.
-    #[arg(long, value_parser = parse_method)]
+    #[arg(long, value_parser = <Method as std::str::FromStr>::from_str)]
     pub method: Option<Method>,
     /// No progress indicator.
     #[arg(long)]
     pub quiet: bool,
-}
-
-fn parse_method(s: &str) -> std::result::Result<Method, String> {
-    match s {
-        "sqp" => Ok(Method::Sqp),
-        "nelder_mead" | "nelder-mead" => Ok(Method::NelderMead),
-        _ => Err(format!("unknown method {s:?}; expected `sqp` or `nelder_mead`")),
-    }
 }
 
 /// Runs the solve pipeline and swaps its output set into the output folder.

@@ -99,6 +99,20 @@ pub enum Method {
     NelderMead,
 }
 
+impl std::str::FromStr for Method {
+    type Err = String;
+
+    /// `sqp` or `nelder_mead` (also `nelder-mead`), as `--method` and Python's `method=` take them; the error
+    /// lists the values (the CLI and Python parse with this, so they cannot drift).
+    fn from_str(s: &str) -> std::result::Result<Method, String> {
+        match s {
+            "sqp" => Ok(Method::Sqp),
+            "nelder_mead" | "nelder-mead" => Ok(Method::NelderMead),
+            _ => Err(format!("unknown method {s:?}; expected sqp or nelder_mead")),
+        }
+    }
+}
+
 /// The SQP's Hessian of the Lagrangian.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema, Default)]
 #[serde(rename_all = "snake_case")]

@@ -15,6 +15,7 @@
 //! to round-off of σ₁, as the numeric rank test needs.
 
 use super::chain::Chain;
+use super::failure::DrmFailure;
 /// A generic posture (see [`super::generic_posture`]), also reachable here.
 pub use super::kernels::generic_posture;
 use super::kernels::{axpy, dot, sv2, write_point_rows};
@@ -151,11 +152,11 @@ impl DrmWorkspace {
     }
 
     /// Evaluates every link's DRME and the DRMSI at configuration `q` (q order). Returns the DRMSI (Eq. 25).
-    /// Errors (as text) only if M or the contact projection is numerically singular. Allocates nothing.
-    pub fn evaluate(&mut self, model: &Model, q: &[f64]) -> std::result::Result<f64, String> {
+    /// Errors ([`DrmFailure`]) only if M or the contact projection is numerically singular. Allocates nothing.
+    pub fn evaluate(&mut self, model: &Model, q: &[f64]) -> std::result::Result<f64, DrmFailure> {
         crba::crba(model, &mut self.data, q);
         if !ltdl::factor(model, &mut self.data) {
-            return Err("the joint-space inertia matrix is not positive definite".into());
+            return Err(DrmFailure::InertiaNotPositiveDefinite);
         }
         self.stack_jacobians(model);
         self.constrained_rows(model)?;
@@ -221,7 +222,7 @@ impl DrmWorkspace {
 
     /// B rows: `wt`'s columns become M_c⁻¹ Jᵀ (J M⁻¹ by the sparse LᵀDL, then the contact correction), rows
     /// `nbase..` scaled by the torque limits when normalising (Eqs. 9–13: B_j = J_j M_c⁻¹ Sᵀ, times T).
-    fn constrained_rows(&mut self, model: &Model) -> std::result::Result<(), String> {
+    fn constrained_rows(&mut self, model: &Model) -> std::result::Result<(), DrmFailure> {
         let n = model.nv;
         let nl = self.chain.links.len();
         let ntask = self.chain.task_components.len();
@@ -235,7 +236,7 @@ impl DrmWorkspace {
         self.jr.transpose_to(&mut self.jt);
         // Contact correction: M_c⁻¹ Jᵀ = M⁻¹ Jᵀ − Y G⁻¹ (J_c M⁻¹ Jᵀ), Y = M⁻¹ J_cᵀ, G = J_c M⁻¹ J_cᵀ.
         if !self.ci.correct(self.jt.as_slice(), self.wt.as_mut_slice(), n, c0) {
-            return Err("the contact constraints are redundant at this posture".into());
+            return Err(DrmFailure::RedundantContacts);
         }
         let na = n - self.nbase;
         let nb = self.nbase;

@@ -39,7 +39,7 @@ impl DrmWorkspace {
     /// Evaluates DRMSI at `q` (as [`DrmWorkspace::evaluate`], whose results it leaves in the workspace) and
     /// writes its exact gradient ∂DRMSI/∂q into `grad` (length nv, q order; per rad or m of each coordinate).
     /// Allocation-free. Errors as `evaluate`, and when the prior task's Jacobian is rank-deficient.
-    pub fn value_and_gradient(&mut self, model: &Model, q: &[f64], grad: &mut [f64]) -> Result<f64, String> {
+    pub fn value_and_gradient(&mut self, model: &Model, q: &[f64], grad: &mut [f64]) -> Result<f64, super::DrmFailure> {
         let value = self.evaluate(model, q)?;
         let n = model.nv;
         let nb = self.nbase;
@@ -48,7 +48,7 @@ impl DrmWorkspace {
         let ntask = self.chain.task_components.len();
         let (t0, c0, k) = (2 * nl, 2 * nl + ntask, self.ncontact);
         if self.task_rank < ntask {
-            return Err("the prior task's Jacobian is rank-deficient at this posture (P is not differentiable)".into());
+            return Err(super::DrmFailure::TaskRankDeficient);
         }
         let gs = &mut self.grad;
         let wt = self.wt.as_slice();
@@ -63,9 +63,7 @@ impl DrmWorkspace {
                 cm[(r, j)] = dot(bcol(t0 + r), qcol(j));
             }
         }
-        let cinv = cm
-            .try_inverse()
-            .ok_or("the prior task's Jacobian is rank-deficient at this posture")?;
+        let cinv = cm.try_inverse().ok_or(super::DrmFailure::TaskRankDeficient)?;
         // Y A⁺ for the two rows y₀, y₁: (yₐ · q_j) C⁻¹.
         let times_pinv = |y0: &[f64], y1: &[f64]| {
             let mut out = [[0.0; 3]; 2];

@@ -130,7 +130,7 @@ impl PostureAnalysis {
     /// Evaluates `q` on a fresh workspace for `contacts` built from the problem's model and index settings.
     pub fn evaluate(pb: &Problem, q: Vec<f64>, contacts: &[Contact]) -> Result<PostureAnalysis> {
         let mut ws = DrmWorkspace::new(&pb.model, &pb.spec.index, contacts, &pb.file)?;
-        let drmsi = ws.evaluate(&pb.model, &q).map_err(Error::Numerical)?;
+        let drmsi = ws.evaluate(&pb.model, &q)?;
         Ok(PostureAnalysis::of_workspace(&pb.model, &pb.spec.index, &ws, q, drmsi))
     }
 

@@ -13,7 +13,11 @@ venv=target/python-ci-venv
 rm -rf "$venv"
 python3 -m venv "$venv"
 "$venv/bin/pip" install --quiet --upgrade pip
-"$venv/bin/pip" install --quiet ./python pytest pin numpy matplotlib
+"$venv/bin/pip" install --quiet pytest pin numpy matplotlib
+# The wheel's build time (README, "Python"): the dependencies it shares with the CLI are already built here.
+wheel_start=$SECONDS
+"$venv/bin/pip" install --quiet ./python
+echo "python package: pip install ./python took $((SECONDS - wheel_start)) s"
 "$venv/bin/python" examples/notebook.py --out target/notebook
 test -s target/notebook/drmsi_over_time.png
 "$venv/bin/pytest" -q python/tests

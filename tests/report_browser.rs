@@ -74,7 +74,15 @@ window.addEventListener('load', function () {
       return {caption: t.caption ? t.caption.textContent : '', rows: t.rows.length, w: b.width, h: b.height,
               cells: t.querySelectorAll('td').length};
     }),
-    pre: document.querySelectorAll('pre').length
+    pre: document.querySelectorAll('pre').length,
+    viewer: (function () {
+      var g = function (id) { var e = document.getElementById(id); return e ? e.textContent : null; };
+      return {t: g('viewer-t'), frame: g('viewer-frame'), nominal: g('viewer-drmsi-nominal'),
+              optimal: g('viewer-drmsi-optimal'), slider: (document.getElementById('viewer-slider') || {}).value,
+              cursor: !!document.getElementById('viewer-plot-drmsi-cursor'),
+              segments: document.querySelectorAll('#viewer-stick-0 line').length,
+              ellipses: document.querySelectorAll('#viewer-stick-1 ellipse').length};
+    })()
   };
   var p = document.createElement('pre');
   p.id = 'probe';
@@ -198,6 +206,8 @@ fn report_html_renders_in_headless_chromium() {
     }
     assert_eq!(r["pre"], 1, "only the problem file is preformatted");
 
+    check_viewer(&bin, &work, &out, &url);
+
     // The artifact: the whole page at a desktop width.
     let (dom, _) = chromium(
         &bin,
@@ -220,4 +230,82 @@ fn report_html_renders_in_headless_chromium() {
     );
     assert_eq!(image_size(&shot), (1280, height as u64), "screenshot of the full page");
     let _ = std::fs::remove_dir_all(&work);
+}
+
+/// The DRMSI at time `t` (s) in a walk CSV of the report folder.
+fn csv_drmsi(path: &Path, t: f64) -> f64 {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = head.iter().position(|c| *c == "drmsi").unwrap();
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap_or(f64::NAN)).collect())
+        .collect();
+    let row = rows
+        .iter()
+        .min_by(|a, b| (a[0] - t).abs().total_cmp(&(b[0] - t).abs()))
+        .unwrap();
+    row[col]
+}
+
+/// The walk viewer: the page opened at `#t=0.5` and `#t=3.0` (the hash sets the slider and fires its `input`
+/// event, the path a drag takes) shows another frame, its time, and each walk's DRMSI at that instant, which is
+/// the walk CSV's at that time (within the 9 significant digits the CSV's q carries); screenshots kept.
+fn check_viewer(bin: &Path, work: &Path, out: &Path, url: &str) {
+    let shots = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("target")
+        .join("report-browser");
+    std::fs::create_dir_all(&shots).unwrap();
+    let mut seen = Vec::new();
+    for t in [0.5, 3.0] {
+        let at = format!("{url}#t={t}");
+        let (dom, _) = chromium(
+            bin,
+            &work.join("profile-viewer"),
+            (390, 844),
+            &["--dump-dom".into()],
+            &at,
+        );
+        let r = probe(&dom);
+        assert_eq!(r["errors"], serde_json::json!([]), "errors in the page at {at}");
+        let v = &r["viewer"];
+        let shown: f64 = v["t"].as_str().unwrap().parse().unwrap();
+        assert!((shown - t).abs() <= 0.031, "#t={t} shows t = {shown}");
+        assert!(v["cursor"].as_bool().unwrap(), "no cursor on DRMSI(t) at {t}");
+        assert!(
+            v["segments"].as_u64().unwrap() >= 10 && v["ellipses"].as_u64().unwrap() >= 3,
+            "{v}"
+        );
+        let gain = "kp_20_290_1000";
+        for posture in ["nominal", "optimal"] {
+            let read: f64 = v[posture].as_str().unwrap().replace(',', "").parse().unwrap();
+            let csv = csv_drmsi(&out.join(format!("timeseries_{posture}_{gain}.csv")), shown);
+            assert!(
+                ((read - csv) / csv).abs() < 1e-2,
+                "{posture} at {shown} s: viewer {read}, CSV {csv}"
+            );
+        }
+        seen.push((v["frame"].clone(), v["slider"].clone(), v["optimal"].clone()));
+        // The artifact: the viewer alone (a copy of the page without the tables and figures above it).
+        let page = std::fs::read_to_string(out.join("probe.html")).unwrap();
+        let (a, b) = (
+            page.find("<h2 id=\"tables\">").unwrap(),
+            page.find("<h2 id=\"viewer-h2\">").unwrap(),
+        );
+        let alone = out.join("viewer_alone.html");
+        std::fs::write(&alone, format!("{}{}", &page[..a], &page[b..])).unwrap();
+        let shot = shots.join(format!("viewer_t{t}.png"));
+        let at_alone = format!("file://{}#t={t}", alone.display());
+        chromium(
+            bin,
+            &work.join("profile-viewer-shot"),
+            (1000, 1400),
+            &[format!("--screenshot={}", shot.display())],
+            &at_alone,
+        );
+        assert_eq!(image_size(&shot), (1000, 1400));
+    }
+    assert_ne!(seen[0].0, seen[1].0, "the frame did not change: {seen:?}");
+    assert_ne!(seen[0].1, seen[1].1, "the slider did not move: {seen:?}");
+    assert_ne!(seen[0].2, seen[1].2, "the DRMSI readout did not change: {seen:?}");
 }

@@ -130,7 +130,10 @@ td{text-align:right;font-variant-numeric:tabular-nums}thead th{background:#f0f0f
 font-weight:normal;white-space:nowrap}p.intro,p.note{margin:.2em 0;font-size:14px;overflow-wrap:anywhere}\
 code{overflow-wrap:anywhere}\
 h1{font-size:1.6em}h2{font-size:1.25em;border-bottom:1px solid #ccc;padding-bottom:.2em;margin-top:1.6em}\
-nav a{margin-right:1em}";
+nav a{margin-right:1em}\
+.viewer-row{display:flex;flex-wrap:wrap;gap:4px}.viewer-stick{flex:1 1 300px;max-width:100%;height:auto;\
+aspect-ratio:1;border:1px solid #ddd}.viewer-plot{display:block;width:100%;max-width:900px;height:auto}\
+.viewer-controls{font-size:14px}#viewer-slider{width:min(100%,600px)}";
 
 /// Builds the page. `figures` are (file name, caption) of the files rendered alongside; `dir` is the report folder
 /// (data files are linked only if they exist there).
@@ -153,8 +156,8 @@ pub fn page(inputs: &ReportInputs, figures: &[(String, String)], dir: &Path, sta
         }
     );
     h.push_str(
-        "<nav><a href=\"#tables\">Tables</a><a href=\"#figures\">Figures</a><a href=\"#data\">Data files</a>\
-                <a href=\"#problem\">Problem file</a></nav>\n",
+        "<nav><a href=\"#tables\">Tables</a><a href=\"#figures\">Figures</a><a href=\"#viewer-h2\">Walk viewer</a>\
+         <a href=\"#data\">Data files</a><a href=\"#problem\">Problem file</a></nav>\n",
     );
     h.push_str("<h2 id=\"tables\">Summary</h2>\n");
     if inputs.tables.is_empty() {
@@ -190,12 +193,14 @@ pub fn page(inputs: &ReportInputs, figures: &[(String, String)], dir: &Path, sta
         };
         let _ = writeln!(
             h,
-            "<figure><img src=\"{src}\" alt=\"{}\"><figcaption><b>{}</b>{svg_link}: {}</figcaption></figure>",
+            "<figure><a href=\"{src}\"><img src=\"{src}\" alt=\"{}\"></a><figcaption><b>{}</b>{svg_link}: {}\
+             </figcaption></figure>",
             escape(&alt_text(caption)),
             escape(file),
             escape(caption)
         );
     }
+    h.push_str(&super::viewer::section(inputs));
     h.push_str("<h2 id=\"data\">Data files</h2>\n<ul>\n");
     let mut any = false;
     for f in &inputs.data_files {
@@ -220,7 +225,8 @@ pub fn page(inputs: &ReportInputs, figures: &[(String, String)], dir: &Path, sta
     };
     let _ = writeln!(
         h,
-        "<p><small>Written by posture-opt; {what}; no scripts, no network resources.</small></p>\n</body></html>"
+        "<p><small>Written by posture-opt; {what}; one script of its own (the walk viewer), no network \
+         resources.</small></p>\n</body></html>"
     );
     h
 }

@@ -23,6 +23,7 @@ mod table;
 pub mod time_plan;
 pub mod time_series;
 pub mod truth;
+pub mod viewer;
 mod walk_detail;
 mod walk_series;
 

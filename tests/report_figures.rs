@@ -126,7 +126,9 @@ fn every_figure_is_written_with_its_size_and_the_html_links_only_existing_files(
         !html.contains("http://") && !html.contains("https://"),
         "network reference in report.html"
     );
-    assert!(!html.contains("<script"), "no scripts");
+    // Only the walk viewer's own two scripts (its data and its code), inline: nothing loaded from anywhere.
+    assert_eq!(html.matches("<script").count(), 2, "the viewer's data and code only");
+    assert!(!html.contains("<script src"), "no external script");
     let mut refs = Vec::new();
     for attr in ["src=\"", "href=\""] {
         for part in html.split(attr).skip(1) {

@@ -1,7 +1,8 @@
 (function () {
   'use strict';
   var D = JSON.parse(document.getElementById('viewer-data').textContent);
-  var NS = 'http://www.w3.org/2000/svg';
+  // The SVG namespace, from an inline <svg> of the page (no URL written in the page).
+  var NS = document.getElementById('viewer-stick-0').namespaceURI;
   var COLORS = { nominal: '#1f77b4', optimal: '#d62728' };
   var walks = D.walks, w0 = walks[0];
   var slider = document.getElementById('viewer-slider');

@@ -5,7 +5,7 @@
 
 use posture_opt::optimize::{optimize, SolverStatus};
 use posture_opt::problem::Problem;
-use posture_opt::scenario::solve::{check_feasible, summary_json};
+use posture_opt::scenario::solve::summary_json;
 use std::path::Path;
 
 /// One of every variant; the match fails to compile when a variant is added without a case here.
@@ -63,7 +63,7 @@ fn solve_ending_in_numerical_failure_writes_its_summary_and_exits_4_without_pani
     assert_eq!(summary["solver"]["status"]["status"], "numerical_failure");
     assert_eq!(summary["solver"]["status"]["message"], "QP step not finite");
     assert_eq!(summary["solver"]["starts"][0]["status"], "numerical_failure");
-    let e = check_feasible(&pb, &o).unwrap_err();
+    let e = o.check_feasible(&pb.file).unwrap_err();
     assert_eq!(e.exit_code(), 4);
     let msg = e.to_string();
     assert!(

@@ -118,17 +118,12 @@ pub fn parse_method(method: Option<&str>) -> PyResult<Option<Method>> {
         .transpose()
 }
 
-/// Raises for the statuses the CLI does not report as a result, with the CLI's message
-/// ([`Optimization::check_feasible`]): infeasible (InfeasibleError) and numerical failure (RuntimeError).
-pub fn check_status(pb: &Problem, o: &Optimization) -> PyResult<()> {
-    o.check_feasible(&pb.file).py_err()
-}
-
 /// Runs the optimisation on a worker thread (GIL released, Ctrl-C honoured).
 pub fn optimize_bg(py: Python<'_>, pb: &Arc<Problem>, method: Option<Method>) -> PyResult<Optimization> {
     let pb2 = Arc::clone(pb);
     let o = crate::background::run(py, move |_| pb2.optimize_walkable(method).map(|r| r.0).py_err())?;
-    check_status(pb, &o)?;
+    // Infeasible (InfeasibleError) and numerical failure (RuntimeError) raise with the CLI's message.
+    o.check_feasible(&pb.file).py_err()?;
     Ok(o)
 }
 

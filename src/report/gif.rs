@@ -79,6 +79,26 @@ pub fn animated<'r>(inputs: &'r ReportInputs) -> Vec<&'r WalkSeries> {
     }
 }
 
+/// What the frames of an animation share, from figures built with ellipse scale 1: the σ scale (m per unit σ)
+/// that draws the largest σ₁ as a semi-axis of half [`super::postures::BODY_FRACTION`] of the tallest body, that
+/// semi-axis (m), and the bodies' bounding box [xmin, xmax, zmin, zmax] (ellipses left out; infinite when no
+/// figure has a finite one). walk.gif and the report's walk viewer use it, so they draw at one scale.
+pub fn frame_scale<'f>(figs: impl Iterator<Item = &'f Figure> + Clone) -> (f64, f64, [f64; 4]) {
+    let height = figs.clone().map(stick::body_height).fold(0.0, f64::max).max(0.1);
+    let semi = 0.5 * super::postures::BODY_FRACTION * height;
+    let scale = stick::ellipse_scale(figs.clone().map(|f| f.sigma_max), semi);
+    let mut bb = [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY];
+    for f in figs {
+        let mut body = f.clone();
+        body.ellipses.clear();
+        let b = body.bbox();
+        if b.iter().all(|v| v.is_finite()) {
+            bb = [bb[0].min(b[0]), bb[1].max(b[1]), bb[2].min(b[2]), bb[3].max(b[3])];
+        }
+    }
+    (scale, semi, bb)
+}
+
 /// Everything the frames share: the walks, their figures per frame, one world window and one ellipse scale.
 struct Plan<'a> {
     inputs: &'a ReportInputs<'a>,
@@ -126,18 +146,8 @@ impl<'a> Plan<'a> {
                     .collect()
             })
             .collect();
-        let all = || figs.iter().flatten().map(|f| &f.1);
-        let height = all().map(stick::body_height).fold(0.0, f64::max).max(0.1);
-        let semi = 0.5 * super::postures::BODY_FRACTION * height;
-        let scale = stick::ellipse_scale(all().map(|f| f.sigma_max), semi);
-        let mut bb = [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY];
+        let (scale, semi, mut bb) = frame_scale(figs.iter().flatten().map(|f| &f.1));
         for (_, f) in figs.iter_mut().flatten() {
-            let mut body = f.clone();
-            body.ellipses.clear();
-            let b = body.bbox();
-            if b.iter().all(|v| v.is_finite()) {
-                bb = [bb[0].min(b[0]), bb[1].max(b[1]), bb[2].min(b[2]), bb[3].max(b[3])];
-            }
             stick::rescale(f, scale);
         }
         if !bb.iter().all(|v| v.is_finite()) {

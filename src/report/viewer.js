@@ -104,7 +104,7 @@
   function drawPlots() {
     drawPlot('viewer-plot-drmsi', 'drmsi', 'DRMSI (' + D.sigma_unit + '), nominal dashed, optimal solid', 1);
     drawPlot('viewer-plot-head', 'head_z', 'head height (mm)', 1000);
-    drawPlot('viewer-plot-zmp', 'zmp_margin', 'ZMP margin to the support edge (mm)', 1000);
+    drawPlot('viewer-plot-zmp', 'zmp_margin_mm', 'ZMP margin to the support edge (mm)', 1);
     document.getElementById('viewer-window').textContent = view[0].toFixed(2) + '–' + view[1].toFixed(2) + ' s';
   }
   function show(k) {

@@ -65,24 +65,18 @@ fn thin(v: &[f64], stride: usize) -> Vec<Value> {
         .collect()
 }
 
-/// The walk's curves: time, DRMSI, head height (m) and ZMP margin (m, distance to the nearer support edge).
+/// The walk's curves: time (s), DRMSI, head height (m) and ZMP margin (mm, distance to the nearer support edge).
 fn series(w: &WalkSeries) -> Value {
     let n = w.t.len();
     let stride = n.div_ceil(MAX_POINTS).max(1);
-    let margin: Vec<f64> = (0..n)
-        .map(|i| {
-            let (z, lo, hi) = (w.zmp_x.get(i), w.support_min.get(i), w.support_max.get(i));
-            match (z, lo, hi) {
-                (Some(z), Some(lo), Some(hi)) => (z - lo).min(hi - z),
-                _ => f64::NAN,
-            }
-        })
-        .collect();
+    // walk_detail.png's margin; NaN where a walk has no ZMP series (the curves stay aligned with t).
+    let mut margin = super::walk_detail::zmp_margin_mm(w);
+    margin.resize(n, f64::NAN);
     json!({
         "t": thin(&w.t, stride),
         "drmsi": thin(&w.drmsi, stride),
         "head_z": thin(&w.head_z, stride),
-        "zmp_margin": thin(&margin, stride),
+        "zmp_margin_mm": thin(&margin, stride),
     })
 }
 
@@ -103,21 +97,7 @@ pub fn data(inputs: &ReportInputs) -> Option<Value> {
                 .collect()
         })
         .collect();
-    let all = || figs.iter().flatten().map(|f| &f.1);
-    let height = all().map(stick::body_height).fold(0.0, f64::max).max(0.1);
-    let scale = stick::ellipse_scale(
-        all().map(|f| f.sigma_max),
-        0.5 * super::postures::BODY_FRACTION * height,
-    );
-    let mut bb = [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY];
-    for f in all() {
-        let mut body = f.clone();
-        body.ellipses.clear();
-        let b = body.bbox();
-        if b.iter().all(|v| v.is_finite()) {
-            bb = [bb[0].min(b[0]), bb[1].max(b[1]), bb[2].min(b[2]), bb[3].max(b[3])];
-        }
-    }
+    let (scale, _, bb) = super::gif::frame_scale(figs.iter().flatten().map(|f| &f.1));
     let out: Vec<Value> = walks
         .iter()
         .zip(&figs)

@@ -12,33 +12,28 @@ use crate::error::{Error, Result};
 use std::io::Write;
 use std::path::{Component, Path, PathBuf};
 
-/// The library's I/O error for `path` (exit code 1; the message names the file): [`Error::io`].
-pub fn io_error(path: &Path, err: std::io::Error) -> Error {
-    Error::io(path, err)
-}
-
 /// An I/O error on `path` with a message of ours (exit code 1).
 pub fn refused(path: &Path, message: impl Into<String>) -> Error {
-    io_error(path, std::io::Error::other(message.into()))
+    Error::io(path, std::io::Error::other(message.into()))
 }
 
 /// Writes a new file inside a folder being built (a staging folder: nobody else reads it until it is swapped in).
 pub fn write_new(path: &Path, contents: &[u8]) -> Result<()> {
-    std::fs::write(path, contents).map_err(|e| io_error(path, e))
+    std::fs::write(path, contents).map_err(|e| Error::io(path, e))
 }
 
 /// Where the output `out` goes: its (canonical) parent folder, created if missing, and its name. A symbolic link
 /// at `out` is followed to what it names. `..` after a folder that does not exist is refused (creating the
 /// parents would leave that folder behind). Exit 2 for a path without a name (the root).
 pub fn place(out: &Path) -> Result<(PathBuf, String)> {
-    let abs = std::path::absolute(out).map_err(|e| io_error(out, e))?;
+    let abs = std::path::absolute(out).map_err(|e| Error::io(out, e))?;
     if std::fs::symlink_metadata(&abs).is_ok_and(|m| m.file_type().is_symlink()) {
         let real = std::fs::canonicalize(&abs)
             .map_err(|e| refused(out, format!("is a symbolic link to nothing that exists ({e})")))?;
         return split(out, &real);
     }
     if abs.file_name().is_none() {
-        let real = std::fs::canonicalize(&abs).map_err(|e| io_error(out, e))?;
+        let real = std::fs::canonicalize(&abs).map_err(|e| Error::io(out, e))?;
         return split(out, &real);
     }
     let parent = abs.parent().unwrap_or(Path::new("/"));
@@ -63,8 +58,8 @@ pub fn place(out: &Path) -> Result<(PathBuf, String)> {
             ),
         ));
     }
-    std::fs::create_dir_all(parent).map_err(|e| io_error(parent, e))?;
-    let parent = std::fs::canonicalize(parent).map_err(|e| io_error(parent, e))?;
+    std::fs::create_dir_all(parent).map_err(|e| Error::io(parent, e))?;
+    let parent = std::fs::canonicalize(parent).map_err(|e| Error::io(parent, e))?;
     split(out, &parent.join(abs.file_name().unwrap_or_default()))
 }
 
@@ -98,10 +93,10 @@ pub fn write_file(path: &Path, contents: &[u8]) -> Result<PathBuf> {
             let mut f = std::fs::OpenOptions::new()
                 .write(true)
                 .open(path)
-                .map_err(|e| io_error(path, e))?;
+                .map_err(|e| Error::io(path, e))?;
             f.write_all(contents)
                 .and_then(|_| f.flush())
-                .map_err(|e| io_error(path, e))?;
+                .map_err(|e| Error::io(path, e))?;
             Ok(path.to_path_buf())
         }
         _ => {
@@ -119,7 +114,7 @@ pub fn write_file(path: &Path, contents: &[u8]) -> Result<PathBuf> {
             let target = parent.join(&name);
             let r = write_new(&tmp, contents)
                 .and_then(|_| keep_mode(&target, &tmp))
-                .and_then(|_| std::fs::rename(&tmp, &target).map_err(|e| io_error(path, e)));
+                .and_then(|_| std::fs::rename(&tmp, &target).map_err(|e| Error::io(path, e)));
             if r.is_err() {
                 let _ = std::fs::remove_file(&tmp);
             }
@@ -132,7 +127,7 @@ pub fn write_file(path: &Path, contents: &[u8]) -> Result<PathBuf> {
 /// file stays private).
 pub fn keep_mode(old: &Path, new: &Path) -> Result<()> {
     match std::fs::metadata(old) {
-        Ok(m) => std::fs::set_permissions(new, m.permissions()).map_err(|e| io_error(new, e)),
+        Ok(m) => std::fs::set_permissions(new, m.permissions()).map_err(|e| Error::io(new, e)),
         Err(_) => Ok(()),
     }
 }

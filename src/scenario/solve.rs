@@ -30,7 +30,7 @@ pub struct Solved {
 pub fn solve(pb: &Problem, method: Option<Method>, stage: &mut dyn FnMut(&str)) -> Result<Solved> {
     stage(&format!("optimising {}", pb.spec.name));
     let (o, choice) = pb.optimize_walkable(method)?;
-    check_feasible(pb, &o)?;
+    o.check_feasible(&pb.file)?;
     let mut text = table(pb, &o);
     for line in &pb.derived {
         let _ = writeln!(text, "derived from the model: {line}");
@@ -103,12 +103,6 @@ fn choice_json(c: &Choice) -> serde_json::Value {
         .map(|(label, d, why)| json!({"start": label, "drmsi": d, "reason": why}))
         .collect();
     json!({"accepted": c.accepted, "refused": refused, "waist_bound_m": c.waist_bound})
-}
-
-/// [`Optimization::check_feasible`] on the problem's file: exit 3 when no feasible posture was found, 4 (as
-/// `simulate --posture optimal`) when the optimiser failed numerically.
-pub fn check_feasible(pb: &Problem, o: &Optimization) -> Result<()> {
-    o.check_feasible(&pb.file)
 }
 
 impl Solved {

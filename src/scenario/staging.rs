@@ -14,11 +14,11 @@
 //! - **Leftovers.** It deletes only leftovers of its own: beside the target, named as above and holding one of
 //!   its manifests. Anything else, whatever its name, is left alone.
 
-use super::files::{io_error as io, is_own_leftover, keep_mode, own_leftover, place, refused, write_new};
+use super::files::{is_own_leftover, keep_mode, own_leftover, place, refused, write_new};
 use super::lock::FileLock;
 pub use super::manifest::{manifest, MANIFEST};
 use super::manifest::{ownership, remove_listed, Ownership, HEADER_PARTIAL};
-use crate::error::Result;
+use crate::error::{Error, Result};
 use std::path::{Path, PathBuf};
 
 /// A locked output folder; dropping it releases the lock.
@@ -62,7 +62,7 @@ impl OutputSet {
         let out = self.target();
         let m = match std::fs::symlink_metadata(&out) {
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(()),
-            Err(e) => return Err(io(&self.shown, e)),
+            Err(e) => return Err(Error::io(&self.shown, e)),
             Ok(m) => m,
         };
         if !m.is_dir() {
@@ -85,7 +85,7 @@ impl OutputSet {
     /// two-rename swap. Only folders named as its own and holding one of its manifests are touched.
     fn clean(&self) -> Result<()> {
         let out = self.target();
-        let rd = std::fs::read_dir(&self.parent).map_err(|e| io(&self.parent, e))?;
+        let rd = std::fs::read_dir(&self.parent).map_err(|e| Error::io(&self.parent, e))?;
         for entry in rd.flatten() {
             let n = entry.file_name().to_string_lossy().to_string();
             let (stage, old) = (
@@ -97,10 +97,10 @@ impl OutputSet {
             }
             let p = entry.path();
             match ownership(&p)? {
-                Ownership::Ours if old && !out.exists() => std::fs::rename(&p, &out).map_err(|e| io(&out, e))?,
+                Ownership::Ours if old && !out.exists() => std::fs::rename(&p, &out).map_err(|e| Error::io(&out, e))?,
                 Ownership::Ours => remove_listed(&p)?,
-                Ownership::Partial => std::fs::remove_dir_all(&p).map_err(|e| io(&p, e))?,
-                Ownership::Empty => std::fs::remove_dir(&p).map_err(|e| io(&p, e))?,
+                Ownership::Partial => std::fs::remove_dir_all(&p).map_err(|e| Error::io(&p, e))?,
+                Ownership::Empty => std::fs::remove_dir(&p).map_err(|e| Error::io(&p, e))?,
                 Ownership::Foreign(_) => {}
             }
         }
@@ -114,9 +114,9 @@ impl OutputSet {
         self.check_replaceable()?;
         let stage = self.parent.join(own_leftover(&self.name, "stage"));
         if stage.exists() {
-            std::fs::remove_dir_all(&stage).map_err(|e| io(&stage, e))?;
+            std::fs::remove_dir_all(&stage).map_err(|e| Error::io(&stage, e))?;
         }
-        std::fs::create_dir(&stage).map_err(|e| io(&stage, e))?;
+        std::fs::create_dir(&stage).map_err(|e| Error::io(&stage, e))?;
         let result = write_new(&stage.join(MANIFEST), format!("{HEADER_PARTIAL}\n").as_bytes())
             .and_then(|_| write(&stage))
             .and_then(|written| {
@@ -150,7 +150,7 @@ impl OutputSet {
     fn swap(&self, stage: &Path) -> Result<()> {
         let out = self.target();
         if !out.exists() {
-            return std::fs::rename(stage, &out).map_err(|e| io(&self.shown, e));
+            return std::fs::rename(stage, &out).map_err(|e| Error::io(&self.shown, e));
         }
         #[cfg(target_os = "linux")]
         {
@@ -160,11 +160,11 @@ impl OutputSet {
             }
         }
         let old = self.parent.join(own_leftover(&self.name, "old"));
-        std::fs::rename(&out, &old).map_err(|e| io(&self.shown, e))?;
+        std::fs::rename(&out, &old).map_err(|e| Error::io(&self.shown, e))?;
         if let Err(e) = std::fs::rename(stage, &out) {
             let _ = std::fs::rename(&old, &out);
-            return Err(io(&self.shown, e));
+            return Err(Error::io(&self.shown, e));
         }
-        std::fs::rename(&old, stage).map_err(|e| io(stage, e))
+        std::fs::rename(&old, stage).map_err(|e| Error::io(stage, e))
     }
 }
